@@ -1,0 +1,34 @@
+import os
+from glob import glob
+
+from setuptools import find_packages, setup
+
+package_name = 'shape_compliance'
+
+setup(
+    name=package_name,
+    version='0.1.0',
+    packages=find_packages(include=['shape_compliance', 'shape_compliance.*',
+                                    'sim_bridge', 'sim_bridge.*']),
+    data_files=[
+        ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
+        ('share/' + package_name, ['package.xml']),
+        (os.path.join('share', package_name, 'config'), glob('config/*.yaml')),
+    ],
+    install_requires=['setuptools', 'numpy', 'PyYAML', 'pybullet', 'mcap', 'matplotlib'],
+    zip_safe=True,
+    maintainer='shape_compliance maintainers',
+    maintainer_email='maintainers@shape-compliance.invalid',
+    description='Shape-based compliant control for articulated robots.',
+    license='Apache-2.0',
+    tests_require=['pytest'],
+    entry_points={
+        'console_scripts': [
+            'controller = shape_compliance.nodes.controller_node:main',
+            'gait_planner = shape_compliance.nodes.gait_planner:main',
+            'recorder = shape_compliance.nodes.recorder_node:main',
+            'demo = shape_compliance.experiments.demo:main',
+            'sim_bridge = sim_bridge.bridge_node:main',
+        ],
+    },
+)
