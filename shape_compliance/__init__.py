@@ -1,0 +1,1 @@
+"""Shape-based compliant control for articulated robots (Travers et al.)."""
