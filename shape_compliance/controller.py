@@ -99,6 +99,19 @@ class ShapeController:
         self.sigma_0 = self.shape.nominal(self.gait.current, self.gait.phase)
         self._zero_force = np.zeros(p)
 
+    def start_from(self, positions: np.ndarray) -> None:
+        """Take the measured joint positions as the previous command.
+
+        The velocity limit then carries the robot from wherever it is onto the shape instead
+        of letting the first command jump there.
+
+        :param positions: measured angle of every joint [rad].
+        """
+        positions = np.asarray(positions, dtype=float)
+        if positions.shape == (self.n_joints,) and np.all(np.isfinite(positions)):
+            self._command = np.clip(positions, self.limits.position_lower,
+                                    self.limits.position_upper)
+
     def set_goal(self, goal: GaitParameters) -> None:
         """Ramp the nominal gait toward `goal` (validated by the caller's safety envelope)."""
         self.gait.set_target(goal)

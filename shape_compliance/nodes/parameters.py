@@ -1,0 +1,103 @@
+"""ROS parameter declarations for the controller's configuration keys.
+
+Every key of :data:`shape_compliance.factory.DEFAULTS` becomes one parameter with a
+description and, for numbers, a range; structural keys are read-only at run time.
+"""
+
+from typing import Any, Dict, Mapping, Optional, Tuple
+
+from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
+from rclpy.exceptions import ParameterUninitializedException
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+
+# key -> (description, (low, high) or None, read_only)
+SPECS: Dict[str, Tuple[str, Optional[Tuple[float, float]], bool]] = {
+    'joint_names': ('Joints commanded, in the order of the command arrays', None, True),
+    'shape_family': ('Shape function: serpenoid, windows, torsional, hexapod, cpg, ...', None,
+                     True),
+    'shape_joints': ("Driven joints: 'odd' (in-plane joints of a snake), 'even' or 'all'", None,
+                     True),
+    'active_joints': ('Explicit 0-based indices of the driven joints (overrides shape_joints)',
+                      None, True),
+    'dynamics': ("'dmp' (eq. 10, gains per shape parameter) or 'admittance' (eq. 9, gains per "
+                 'joint)', None, True),
+    'mass': ('M per shape parameter (dmp) or per joint (admittance) [N m s^2]', None, False),
+    'damping': ('B per shape parameter or per joint [N m s]', None, False),
+    'stiffness': ('K per shape parameter or per joint [N m]', None, False),
+    'compliant_parameters': ('Names of the compliant shape parameters (empty: all)', None, True),
+    'compliance_sign': ('+1 compliant, -1 anti-compliant (F = F_g - J^T tau)', (-1.0, 1.0),
+                        True),
+    'friction_offset': ('F_offset per shape parameter, subtracted from the shape force [N m]',
+                        None, False),
+    'gravity_feedforward': ('F_g per shape parameter, added to the shape force [N m]', None,
+                            False),
+    'effort_sign': ('tau_ext = effort_sign * measured effort', (-1.0, 1.0), True),
+    'offset': ('Nominal offset kappa [rad]', (-1.0, 1.0), True),
+    'amplitude': ('Nominal amplitude A [rad]', (0.0, 1.57), True),
+    'spatial_frequency': ('Nominal spatial frequency eta [rad per unit s, s in 0..2 pi]',
+                          (0.0, 6.0), True),
+    'temporal_frequency': ('Nominal temporal frequency omega [rad/s]', (-10.0, 10.0), True),
+    'window_amplitudes': ('Nominal amplitude per activation window [rad] (empty: amplitude)',
+                          None, True),
+    'ramp_offset_rate': ('Largest rate of change of kappa toward a goal [rad/s]', (1e-3, 10.0),
+                         False),
+    'ramp_amplitude_rate': ('Largest rate of change of amplitudes toward a goal [rad/s]',
+                            (1e-3, 10.0), False),
+    'ramp_spatial_frequency_rate': ('Largest rate of change of eta toward a goal [1/s]',
+                                    (1e-3, 10.0), False),
+    'ramp_temporal_frequency_rate': ('Largest rate of change of omega toward a goal [rad/s^2]',
+                                     (1e-3, 20.0), False),
+    'joint_position_limit': ('Commanded |theta| limit [rad]', (0.01, 3.14), False),
+    'joint_velocity_limit': ('Commanded |d theta / dt| limit [rad/s]', (0.01, 100.0), False),
+    'sigma_lower': ('Lower bound per shape parameter (empty: none)', None, False),
+    'sigma_upper': ('Upper bound per shape parameter (empty: none)', None, False),
+}
+
+
+def descriptor(name: str, default: Any) -> ParameterDescriptor:
+    """Descriptor for one key of the controller configuration.
+
+    :param name: parameter name.
+    :param default: its default value (decides integer or floating range).
+    :return: the descriptor with description, range and read-only flag.
+    """
+    text, bounds, read_only = SPECS.get(name, ('', None, False))
+    desc = ParameterDescriptor(description=text, read_only=read_only)
+    if bounds is not None and isinstance(default, bool):
+        return desc
+    if bounds is not None and isinstance(default, int):
+        desc.integer_range = [IntegerRange(from_value=int(bounds[0]), to_value=int(bounds[1]))]
+    elif bounds is not None and isinstance(default, float):
+        desc.floating_point_range = [FloatingPointRange(from_value=float(bounds[0]),
+                                                        to_value=float(bounds[1]))]
+    return desc
+
+
+def declare_all(node: Node, defaults: Mapping[str, Any]) -> Dict[str, Any]:
+    """Declare every key of `defaults` on `node` and return the values in force.
+
+    Empty list defaults are declared as double arrays, except for name lists.
+
+    :param node: the node.
+    :param defaults: parameter name -> default value.
+    :return: name -> value after overrides from the command line or YAML.
+    """
+    values = {}
+    for name, default in defaults.items():
+        if isinstance(default, list) and not default:
+            # An empty list says nothing of its element type: declare the type explicitly.
+            kind = Parameter.Type.STRING_ARRAY if name == 'compliant_parameters' else \
+                Parameter.Type.INTEGER_ARRAY if name == 'active_joints' else \
+                Parameter.Type.DOUBLE_ARRAY
+            node.declare_parameter(name, kind, descriptor(name, default))
+            try:
+                values[name] = list(node.get_parameter(name).value)
+            except ParameterUninitializedException:
+                values[name] = []
+        else:
+            node.declare_parameter(name, default, descriptor(name, default))
+            value = node.get_parameter(name).value
+            values[name] = list(value) if isinstance(value, (list, tuple)) or \
+                hasattr(value, 'tolist') else value
+    return values
