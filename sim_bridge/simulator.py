@@ -1,0 +1,424 @@
+"""PyBullet simulation of the series-elastic snake: physics, SEA modules and scripted pushes.
+
+No ROS here; :mod:`sim_bridge.bridge_node` only translates messages to and from this class.
+Determinism: :meth:`SnakeSimulator.reset` rebuilds the whole world, and every step issues the
+same PyBullet calls in the same order, so equal configurations give identical trajectories.
+"""
+
+from dataclasses import dataclass, field, replace
+import math
+from typing import Any, Iterable, List, Mapping, Optional, Sequence, Tuple
+
+import numpy as np
+import pybullet
+from pybullet_utils import bullet_client
+
+from .sea import SEAParams, SeriesElasticActuators
+from .snake import build_snake, joint_axes, joint_names, SnakeParams
+from .terrain import build_ground, build_pegs, Peg, pegs_from_config
+
+PUSH_MODES = ('flatten', 'world')
+
+# Within this distance [m] of the head-tail line a 'flatten' push fades out linearly, so it
+# does not flip direction every step once the body has been pushed straight.
+FLATTEN_DEADBAND = 0.005
+
+
+@dataclass(frozen=True)
+class Push:
+    """A scripted external force, like the experimenter's hand in the paper's Fig. 2.
+
+    :param links: body indices pushed (0 = head module ... n_joints = tail cap); each gets
+        the full ``force``.
+    :param start: start time [s, sim time], inclusive.
+    :param end: end time [s], exclusive.
+    :param force: magnitude per body [N].
+    :param mode: 'flatten': in the ground plane toward the straight line through the head and
+        tail bodies, recomputed every step; 'world': along the fixed ``direction``.
+    :param direction: world-frame direction for 'world' mode (normalised here).
+    :param ramp: rise and fall time [s] of a linear ramp at both ends (0: a step).
+    """
+
+    links: Tuple[int, ...]
+    start: float
+    end: float
+    force: float
+    mode: str = 'flatten'
+    direction: Tuple[float, float, float] = (0.0, 0.0, 0.0)
+    ramp: float = 0.0
+
+    def __post_init__(self) -> None:
+        """Normalise and check the fields."""
+        object.__setattr__(self, 'links', tuple(int(i) for i in self.links))
+        object.__setattr__(self, 'direction', tuple(float(v) for v in self.direction))
+        if not self.links:
+            raise ValueError('Push.links must not be empty')
+        if self.mode not in PUSH_MODES:
+            raise ValueError(f'Push.mode must be one of {PUSH_MODES}, got {self.mode!r}')
+        values = (self.start, self.end, self.force, self.ramp) + self.direction
+        if not all(math.isfinite(v) for v in values):
+            raise ValueError('Push values must be finite')
+        if self.end < self.start or self.force < 0.0 or self.ramp < 0.0:
+            raise ValueError('Push needs end >= start, force >= 0, ramp >= 0')
+        if len(self.direction) != 3:
+            raise ValueError('Push.direction needs 3 components')
+        if self.mode == 'world' and not np.linalg.norm(self.direction) > 0.0:
+            raise ValueError("a 'world' Push needs a non-zero direction")
+
+    def scale(self, t: float) -> float:
+        """Fraction of ``force`` applied at time ``t`` (0 outside [start, end)).
+
+        :param t: sim time [s].
+        :return: a value in [0, 1].
+        """
+        if not self.start <= t < self.end:
+            return 0.0
+        if self.ramp <= 0.0:
+            return 1.0
+        return min(1.0, (t - self.start) / self.ramp, (self.end - t) / self.ramp)
+
+
+def pushes_from_config(items: Iterable[Any]) -> List[Push]:
+    """Parse pushes from plain data (a list of mappings with the fields of :class:`Push`).
+
+    :param items: e.g. the result of ``yaml.safe_load`` on
+        ``[{links: [6, 7, 8], start: 1.0, end: 3.5, force: 1.5, mode: flatten}]``.
+    :return: the pushes.
+    :raises ValueError: on a malformed entry.
+    """
+    pushes = []
+    allowed = {'links', 'start', 'end', 'force', 'mode', 'direction', 'ramp'}
+    for i, item in enumerate(items or []):
+        try:
+            if not isinstance(item, Mapping):
+                raise ValueError('must be a mapping')
+            unknown = set(item) - allowed
+            if unknown:
+                raise ValueError(f'unknown keys {sorted(unknown)}')
+            kw = dict(item)
+            if isinstance(kw.get('links'), int):
+                kw['links'] = [kw['links']]
+            for key in ('start', 'end', 'force', 'ramp'):
+                if key in kw:
+                    kw[key] = float(kw[key])
+            pushes.append(Push(**kw))
+        except (TypeError, ValueError) as exc:
+            raise ValueError(f'push {i}: {exc}') from exc
+    return pushes
+
+
+@dataclass(frozen=True)
+class SimConfig:
+    """Everything that defines a simulation run.
+
+    :param physics_rate: physics steps per simulated second [Hz] (the SEA spring and damper
+        are integrated explicitly: keep it >= 500 Hz).
+    :param gravity: gravitational acceleration [m/s²], pointing to −z.
+    :param sea: SEA module parameters.
+    :param snake: geometry, mass and friction of the snake.
+    :param pushes: scripted external forces.
+    :param pegs: static cylinders on the ground.
+    :param peg_friction: lateral friction of the pegs (multiplied with the snake's).
+    :param initial_joint_positions: joint angles at reset [rad]; zeros when ``None``.
+    :param base_position: head module centre at reset [m]; on the ground at the origin when
+        ``None``.
+    :param base_yaw: heading of the head module at reset [rad].
+    :param fixed_base: weld the head module to the world.
+    :param gui: open the PyBullet GUI instead of DIRECT mode.
+    :param seed: seed of the sensor-noise generator.
+    :param solver_iterations: PyBullet constraint solver iterations.
+    """
+
+    physics_rate: float = 1000.0
+    gravity: float = 9.81
+    sea: SEAParams = field(default_factory=SEAParams)
+    snake: SnakeParams = field(default_factory=SnakeParams)
+    pushes: Tuple[Push, ...] = ()
+    pegs: Tuple[Peg, ...] = ()
+    peg_friction: float = 1.0
+    initial_joint_positions: Optional[Tuple[float, ...]] = None
+    base_position: Optional[Tuple[float, float, float]] = None
+    base_yaw: float = 0.0
+    fixed_base: bool = False
+    gui: bool = False
+    seed: int = 0
+    solver_iterations: int = 50
+
+    def __post_init__(self) -> None:
+        """Normalise sequences to tuples and check the rates."""
+        if not (math.isfinite(self.physics_rate) and self.physics_rate > 0.0):
+            raise ValueError('physics_rate must be finite and > 0')
+        object.__setattr__(self, 'pushes', tuple(self.pushes))
+        object.__setattr__(self, 'pegs', tuple(self.pegs))
+        if self.initial_joint_positions is not None:
+            q = tuple(float(v) for v in self.initial_joint_positions)
+            if len(q) != self.snake.n_joints or not all(math.isfinite(v) for v in q):
+                raise ValueError(f'initial_joint_positions needs {self.snake.n_joints} '
+                                 'finite values')
+            object.__setattr__(self, 'initial_joint_positions', q)
+        n_bodies = self.snake.n_bodies
+        for push in self.pushes:
+            if any(not 0 <= i < n_bodies for i in push.links):
+                raise ValueError(f'push links must be body indices in [0, {n_bodies - 1}]')
+
+
+class SnakeSimulator:
+    """The SEA snake in PyBullet, advanced in fixed physics steps.
+
+    :param config: the run's configuration.
+    """
+
+    def __init__(self, config: SimConfig = SimConfig()) -> None:
+        self.config = config
+        self.dt = 1.0 / config.physics_rate
+        self.n_joints = config.snake.n_joints
+        self.n_bodies = config.snake.n_bodies
+        self.joint_names = joint_names(self.n_joints)
+        self.masses = config.snake.body_masses
+        mode = pybullet.GUI if config.gui else pybullet.DIRECT
+        self._client = bullet_client.BulletClient(connection_mode=mode)
+        self.sea = SeriesElasticActuators(self.n_joints, config.sea, self.dt, config.seed)
+        # BulletClient builds a functools.partial on every attribute access; bind the
+        # functions of the per-step path once.
+        c = self._client
+        self._get_joint_states = c.getJointStates
+        self._set_joint_array = c.setJointMotorControlArray
+        self._get_link_states = c.getLinkStates
+        self._get_base = c.getBasePositionAndOrientation
+        self._apply_force = c.applyExternalForce
+        self._step_sim = c.stepSimulation
+        self._joint_idx = list(range(self.n_joints))
+        self._link_idx = list(range(self.n_bodies - 1))
+        self._steps = 0
+        self._push_magnitudes = np.zeros(len(config.pushes))
+        self._world_dirs = [np.asarray(p.direction) / np.linalg.norm(p.direction)
+                            if p.mode == 'world' else None for p in config.pushes]
+        self.body = -1
+        self.ground = -1
+        self.pegs: List[int] = []
+        self.reset()
+
+    # ----------------------------------------------------------------------------- setup
+    def reset(self, initial_joint_positions: Optional[Sequence[float]] = None,
+              base_position: Optional[Sequence[float]] = None,
+              base_yaw: Optional[float] = None) -> None:
+        """Rebuild the world and put the snake at rest; time restarts at 0.
+
+        The motors are placed at the initial joint angles and commanded to hold them.
+
+        :param initial_joint_positions: joint angles [rad]; the config's when ``None``.
+        :param base_position: head module centre [m]; the config's when ``None``.
+        :param base_yaw: heading of the head module [rad]; the config's when ``None``.
+        """
+        cfg = self.config
+        c = self._client
+        c.resetSimulation()
+        c.setPhysicsEngineParameter(fixedTimeStep=self.dt,
+                                    numSolverIterations=cfg.solver_iterations,
+                                    deterministicOverlappingPairs=1)
+        c.setGravity(0.0, 0.0, -cfg.gravity)
+        self.ground = build_ground(c)
+        self.pegs = build_pegs(c, cfg.pegs, cfg.peg_friction)
+        q0 = initial_joint_positions
+        if q0 is None:
+            q0 = cfg.initial_joint_positions
+        q0 = np.zeros(self.n_joints) if q0 is None else np.asarray(q0, dtype=float)
+        if q0.shape != (self.n_joints,) or not np.all(np.isfinite(q0)):
+            raise ValueError(f'initial_joint_positions needs {self.n_joints} finite values')
+        pos = base_position if base_position is not None else cfg.base_position
+        if pos is None:
+            # Half a millimetre of clearance so the first contact is not a penetration.
+            pos = (0.0, 0.0, cfg.snake.module_radius + 5e-4)
+        yaw = cfg.base_yaw if base_yaw is None else float(base_yaw)
+        orn = c.getQuaternionFromEuler([0.0, 0.0, yaw])
+        self.body = build_snake(c, cfg.snake, pos, orn, fixed_base=cfg.fixed_base,
+                                visual=cfg.gui)
+        for j, angle in enumerate(q0):
+            c.resetJointState(self.body, j, float(angle), 0.0)
+        self.sea.reset(q0)
+        self._steps = 0
+        self._push_magnitudes[:] = 0.0
+
+    def close(self) -> None:
+        """Disconnect from PyBullet."""
+        if self._client is not None:
+            try:
+                self._client.disconnect()
+            except pybullet.error:
+                pass
+            self._client = None
+
+    def __enter__(self) -> 'SnakeSimulator':
+        """Use as a context manager that closes the client."""
+        return self
+
+    def __exit__(self, *exc) -> None:
+        """Close the client."""
+        self.close()
+
+    @property
+    def client(self) -> bullet_client.BulletClient:
+        """The PyBullet client, for terrains and probes that this class does not cover."""
+        return self._client
+
+    # ----------------------------------------------------------------------------- stepping
+    def set_command(self, positions: Sequence[float]) -> None:
+        """Set the commanded joint angles (held until the next call).
+
+        :param positions: one angle per joint, head first [rad]; clipped to the joint limit.
+        :raises ValueError: on a wrong length or a non-finite value.
+        """
+        self.sea.set_command(positions)
+
+    def step(self, n_substeps: int = 1) -> None:
+        """Advance the physics by ``n_substeps`` fixed steps.
+
+        :param n_substeps: number of physics steps.
+        """
+        body, idx, n = self.body, self._joint_idx, self.n_joints
+        for _ in range(n_substeps):
+            states = self._get_joint_states(body, idx)
+            q = np.fromiter((s[0] for s in states), float, n)
+            qd = np.fromiter((s[1] for s in states), float, n)
+            tau = self.sea.update(q, qd)
+            self._set_joint_array(body, idx, pybullet.TORQUE_CONTROL, forces=tau.tolist())
+            if self.config.pushes:
+                self._apply_pushes(self._steps * self.dt)
+            self._step_sim()
+            self._steps += 1
+
+    def _apply_pushes(self, t: float) -> None:
+        scales = [p.scale(t) for p in self.config.pushes]
+        self._push_magnitudes[:] = 0.0
+        if not any(scales):
+            return
+        com, _ = self.body_poses()
+        head, tail = com[0, :2], com[-1, :2]
+        axis = tail - head
+        axis_len = np.linalg.norm(axis)
+        for i, (push, scale) in enumerate(zip(self.config.pushes, scales)):
+            if scale == 0.0:
+                continue
+            links = np.asarray(push.links)
+            if push.mode == 'world':
+                forces = np.tile(self._world_dirs[i] * push.force * scale, (len(links), 1))
+            else:
+                if axis_len < 1e-6:
+                    continue  # head on tail: no line to flatten toward
+                u = axis / axis_len
+                rel = com[links, :2] - head
+                # Vector from each body to its foot on the head-tail line.
+                to_line = rel @ u[:, None] * u[None, :] - rel
+                dist = np.linalg.norm(to_line, axis=1)
+                gain = push.force * scale * np.minimum(dist / FLATTEN_DEADBAND, 1.0)
+                forces = np.zeros((len(links), 3))
+                nz = dist > 0.0
+                forces[nz, :2] = to_line[nz] * (gain[nz] / dist[nz])[:, None]
+            for link, f, p in zip(links, forces, com[links]):
+                self._apply_force(self.body, int(link) - 1, f.tolist(), p.tolist(),
+                                  pybullet.WORLD_FRAME)
+            self._push_magnitudes[i] = float(np.linalg.norm(forces, axis=1).sum())
+
+    # ----------------------------------------------------------------------------- reading
+    @property
+    def time(self) -> float:
+        """Simulated time [s]."""
+        return self._steps * self.dt
+
+    @property
+    def time_ns(self) -> int:
+        """Simulated time [ns], exact for rates that divide 1e9 (use it for stamps)."""
+        return int(round(self._steps * 1e9 / self.config.physics_rate))
+
+    @property
+    def steps(self) -> int:
+        """Physics steps taken since the last reset."""
+        return self._steps
+
+    def joint_state(self) -> Tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Joint angles [rad], velocities [rad/s] and reported efforts [N·m], head first.
+
+        The effort is the spring torque k·(θ_m − θ_j) as the module measures it (plus the
+        configured sensor bias and noise). It is the torque the spring exerts on the joint's
+        child side, so an external load that pushes the joint toward −θ gives a positive
+        effort.
+
+        :return: three arrays of length n_joints.
+        """
+        states = self._get_joint_states(self.body, self._joint_idx)
+        q = np.fromiter((s[0] for s in states), float, self.n_joints)
+        qd = np.fromiter((s[1] for s in states), float, self.n_joints)
+        return q, qd, self.sea.measured_effort(q)
+
+    def body_poses(self) -> Tuple[np.ndarray, np.ndarray]:
+        """Centre-of-mass positions and orientations of all bodies, head first.
+
+        :return: positions (n_bodies, 3) [m] and quaternions (n_bodies, 4) (x, y, z, w).
+        """
+        base_pos, base_orn = self._get_base(self.body)
+        links = self._get_link_states(self.body, self._link_idx, computeForwardKinematics=1)
+        pos = np.array([base_pos] + [s[0] for s in links])
+        orn = np.array([base_orn] + [s[1] for s in links])
+        return pos, orn
+
+    def joint_frames(self) -> Tuple[np.ndarray, np.ndarray]:
+        """World positions and rotation axes of the joints (ground truth for lever arms).
+
+        :return: positions (n_joints, 3) [m] and unit axes (n_joints, 3), head first.
+        """
+        links = self._get_link_states(self.body, self._link_idx, computeForwardKinematics=1)
+        pos = np.array([s[4] for s in links])
+        quat = np.array([s[5] for s in links])
+        return pos, _rotate(quat, joint_axes(self.n_joints))
+
+    def link_positions(self) -> np.ndarray:
+        """Centre-of-mass positions of all bodies, head first.
+
+        :return: array (n_bodies, 3) [m]; row 0 the head module, the last row the tail cap.
+        """
+        return self.body_poses()[0]
+
+    def base_pose(self) -> Tuple[np.ndarray, np.ndarray]:
+        """Pose of the head module.
+
+        :return: position (3,) [m] and quaternion (4,) (x, y, z, w).
+        """
+        pos, orn = self._get_base(self.body)
+        return np.array(pos), np.array(orn)
+
+    def external_force(self) -> Tuple[float, np.ndarray]:
+        """Magnitude of the scripted forces applied in the last step.
+
+        :return: total over all pushes and bodies [N], and the sum per push [N].
+        """
+        return float(self._push_magnitudes.sum()), self._push_magnitudes.copy()
+
+
+def _rotate(quat: np.ndarray, vec: np.ndarray) -> np.ndarray:
+    """Rotate rows of ``vec`` by the rows of ``quat`` (x, y, z, w)."""
+    u, w = quat[:, :3], quat[:, 3:4]
+    t = 2.0 * np.cross(u, vec)
+    return vec + w * t + np.cross(u, t)
+
+
+def config_from_dict(data: Mapping[str, Any]) -> SimConfig:
+    """Build a :class:`SimConfig` from plain nested data (e.g. a YAML file).
+
+    Keys are the fields of :class:`SimConfig`; ``sea`` and ``snake`` are mappings of the
+    fields of :class:`SEAParams` and :class:`SnakeParams`; ``pushes`` and ``pegs`` are lists
+    as accepted by :func:`pushes_from_config` and :func:`pegs_from_config`.
+
+    :param data: the mapping.
+    :return: the configuration.
+    :raises ValueError: on unknown keys or bad values.
+    """
+    data = dict(data)
+    kw = {}
+    kw['pushes'] = pushes_from_config(data.pop('pushes', None) or [])
+    kw['pegs'] = pegs_from_config(data.pop('pegs', None) or [])
+    try:
+        kw['sea'] = replace(SEAParams(), **(data.pop('sea', None) or {}))
+        kw['snake'] = replace(SnakeParams(), **(data.pop('snake', None) or {}))
+        return SimConfig(**kw, **data)
+    except TypeError as exc:
+        raise ValueError(str(exc)) from exc

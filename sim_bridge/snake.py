@@ -1,0 +1,228 @@
+"""Procedural model of the 18-module series-elastic snake, built with ``createMultiBody``.
+
+Layout (``N`` = ``n_joints``, 18 by default, head first)::
+
+    body 0        body 1        ...   body N-1       body N
+    [module 1]-j1-[module 2]-j2- ... -[module N]-jN-(tail cap)
+
+There are N modules and N joints, as in the paper: the actuator of module i drives joint i,
+whose output is the next module (or, for the last one, a small tail cap). So the robot has
+N + 1 bodies. Body 0 (the head module) is the PyBullet base; body b >= 1 is PyBullet link
+``b - 1``, which is also the child link of joint b (joint index ``b - 1``).
+
+Frames: in the straight pose the head points along the base's +x, the body extends toward
+−x, +z is up. Odd joints (1, 3, ...) rotate about the local +z axis (yaw, in the ground plane),
+even joints about the local +y axis (pitch, out of the plane). A positive angle rotates the
+tail side counter-clockwise about that axis: for a yaw joint it swings the tail toward −y,
+for a pitch joint it lifts the tail.
+
+Collision shapes are capsules along the body axis. Self-collision is off by default (adjacent
+capsules overlap at the joint by construction; non-adjacent collisions can be enabled).
+"""
+
+from dataclasses import dataclass
+import math
+from typing import List, Sequence, Tuple
+
+import numpy as np
+import pybullet
+
+FRICTION_MODES = ('isotropic', 'anisotropic')
+
+
+@dataclass(frozen=True)
+class SnakeParams:
+    """Geometry, mass and contact parameters of the snake.
+
+    Friction in Bullet is the product of the two bodies' coefficients; the ground and pegs are
+    given 1.0 so that the values below are the effective link-ground coefficients.
+
+    :param n_joints: number of modules = number of joints.
+    :param module_length: length of one module along the body [m].
+    :param module_radius: radius of the capsule [m].
+    :param module_mass: mass of one module [kg].
+    :param cap_radius: radius of the spherical tail cap [m].
+    :param cap_mass: mass of the tail cap [kg] (an estimate, the tether connector).
+    :param friction_mode: 'isotropic' (braided sleeve: no progress on open ground) or
+        'anisotropic' (low friction along the body axis, high sideways).
+    :param friction: isotropic Coulomb coefficient.
+    :param friction_axial: anisotropic mode: nominal coefficient along the body axis.
+    :param friction_lateral: anisotropic mode: nominal coefficient sideways (and vertical).
+    :param self_collision: collide non-adjacent bodies with each other.
+    """
+
+    n_joints: int = 18
+    module_length: float = 0.064
+    module_radius: float = 0.025
+    module_mass: float = 0.2
+    cap_radius: float = 0.025
+    cap_mass: float = 0.1
+    friction_mode: str = 'isotropic'
+    friction: float = 0.2
+    friction_axial: float = 0.1
+    friction_lateral: float = 0.6
+    self_collision: bool = False
+
+    def __post_init__(self) -> None:
+        """Reject impossible values."""
+        if self.n_joints < 1:
+            raise ValueError('n_joints must be >= 1')
+        for name in ('module_length', 'module_radius', 'module_mass', 'cap_radius', 'cap_mass'):
+            if not getattr(self, name) > 0.0:
+                raise ValueError(f'SnakeParams.{name} must be > 0')
+        if self.module_length < 2 * self.module_radius:
+            raise ValueError('module_length must be >= 2 * module_radius (capsule)')
+        if self.friction_mode not in FRICTION_MODES:
+            raise ValueError(f'friction_mode must be one of {FRICTION_MODES}, '
+                             f'got {self.friction_mode!r}')
+        for name in ('friction', 'friction_axial', 'friction_lateral'):
+            if not getattr(self, name) >= 0.0:
+                raise ValueError(f'SnakeParams.{name} must be >= 0')
+
+    @property
+    def n_bodies(self) -> int:
+        """Number of rigid bodies: the modules plus the tail cap."""
+        return self.n_joints + 1
+
+    @property
+    def body_masses(self) -> np.ndarray:
+        """Mass of every body, head first [kg]."""
+        return np.array([self.module_mass] * self.n_joints + [self.cap_mass])
+
+    @property
+    def length(self) -> float:
+        """Total length of the straight snake, head tip to tail tip [m]."""
+        return self.n_joints * self.module_length + 2 * self.cap_radius
+
+
+def joint_names(n_joints: int = 18) -> List[str]:
+    """Joint names ``joint_01`` ... head first.
+
+    :param n_joints: number of joints.
+    :return: the names.
+    """
+    return [f'joint_{i:02d}' for i in range(1, n_joints + 1)]
+
+
+def joint_axes(n_joints: int = 18) -> np.ndarray:
+    """Rotation axis of every joint in its child's frame: odd joints z (yaw), even y (pitch).
+
+    :param n_joints: number of joints.
+    :return: array (n_joints, 3).
+    """
+    axes = np.zeros((n_joints, 3))
+    axes[0::2, 2] = 1.0
+    axes[1::2, 1] = 1.0
+    return axes
+
+
+def build_snake(client, params: SnakeParams, base_position: Sequence[float],
+                base_orientation: Sequence[float] = (0.0, 0.0, 0.0, 1.0),
+                fixed_base: bool = False, visual: bool = False) -> int:
+    """Create the snake in a PyBullet client.
+
+    :param client: a ``BulletClient`` (or the ``pybullet`` module).
+    :param params: snake parameters.
+    :param base_position: world position of the head module's centre [m].
+    :param base_orientation: world orientation of the head module (x, y, z, w).
+    :param fixed_base: weld the head module to the world (cantilever experiments).
+    :param visual: also create visual shapes (only useful with the GUI).
+    :return: the body unique id.
+    """
+    n = params.n_joints
+    length, radius = params.module_length, params.module_radius
+    along_x = client.getQuaternionFromEuler([0.0, math.pi / 2, 0.0])
+    capsule = dict(shapeType=pybullet.GEOM_CAPSULE, radius=radius,
+                   height=length - 2 * radius)
+    # The base frame sits at the head module's centre; each link frame sits at its joint, so
+    # module and cap geometry are offset backwards from it.
+    base_col = client.createCollisionShape(**capsule, collisionFrameOrientation=along_x)
+    link_col = client.createCollisionShape(**capsule, collisionFramePosition=[-length / 2, 0, 0],
+                                           collisionFrameOrientation=along_x)
+    cap_col = client.createCollisionShape(pybullet.GEOM_SPHERE, radius=params.cap_radius,
+                                          collisionFramePosition=[-params.cap_radius, 0, 0])
+    base_vis = link_vis = cap_vis = -1
+    if visual:
+        vis_capsule = dict(shapeType=pybullet.GEOM_CAPSULE, radius=radius,
+                           length=length - 2 * radius)
+        base_vis = client.createVisualShape(**vis_capsule,
+                                            visualFrameOrientation=along_x,
+                                            rgbaColor=[0.9, 0.2, 0.1, 1])
+        link_vis = client.createVisualShape(**vis_capsule,
+                                            visualFramePosition=[-length / 2, 0, 0],
+                                            visualFrameOrientation=along_x,
+                                            rgbaColor=[0.2, 0.3, 0.8, 1])
+        cap_vis = client.createVisualShape(pybullet.GEOM_SPHERE, radius=params.cap_radius,
+                                           visualFramePosition=[-params.cap_radius, 0, 0],
+                                           rgbaColor=[0.3, 0.3, 0.3, 1])
+    masses, cols, vis, positions, inertial = [], [], [], [], []
+    for k in range(n):
+        is_cap = k == n - 1
+        masses.append(params.cap_mass if is_cap else params.module_mass)
+        cols.append(cap_col if is_cap else link_col)
+        vis.append(cap_vis if is_cap else link_vis)
+        # Link positions are relative to the parent's link frame: the base frame is at the head
+        # module's centre, the others at their (front) joint.
+        positions.append([-length / 2 if k == 0 else -length, 0.0, 0.0])
+        inertial.append([-(params.cap_radius if is_cap else length / 2), 0.0, 0.0])
+    # A zero base mass makes PyBullet treat the base as welded to the world.
+    flags = 0
+    if params.self_collision:
+        flags = (pybullet.URDF_USE_SELF_COLLISION
+                 | pybullet.URDF_USE_SELF_COLLISION_EXCLUDE_ALL_PARENTS)
+    body = client.createMultiBody(
+        baseMass=0.0 if fixed_base else params.module_mass,
+        baseCollisionShapeIndex=base_col,
+        baseVisualShapeIndex=base_vis,
+        basePosition=list(base_position),
+        baseOrientation=list(base_orientation),
+        linkMasses=masses,
+        linkCollisionShapeIndices=cols,
+        linkVisualShapeIndices=vis,
+        linkPositions=positions,
+        linkOrientations=[[0, 0, 0, 1]] * n,
+        linkInertialFramePositions=inertial,
+        linkInertialFrameOrientations=[[0, 0, 0, 1]] * n,
+        linkParentIndices=list(range(n)),
+        linkJointTypes=[pybullet.JOINT_REVOLUTE] * n,
+        linkJointAxis=joint_axes(n).tolist(),
+        flags=flags,
+    )
+    _set_friction(client, body, params)
+    indices = list(range(n))
+    # PyBullet drives revolute joints with a velocity motor by default; it would hold the
+    # joints rigidly and hide the spring, so switch it off before using TORQUE_CONTROL.
+    client.setJointMotorControlArray(body, indices, pybullet.VELOCITY_CONTROL,
+                                     forces=[0.0] * n)
+    return body
+
+
+def _set_friction(client, body: int, params: SnakeParams) -> None:
+    for link in range(-1, params.n_joints):
+        if params.friction_mode == 'isotropic':
+            client.changeDynamics(body, link, lateralFriction=params.friction,
+                                  anisotropicFriction=[1.0, 1.0, 1.0])
+        else:
+            lateral = max(params.friction_lateral, 1e-9)
+            # Bullet scales the friction directions in the link's inertial frame, whose x is
+            # the body axis.
+            client.changeDynamics(body, link, lateralFriction=lateral,
+                                  anisotropicFriction=[params.friction_axial / lateral, 1.0, 1.0])
+
+
+def straight_body_positions(params: SnakeParams, base_position: Sequence[float],
+                            yaw: float = 0.0) -> Tuple[np.ndarray, np.ndarray]:
+    """Centres of mass and joint positions of the straight snake lying along its heading.
+
+    :param params: snake parameters.
+    :param base_position: head module centre [m].
+    :param yaw: heading of the head about world z [rad].
+    :return: (body COMs (n_bodies, 3), joint positions (n_joints, 3)).
+    """
+    n, length = params.n_joints, params.module_length
+    back = -np.arange(n + 1, dtype=float) * length
+    back[-1] = -(n - 0.5) * length - params.cap_radius
+    joints = -(np.arange(n, dtype=float) + 0.5) * length
+    heading = np.array([math.cos(yaw), math.sin(yaw), 0.0])
+    base = np.asarray(base_position, dtype=float)
+    return base + back[:, None] * heading, base + joints[:, None] * heading

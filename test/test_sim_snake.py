@@ -1,0 +1,230 @@
+"""Physics tests of the simulated SEA snake (PyBullet DIRECT, no ROS)."""
+
+import numpy as np
+import pytest
+
+from sim_bridge.sea import SEAParams
+from sim_bridge.simulator import (config_from_dict, Push, pushes_from_config, SimConfig,
+                                  SnakeSimulator)
+from sim_bridge.snake import joint_names, SnakeParams, straight_body_positions
+from sim_bridge.terrain import Peg
+
+G = 9.81
+K = SEAParams().stiffness
+
+
+@pytest.fixture
+def sim():
+    s = SnakeSimulator()
+    yield s
+    s.close()
+
+
+def c_shape(curvature: float = 0.25) -> np.ndarray:
+    """All in-plane joints bent the same way: a C the head-tail chord cuts across."""
+    q = np.zeros(18)
+    q[0::2] = curvature
+    return q
+
+
+def test_structure(sim):
+    assert sim.n_joints == 18 and sim.n_bodies == 19
+    assert sim.joint_names == joint_names() == [f'joint_{i:02d}' for i in range(1, 19)]
+    assert sim.client.getNumJoints(sim.body) == 18
+    _, axes = sim.joint_frames()
+    # Odd joints (joint_01, ...) yaw about world z, even joints pitch about a horizontal axis.
+    assert np.allclose(np.abs(axes[0::2, 2]), 1.0)
+    assert np.allclose(axes[1::2, 2], 0.0)
+    com, _ = straight_body_positions(SnakeParams(), sim.base_pose()[0])
+    assert np.allclose(sim.link_positions(), com, atol=1e-6)
+    assert sim.masses.sum() == pytest.approx(18 * 0.2 + 0.1)
+
+
+def test_rest_stays_at_rest(sim):
+    head0 = sim.base_pose()[0]
+    sim.step(1000)
+    q, qd, e = sim.joint_state()
+    assert np.all(np.abs(q) < 1e-3)
+    assert np.all(np.abs(qd) < 1e-2)
+    assert np.all(np.abs(e) < 0.01)
+    assert np.linalg.norm(sim.base_pose()[0] - head0) < 1e-3
+    assert sim.time == pytest.approx(1.0)
+    assert sim.time_ns == 1_000_000_000
+
+
+def test_effort_is_spring_torque_exactly(sim):
+    sim.set_command(c_shape(0.3))
+    sim.step(137)
+    q, _, e = sim.joint_state()
+    assert np.array_equal(e, K * (sim.sea.motor_positions - q))
+
+
+def test_constant_command_reached_within_one_second(sim):
+    cmd = np.zeros(18)
+    cmd[0::2] = 0.5 * np.sin(np.arange(9))
+    sim.set_command(cmd)
+    sim.step(1000)
+    q, _, e = sim.joint_state()
+    assert np.allclose(sim.sea.motor_positions, cmd, atol=1e-6)
+    # What is left is the spring deflection under friction and weight, nothing else.
+    assert np.allclose(q, cmd - e / K, atol=1e-9)
+    assert np.all(np.abs(q - cmd) < 0.06)
+
+
+def _static_efforts(sim: SnakeSimulator, seconds: float, window: float = 0.5):
+    n = int(round(seconds / sim.dt))
+    w = int(round(window / sim.dt))
+    sim.step(n - w)
+    acc = []
+    for _ in range(w // 10):
+        sim.step(10)
+        acc.append(sim.joint_state()[2])
+    return np.mean(acc, axis=0)
+
+
+def _expected_torques(sim: SnakeSimulator, forces: np.ndarray) -> np.ndarray:
+    """−(moment about each joint axis of the forces on the bodies behind it)."""
+    com = sim.link_positions()
+    jpos, axes = sim.joint_frames()
+    out = np.zeros(sim.n_joints)
+    for j in range(sim.n_joints):
+        r = com[j + 1:] - jpos[j]
+        out[j] = -np.sum(np.cross(r, forces[j + 1:]) @ axes[j])
+    return out
+
+
+def test_cantilever_gravity_matches_lever_arm():
+    cfg = SimConfig(snake=SnakeParams(n_joints=4), fixed_base=True, base_position=(0, 0, 0.5))
+    with SnakeSimulator(cfg) as sim:
+        effort = _static_efforts(sim, 2.0)
+        forces = np.zeros((sim.n_bodies, 3))
+        forces[:, 2] = -sim.masses * G
+        expected = _expected_torques(sim, forces)
+    pitch = [1, 3]  # joint_02 and joint_04 carry the weight
+    assert np.all(expected[pitch] > 0.02)  # weight pushes the tail down, the spring holds up
+    assert effort[pitch] == pytest.approx(expected[pitch], rel=0.05)
+    assert np.all(np.abs(effort[[0, 2]]) < 1e-3)
+
+
+def test_known_force_at_known_lever_arm():
+    force = 0.6
+    push = Push(links=[4], start=0.0, end=10.0, force=force, mode='world',
+                direction=(0.0, 1.0, 0.0))
+    cfg = SimConfig(snake=SnakeParams(n_joints=4), fixed_base=True, gravity=0.0,
+                    base_position=(0, 0, 0.5), pushes=[push])
+    with SnakeSimulator(cfg) as sim:
+        effort = _static_efforts(sim, 3.0)
+        forces = np.zeros((sim.n_bodies, 3))
+        forces[4] = [0.0, force, 0.0]
+        expected = _expected_torques(sim, forces)
+        assert sim.external_force()[0] == pytest.approx(force)
+    yaw = [0, 2]
+    # +y on a tail that points to −x turns it clockwise, i.e. toward −θ: the effort is > 0.
+    assert np.all(expected[yaw] > 0.05)
+    assert effort[yaw] == pytest.approx(expected[yaw], rel=0.05)
+
+
+def test_flatten_push_reduces_curvature_with_expected_sign():
+    q0 = c_shape(0.25)
+    push = Push(links=range(7, 12), start=0.5, end=2.0, force=1.5, mode='flatten', ramp=0.1)
+    cfg = SimConfig(initial_joint_positions=q0, pushes=[push])
+    with SnakeSimulator(cfg) as sim:
+        sim.step(500)
+        q_before = sim.joint_state()[0]
+        sim.step(1000)
+        q_push, _, e_push = sim.joint_state()
+        total, per_push = sim.external_force()
+        sim.step(600)
+        after = sim.external_force()[0]
+    mid = np.array([6, 8, 10])  # in-plane joints under the pushed bodies
+    assert np.all(np.abs(q_push[mid]) < np.abs(q_before[mid]) - 0.03)
+    # The environment pushes the joints toward 0, so the spring pulls toward the command.
+    assert np.all(np.sign(e_push[mid]) == np.sign(q0[mid]))
+    assert np.all(e_push[mid] > 0.2)
+    assert total == pytest.approx(5 * 1.5) and per_push[0] == pytest.approx(total)
+    assert after == 0.0
+
+
+def _run(cfg: SimConfig, steps: int = 800):
+    traj = []
+    with SnakeSimulator(cfg) as sim:
+        for k in range(steps // 20):
+            if k == 10:
+                sim.set_command(c_shape(0.4))
+            sim.step(20)
+            traj.append(np.concatenate(sim.joint_state() + (sim.link_positions().ravel(),)))
+    return np.array(traj)
+
+
+def test_same_config_gives_identical_trajectories():
+    cfg = SimConfig(initial_joint_positions=c_shape(0.2), seed=7,
+                    sea=SEAParams(effort_noise_std=0.02),
+                    pushes=[Push(links=[5, 6], start=0.2, end=0.6, force=1.0)],
+                    pegs=[Peg(-0.5, 0.12, 0.02)])
+    a, b = _run(cfg), _run(cfg)
+    assert np.array_equal(a, b)
+    # And reset() really restarts.
+    with SnakeSimulator(cfg) as sim:
+        sim.step(300)
+        sim.reset()
+        sim2 = _run(cfg, 20)
+        sim.step(20)
+        assert np.array_equal(sim.joint_state()[0], sim2[0][:18])
+
+
+def test_anisotropic_friction_allows_open_ground_progress():
+    s = np.arange(9) * 2 * 0.064
+    progress = {}
+    for mode in ('isotropic', 'anisotropic'):
+        with SnakeSimulator(SimConfig(snake=SnakeParams(friction_mode=mode))) as sim:
+            start = sim.link_positions().mean(axis=0)
+            for _ in range(250):
+                cmd = np.zeros(18)
+                cmd[0::2] = 0.7 * np.sin(2 * np.pi * 1.5 * s / 1.152 - 2 * np.pi * sim.time)
+                sim.set_command(cmd)
+                sim.step(10)
+            progress[mode] = (sim.link_positions().mean(axis=0) - start)[0]
+    assert progress['anisotropic'] > 0.5
+    assert abs(progress['isotropic']) < 0.1
+
+
+def test_pegs_block_the_body():
+    # A peg just beside module 10: a world push into it must be stopped by the peg.
+    peg = Peg(x=-0.576, y=0.06, radius=0.03)
+    push = Push(links=[9], start=0.0, end=1.0, force=3.0, mode='world', direction=(0, 1, 0))
+    with SnakeSimulator(SimConfig(pegs=[peg], pushes=[push])) as sim:
+        sim.step(1000)
+        y = sim.link_positions()[9, 1]
+    assert y < 0.06 - 0.03 - 0.025 + 2e-3
+
+
+def test_config_from_dict_and_push_parsing():
+    cfg = config_from_dict({
+        'physics_rate': 500.0,
+        'sea': {'stiffness': 6.0},
+        'snake': {'friction_mode': 'anisotropic'},
+        'pushes': [{'links': 3, 'start': 1, 'end': 2, 'force': 1, 'mode': 'world',
+                    'direction': [0, 0, -1]}],
+        'pegs': [[0.1, 0.2, 0.03], {'x': 0.3, 'y': 0.0, 'radius': 0.02}],
+    })
+    assert cfg.physics_rate == 500.0 and cfg.sea.stiffness == 6.0
+    assert cfg.snake.friction_mode == 'anisotropic'
+    assert cfg.pushes[0].links == (3,) and cfg.pushes[0].scale(1.5) == 1.0
+    assert cfg.pushes[0].scale(2.0) == 0.0
+    assert cfg.pegs[1].radius == 0.02
+    for bad in ({'sea': {'nope': 1}}, {'nope': 1}, {'pushes': [{'links': [1]}]},
+                {'pushes': [{'links': [30], 'start': 0, 'end': 1, 'force': 1}]},
+                {'initial_joint_positions': [0.0] * 3}, {'pegs': [[0, 0, -1]]}):
+        with pytest.raises(ValueError):
+            config_from_dict(bad)
+    ramp = pushes_from_config([{'links': [1], 'start': 1, 'end': 2, 'force': 2, 'ramp': 0.5}])[0]
+    assert ramp.scale(1.25) == pytest.approx(0.5) and ramp.scale(1.9) == pytest.approx(0.2)
+
+
+def test_bad_command_rejected_and_previous_kept(sim):
+    sim.set_command(c_shape(0.1))
+    with pytest.raises(ValueError):
+        sim.set_command([np.nan] * 18)
+    with pytest.raises(ValueError):
+        sim.set_command([0.0] * 17)
+    assert np.allclose(sim.sea.command, c_shape(0.1))
