@@ -1,0 +1,162 @@
+"""The controller node across processes: commands, bad input, goals, clean exit."""
+
+import time
+
+import numpy as np
+import pytest
+
+rclpy = pytest.importorskip('rclpy')
+from rclpy.node import Node  # noqa: E402
+from sensor_msgs.msg import JointState  # noqa: E402
+from shape_compliance_msgs.msg import GaitGoal, GaitGoalStatus, ShapeState  # noqa: E402
+from std_msgs.msg import Float64MultiArray  # noqa: E402
+
+from shape_compliance.experiments.launch import executable, ProcessGroup  # noqa: E402
+
+NAMES = [f'joint_{i:02d}' for i in range(1, 19)]
+CONFIG = 'config/fig2_whole_body.yaml'
+
+
+class Probe:
+    """A test-side node that feeds the controller and records what it says."""
+
+    def __init__(self):
+        self.context = rclpy.Context()
+        rclpy.init(context=self.context)
+        self.node = Node('probe', context=self.context)
+        self.commands, self.arrays, self.states, self.status = [], [], [], []
+        n = self.node
+        n.create_subscription(JointState, '/shape_controller/joint_commands',
+                              self.commands.append, 100)
+        n.create_subscription(Float64MultiArray, '/shape_controller/commands',
+                              self.arrays.append, 100)
+        n.create_subscription(ShapeState, '/shape_controller/shape_state', self.states.append, 100)
+        n.create_subscription(GaitGoalStatus, '/shape_controller/gait_goal_status',
+                              self.status.append, 10)
+        self.joints = n.create_publisher(JointState, '/joint_states', 100)
+        self.goals = n.create_publisher(GaitGoal, '/shape_controller/gait_goal', 10)
+        self.executor = rclpy.executors.SingleThreadedExecutor(context=self.context)
+        self.executor.add_node(n)
+
+    def spin(self, seconds, publish=None):
+        end = time.monotonic() + seconds
+        while time.monotonic() < end:
+            if publish is not None:
+                publish()
+            self.executor.spin_once(timeout_sec=0.005)
+
+    def wait_for(self, predicate, timeout, publish=None):
+        end = time.monotonic() + timeout
+        while time.monotonic() < end and not predicate():
+            if publish is not None:
+                publish()
+            self.executor.spin_once(timeout_sec=0.005)
+        return predicate()
+
+    def close(self):
+        self.executor.shutdown()
+        self.node.destroy_node()
+        rclpy.shutdown(context=self.context)
+
+
+def good_state(effort=0.0):
+    return JointState(name=NAMES, position=[0.0] * 18, velocity=[0.0] * 18,
+                      effort=[float(effort)] * 18)
+
+
+@pytest.fixture
+def controller(ros_env, tmp_path):
+    with ProcessGroup(ros_env, tmp_path) as group:
+        group.start('controller', [executable('controller'), '--ros-args',
+                                   '--params-file', CONFIG, '-p', 'rate:=200.0'])
+        probe = Probe()
+        try:
+            yield group, probe
+        finally:
+            probe.close()
+
+
+def test_commands_follow_the_shape_and_bad_input_is_rejected(controller):
+    group, probe = controller
+    pub = probe.joints
+    assert probe.wait_for(lambda: len(probe.states) > 20, 15.0,
+                          lambda: pub.publish(good_state())), group.log('controller')
+    first = probe.commands[-1]
+    assert list(first.name) == NAMES
+    assert len(probe.arrays[-1].data) == 18
+    nominal = np.asarray(probe.states[-1].nominal)
+
+    bad = [JointState(name=NAMES[:-1], position=[0.0] * 17, velocity=[0.0] * 17,
+                      effort=[5.0] * 17),                                      # missing name
+           JointState(name=NAMES[:-1] + ['intruder'], position=[0.0] * 18,
+                      velocity=[0.0] * 18, effort=[5.0] * 18),                 # unknown name
+           JointState(name=NAMES, position=[0.0] * 18, effort=[5.0] * 17),    # lengths
+           JointState(name=NAMES[:1] * 18, position=[0.0] * 18, effort=[5.0] * 18),
+           JointState(name=NAMES, position=[0.0] * 18, effort=[float('nan')] * 18),
+           JointState(name=NAMES, position=[0.0] * 18, effort=[float('inf')] * 18)]
+    count = len(probe.states)
+
+    def publish_bad():
+        for msg in bad:
+            pub.publish(msg)
+
+    probe.spin(1.0, publish_bad)
+    assert len(probe.states) > count + 50          # still running
+    for state in probe.states[count:]:
+        assert np.allclose(state.desired, nominal, atol=1e-9), 'a bad message was integrated'
+    for cmd in probe.commands:
+        assert np.all(np.isfinite(cmd.position)) and np.all(np.abs(cmd.position) <= 1.57)
+    assert 'rejected joint state' in group.log('controller')
+
+    # A real torque pattern is integrated: the amplitude falls under a flattening load.
+    count = len(probe.states)
+    basis = np.sin(1.5 * np.linspace(0, 2 * np.pi, 18))
+    load = JointState(name=NAMES, position=[0.0] * 18, velocity=[0.0] * 18,
+                      effort=list(2.0 * basis))
+    probe.spin(1.0, lambda: pub.publish(load))
+    a_d = [np.hypot(s.desired[1], s.desired[2]) for s in probe.states[count:]]
+    assert a_d[-1] < np.hypot(nominal[1], nominal[2]) - 0.05
+
+
+def test_goals_are_checked_against_the_envelope(controller):
+    group, probe = controller
+    pub = probe.joints
+    assert probe.wait_for(lambda: len(probe.states) > 5, 15.0, lambda: pub.publish(good_state()))
+    probe.goals.publish(GaitGoal(amplitude=5.0, spatial_frequency=1.5))
+    assert probe.wait_for(lambda: len(probe.status) == 1, 5.0, lambda: pub.publish(good_state()))
+    assert not probe.status[0].accepted and 'amplitude' in probe.status[0].reason
+    probe.goals.publish(GaitGoal(amplitude=float('nan'), spatial_frequency=1.5))
+    probe.goals.publish(GaitGoal(amplitude=0.5, spatial_frequency=1.5, shape_family='windows'))
+    probe.goals.publish(GaitGoal(amplitude=0.5, spatial_frequency=1.5, temporal_frequency=50.0))
+    probe.goals.publish(GaitGoal(amplitude=0.5, spatial_frequency=1.5))
+    assert probe.wait_for(lambda: len(probe.status) == 5, 5.0, lambda: pub.publish(good_state()))
+    verdicts = [(s.accepted, s.reason) for s in probe.status]
+    assert [v[0] for v in verdicts] == [False, False, False, False, True], verdicts
+    assert 'non-finite' in verdicts[1][1] and 'family' in verdicts[2][1]
+    assert 'temporal_frequency' in verdicts[3][1]
+    # The accepted goal is ramped to (0.5 rad at 0.5 rad/s from 0.8 takes 0.6 s).
+    probe.spin(1.5, lambda: pub.publish(good_state()))
+    assert np.hypot(*probe.states[-1].nominal[1:]) == pytest.approx(0.5, abs=1e-6)
+    assert 'rejected gait goal' in group.log('controller')
+
+
+@pytest.mark.parametrize('sig', ['SIGINT', 'SIGTERM'])
+def test_clean_exit_on_signal(controller, sig):
+    import signal
+    group, probe = controller
+    assert probe.wait_for(lambda: len(probe.states) > 5, 15.0,
+                          lambda: probe.joints.publish(good_state()))
+    proc = group.procs['controller']
+    start = time.monotonic()
+    proc.send_signal(getattr(signal, sig))
+    code = proc.wait(timeout=5.0)
+    assert code == 0, group.log('controller')
+    assert time.monotonic() - start < 2.0
+
+
+def test_misconfiguration_fails_at_start_naming_the_parameter(ros_env, tmp_path):
+    with ProcessGroup(ros_env, tmp_path) as group:
+        group.start('controller', [executable('controller'), '--ros-args',
+                                   '-p', 'shape_family:=nonsense'])
+        assert group.wait('controller', 20.0) == 2
+        assert "parameter 'shape_family'" in group.log('controller')
