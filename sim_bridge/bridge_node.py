@@ -1,0 +1,422 @@
+"""ROS 2 node ``sim_bridge``: the simulated SEA snake behind ROS topics.
+
+Thin by design: it declares parameters, turns them into a :class:`SimConfig`, and translates
+messages; the physics is :class:`sim_bridge.simulator.SnakeSimulator`.
+
+Topics (defaults)::
+
+  sub  /shape_controller/joint_commands  sensor_msgs/JointState       θ_d by joint name [rad]
+  pub  /joint_states                     sensor_msgs/JointState       θ [rad], θ̇ [rad/s],
+                                                                      effort = k·(θ_m − θ) [N·m]
+  pub  /clock                            rosgraph_msgs/Clock          sim time, every tick
+  pub  /sim/body_poses                   geometry_msgs/PoseArray      19 body COM poses, 'world'
+  pub  /sim/external_force               std_msgs/Float64MultiArray   [total, per push...] [N]
+
+Commands are matched by name (unknown names ignored, joints not named keep their command); a
+message without names is taken as 18 positions head first. Non-finite values or a name/position
+length mismatch reject the whole message with a throttled warning.
+
+Pacing (``mode``):
+
+* ``realtime``: a wall-clock timer at ``publish_rate`` advances physics_rate/publish_rate steps
+  per tick, catching up at most 5 ticks at once (the rest is dropped: sim time falls behind).
+* ``lockstep``: after publishing tick k (stamp t_k) the bridge waits for a command stamped t_k,
+  applies it and advances to tick k+1. After ``lockstep_timeout`` wall seconds it advances with
+  the last command and counts a miss. Until the first command arrives it republishes tick 0
+  every 50 ms, so the start order of the processes does not matter.
+
+``pushes`` and ``pegs`` are YAML strings (flow style fits on one line), e.g.::
+
+  pushes: "[{links: [3, 4, 5], start: 1.0, end: 3.5, force: 4.0, mode: flatten, ramp: 0.2},
+            {links: [9], start: 2, end: 3, force: 1, mode: world, direction: [0, 1, 0]}]"
+  pegs: "[{x: -0.3, y: 0.1, radius: 0.02}, [-0.6, -0.1, 0.02]]"
+
+Push ``links`` are body indices: 0 = head module (module 1) ... 17 = module 18, 18 = tail cap.
+"""
+
+from dataclasses import fields
+import math
+import sys
+import time
+from typing import Any, Dict, List, Optional, Sequence, Tuple
+
+from builtin_interfaces.msg import Time as TimeMsg
+from geometry_msgs.msg import Pose, PoseArray
+import numpy as np
+from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
+from rclpy.clock import Clock, ClockType
+from rclpy.exceptions import ParameterException
+from rclpy.node import Node
+from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rosgraph_msgs.msg import Clock as ClockMsg
+from sensor_msgs.msg import JointState
+from std_msgs.msg import Float64MultiArray
+import yaml
+
+from .sea import SEAParams
+from .simulator import config_from_dict, SimConfig, SnakeSimulator
+from .snake import SnakeParams
+
+MAX_CATCHUP_TICKS = 5
+LOCKSTEP_IDLE_PERIOD = 0.05  # s wall: republish period before the first command
+WARN_THROTTLE = 2.0  # s wall
+
+# name -> (default, description, (low, high) or None)
+TOP_PARAMETERS: Dict[str, Tuple[Any, str, Optional[Tuple[float, float]]]] = {
+    'physics_rate': (1000.0, 'Physics steps per simulated second [Hz] (explicit SEA spring: '
+                     '>= 500)', (500.0, 20000.0)),
+    'publish_rate': (200.0, 'Joint-state ticks per simulated second [Hz]; physics_rate / '
+                     'publish_rate steps per tick', (1.0, 2000.0)),
+    'pose_rate': (50.0, '/sim/body_poses rate [Hz, sim time]; 0 = off', (0.0, 2000.0)),
+    'mode': ('realtime', "'realtime' (wall-clock paced) or 'lockstep' (wait for the command "
+             'stamped like the last joint state)', None),
+    'lockstep_timeout': (1.0, 'Lockstep: wall seconds to wait for a command before advancing '
+                         'with the last one', (0.001, 3600.0)),
+    'command_topic': ('/shape_controller/joint_commands', 'sensor_msgs/JointState commands '
+                      '(positions by joint name) [rad]', None),
+    'duration': (0.0, 'Simulated seconds to run, then exit with code 0; 0 = forever',
+                 (0.0, 1e9)),
+    'gui': (False, 'Open the PyBullet GUI', None),
+    'seed': (0, 'Seed of the effort-noise generator', (0, 2 ** 31 - 1)),
+    'gravity': (9.81, 'Gravitational acceleration [m/s^2], toward -z', (0.0, 100.0)),
+    'initial_joint_positions': ([0.0] * 18, 'Joint angles at start, head first [rad]', None),
+    'base_pose': ([0.0, 0.0, 0.0], 'Head module at start: [x m, y m, yaw rad], on the ground',
+                  None),
+    'pushes': ('[]', 'Scripted forces, YAML list of {links, start, end, force, mode '
+               "('flatten'|'world'), direction, ramp}; links are body indices 0 (head) .. 18 "
+               '(tail cap)', None),
+    'pegs': ('[]', 'Static cylinders, YAML list of {x, y, radius[, height]} or [x, y, radius] '
+             '[m]', None),
+    'peg_friction': (1.0, 'Peg friction (multiplied with the snake friction)', (0.0, 10.0)),
+    'solver_iterations': (50, 'PyBullet solver iterations', (1, 1000)),
+}
+
+SEA_DOC = {
+    'stiffness': ('Spring stiffness k [N m/rad]', (0.01, 1e4)),
+    'damping': ('Damping on the spring deflection rate [N m s/rad]', (0.0, 100.0)),
+    'torque_limit': ('|Spring torque| limit, the motor stalls there [N m]', (0.01, 1e3)),
+    'motor_gain': ('Motor position-loop gain [1/s] (gain / physics_rate < 1)', (0.1, 1e4)),
+    'motor_max_velocity': ('Motor speed limit [rad/s]', (0.01, 1e3)),
+    'joint_limit': ('Commands are clipped to +-joint_limit [rad]', (0.01, 3.15)),
+    'effort_noise_std': ('Gaussian noise on the reported effort [N m]', (0.0, 100.0)),
+    'effort_bias': ('Offset on the reported effort [N m]', (-100.0, 100.0)),
+}
+
+SNAKE_DOC = {
+    'friction_mode': ("'isotropic' (braided sleeve) or 'anisotropic' (low axial, high "
+                      'lateral)', None),
+    'friction': ('Isotropic snake-ground friction coefficient', (0.0, 10.0)),
+    'friction_axial': ('Anisotropic: nominal coefficient along the body axis', (0.0, 10.0)),
+    'friction_lateral': ('Anisotropic: nominal coefficient sideways', (0.0, 10.0)),
+    'self_collision': ('Collide non-adjacent modules with each other', None),
+}
+
+
+def _descriptor(text: str, default: Any, bounds) -> ParameterDescriptor:
+    # Everything is read at start-up only, so changing it later would silently do nothing.
+    desc = ParameterDescriptor(description=text, read_only=True)
+    if bounds is None or isinstance(default, bool):
+        return desc
+    if isinstance(default, int):
+        desc.integer_range = [IntegerRange(from_value=int(bounds[0]), to_value=int(bounds[1]))]
+    elif isinstance(default, float):
+        desc.floating_point_range = [FloatingPointRange(from_value=float(bounds[0]),
+                                                        to_value=float(bounds[1]))]
+    return desc
+
+
+def _stamp(ns: int) -> TimeMsg:
+    return TimeMsg(sec=ns // 1_000_000_000, nanosec=ns % 1_000_000_000)
+
+
+def _stamp_ns(stamp: TimeMsg) -> int:
+    return stamp.sec * 1_000_000_000 + stamp.nanosec
+
+
+class SimBridgeNode(Node):
+    """The bridge node.
+
+    :param stop: an object with ``set()``; called when ``duration`` is reached.
+    :raises ValueError: on an invalid parameter value.
+    """
+
+    def __init__(self, stop=None) -> None:
+        super().__init__('sim_bridge')
+        self._stop = stop
+        try:
+            p = self._declare_parameters()
+        except ParameterException as exc:
+            # e.g. [0, 0, ...] in YAML is an integer array where doubles are declared.
+            raise ValueError(f'bad parameter: {exc}') from exc
+        self.mode = p['mode']
+        if self.mode not in ('realtime', 'lockstep'):
+            raise ValueError(f"parameter 'mode': must be 'realtime' or 'lockstep', got "
+                             f'{self.mode!r}')
+        self.sim = SnakeSimulator(self._sim_config(p))
+        self.n = self.sim.n_joints
+        self.names = list(self.sim.joint_names)
+        self._index = {name: i for i, name in enumerate(self.names)}
+        self._order_cache: Dict[Tuple[str, ...], Tuple[np.ndarray, np.ndarray]] = {}
+        self._command = np.asarray(self.sim.sea.command)
+
+        rate = p['physics_rate']
+        self.substeps = max(1, int(round(rate / p['publish_rate'])))
+        self.tick_rate = rate / self.substeps
+        if abs(self.tick_rate - p['publish_rate']) > 1e-9 * rate:
+            self.get_logger().warn(f'publish_rate {p["publish_rate"]} Hz does not divide '
+                                   f'physics_rate {rate} Hz; publishing at {self.tick_rate} Hz')
+        self.pose_every = 0 if p['pose_rate'] <= 0.0 else \
+            max(1, int(round(self.tick_rate / p['pose_rate'])))
+        self.duration = p['duration']
+        self.lockstep_timeout = p['lockstep_timeout']
+        self.ticks = 0
+        self.misses = 0
+        self.dropped_ticks = 0
+        self.rejected: Dict[str, int] = {}
+        self.commands_received = 0
+        self._held_stamp = -1
+        self._done = False
+
+        qos = QoSProfile(depth=10, history=HistoryPolicy.KEEP_LAST,
+                         reliability=ReliabilityPolicy.RELIABLE)
+        self._js_pub = self.create_publisher(JointState, '/joint_states', qos)
+        self._clock_pub = self.create_publisher(ClockMsg, '/clock', qos)
+        self._pose_pub = self.create_publisher(PoseArray, '/sim/body_poses', qos)
+        self._force_pub = self.create_publisher(Float64MultiArray, '/sim/external_force', qos)
+        self.create_subscription(JointState, p['command_topic'], self._on_command, qos)
+        # Wall-clock timers even when use_sim_time is set: this node is the one making /clock.
+        steady = Clock(clock_type=ClockType.STEADY_TIME)
+        if self.mode == 'realtime':
+            self.create_timer(1.0 / self.tick_rate, self._on_realtime_timer, clock=steady)
+        else:
+            self.create_timer(LOCKSTEP_IDLE_PERIOD, self._on_lockstep_timer, clock=steady)
+        self._wall0 = time.monotonic()
+        self._published_at = self._wall0
+        self._publish()
+        self.get_logger().info(
+            f'{self.n}-joint SEA snake, {self.mode}, physics {rate:g} Hz, joint states '
+            f'{self.tick_rate:g} Hz ({self.substeps} steps/tick), commands on '
+            f'{p["command_topic"]}, duration {self.duration:g} s')
+
+    # ----------------------------------------------------------------------------- parameters
+    def _declare_parameters(self) -> Dict[str, Any]:
+        values = {}
+        for name, (default, text, bounds) in TOP_PARAMETERS.items():
+            self.declare_parameter(name, default, _descriptor(text, default, bounds))
+            values[name] = self.get_parameter(name).value
+        for prefix, cls, doc in (('sea', SEAParams, SEA_DOC), ('snake', SnakeParams, SNAKE_DOC)):
+            defaults = cls()
+            for f in fields(cls):
+                if f.name not in doc:
+                    continue
+                text, bounds = doc[f.name]
+                default = getattr(defaults, f.name)
+                name = f'{prefix}.{f.name}'
+                self.declare_parameter(name, default, _descriptor(text, default, bounds))
+                values[name] = self.get_parameter(name).value
+        return values
+
+    def _sim_config(self, p: Dict[str, Any]) -> SimConfig:
+        data: Dict[str, Any] = {'sea': {}, 'snake': {}}
+        for key, value in p.items():
+            if '.' in key:
+                prefix, field_name = key.split('.', 1)
+                data[prefix][field_name] = value
+        for key in ('pushes', 'pegs'):
+            try:
+                data[key] = yaml.safe_load(p[key]) or []
+            except yaml.YAMLError as exc:
+                raise ValueError(f"parameter '{key}': not valid YAML: {exc}") from exc
+            if not isinstance(data[key], list):
+                raise ValueError(f"parameter '{key}': must be a YAML list")
+        base = list(p['base_pose'])
+        if len(base) != 3 or not all(math.isfinite(v) for v in base):
+            raise ValueError("parameter 'base_pose': needs [x, y, yaw]")
+        radius = SnakeParams().module_radius
+        data.update(physics_rate=p['physics_rate'], gravity=p['gravity'], gui=p['gui'],
+                    seed=p['seed'], peg_friction=p['peg_friction'],
+                    solver_iterations=p['solver_iterations'],
+                    initial_joint_positions=list(p['initial_joint_positions']),
+                    base_position=(base[0], base[1], radius + 5e-4), base_yaw=base[2])
+        return config_from_dict(data)
+
+    # ----------------------------------------------------------------------------- commands
+    def _reject(self, reason: str, text: str) -> None:
+        self.rejected[reason] = self.rejected.get(reason, 0) + 1
+        self.get_logger().warn(f'command rejected ({reason}): {text}',
+                               throttle_duration_sec=WARN_THROTTLE)
+
+    def _parse_command(self, msg: JointState) -> Optional[np.ndarray]:
+        """Command vector from a message, or None (and a warning) when it is unusable."""
+        n_pos = len(msg.position)
+        if not msg.name:
+            if n_pos != self.n:
+                self._reject('bad_length', f'{n_pos} positions without names')
+                return None
+            values = np.asarray(msg.position, dtype=float)
+            if not np.all(np.isfinite(values)):
+                self._reject('non_finite', 'non-finite position')
+                return None
+            return values
+        if n_pos != len(msg.name):
+            self._reject('bad_length', f'{n_pos} positions for {len(msg.name)} names')
+            return None
+        key = tuple(msg.name)
+        order = self._order_cache.get(key)
+        if order is None:
+            src = [i for i, name in enumerate(key) if name in self._index]
+            dst = [self._index[key[i]] for i in src]
+            order = (np.array(src, dtype=int), np.array(dst, dtype=int))
+            if len(self._order_cache) < 64:
+                self._order_cache[key] = order
+        src, dst = order
+        if src.size == 0:
+            self._reject('unknown_names', f'no known joint in {list(key)[:4]}...')
+            return None
+        values = np.asarray(msg.position, dtype=float)[src]
+        if not np.all(np.isfinite(values)):
+            self._reject('non_finite', 'non-finite position')
+            return None
+        command = self._command.copy()
+        command[dst] = values
+        return command
+
+    def _on_command(self, msg: JointState) -> None:
+        # A malformed message must never take the simulation down.
+        try:
+            command = self._parse_command(msg)
+        except (TypeError, ValueError) as exc:
+            self._reject('malformed', str(exc))
+            return
+        if command is None or self._done:
+            return
+        self.commands_received += 1
+        stamp = _stamp_ns(msg.header.stamp)
+        if self.mode == 'realtime':
+            self._set_command(command)
+            return
+        if stamp == self.sim.time_ns:
+            self._set_command(command)
+            self._held_stamp = stamp
+            self._advance()
+        elif stamp > self._held_stamp:
+            # A late answer to an earlier tick is still the freshest intent for the fallback;
+            # a duplicate of an applied tick is not and is dropped.
+            self._set_command(command)
+            self._held_stamp = stamp
+
+    def _set_command(self, command: np.ndarray) -> None:
+        self._command = command
+        self.sim.set_command(command)
+
+    # ----------------------------------------------------------------------------- pacing
+    def _on_realtime_timer(self) -> None:
+        if self._done:
+            return
+        due = int((time.monotonic() - self._wall0) * self.tick_rate) - self.ticks
+        if due <= 0:
+            return
+        if due > MAX_CATCHUP_TICKS:
+            self.dropped_ticks += due - MAX_CATCHUP_TICKS
+            self._wall0 += (due - MAX_CATCHUP_TICKS) / self.tick_rate
+            self.get_logger().warn(f'running late: {self.dropped_ticks} ticks dropped so far',
+                                   throttle_duration_sec=WARN_THROTTLE)
+            due = MAX_CATCHUP_TICKS
+        for _ in range(due):
+            if not self._step_tick():
+                break
+        self._publish()
+
+    def _on_lockstep_timer(self) -> None:
+        if self._done:
+            return
+        if self.commands_received == 0:
+            self._publish()  # the controller may not be up yet: say tick 0 again
+            return
+        if time.monotonic() - self._published_at > self.lockstep_timeout:
+            self.misses += 1
+            self.get_logger().warn(f'no command for t = {self.sim.time:.3f} s within '
+                                   f'{self.lockstep_timeout:g} s; advancing with the last one '
+                                   f'({self.misses} misses)', throttle_duration_sec=WARN_THROTTLE)
+            self._advance()
+
+    def _advance(self) -> None:
+        self._step_tick()
+        self._publish()
+
+    def _step_tick(self) -> bool:
+        """Advance one tick; False (and stop) once the duration is reached."""
+        self.sim.step(self.substeps)
+        self.ticks += 1
+        if self.duration > 0.0 and self.sim.time >= self.duration - 0.5 * self.sim.dt:
+            self._done = True
+            if self._stop is not None:
+                self._stop.set()
+            return False
+        return True
+
+    # ----------------------------------------------------------------------------- output
+    def _publish(self) -> None:
+        stamp = _stamp(self.sim.time_ns)
+        q, qd, effort = self.sim.joint_state()
+        js = JointState()
+        js.header.stamp = stamp
+        js.name = self.names
+        js.position = q.tolist()
+        js.velocity = qd.tolist()
+        js.effort = effort.tolist()
+        self._js_pub.publish(js)
+        self._clock_pub.publish(ClockMsg(clock=stamp))
+        total, per_push = self.sim.external_force()
+        self._force_pub.publish(Float64MultiArray(data=[total] + per_push.tolist()))
+        if self.pose_every and self.ticks % self.pose_every == 0:
+            self._pose_pub.publish(self._poses(stamp))
+        self._published_at = time.monotonic()
+
+    def _poses(self, stamp: TimeMsg) -> PoseArray:
+        pos, orn = self.sim.body_poses()
+        msg = PoseArray()
+        msg.header.stamp = stamp
+        msg.header.frame_id = 'world'
+        poses: List[Pose] = []
+        for p, o in zip(pos.tolist(), orn.tolist()):
+            pose = Pose()
+            pose.position.x, pose.position.y, pose.position.z = p
+            pose.orientation.x, pose.orientation.y, pose.orientation.z, pose.orientation.w = o
+            poses.append(pose)
+        msg.poses = poses
+        return msg
+
+    def summary(self) -> str:
+        """One line on how the run went (ticks, misses, drops, rejected commands).
+
+        :return: the line.
+        """
+        return (f'sim_bridge: {self.ticks} ticks, t = {self.sim.time:.3f} s, '
+                f'{self.commands_received} commands, {self.misses} lockstep misses, '
+                f'{self.dropped_ticks} dropped ticks, rejected {self.rejected}')
+
+    def destroy_node(self) -> None:
+        """Close the simulator, then destroy the node."""
+        self.sim.close()
+        super().destroy_node()
+
+
+def main(args: Optional[Sequence[str]] = None) -> int:
+    """Entry point of the ``sim_bridge`` console script.
+
+    :param args: command line (default ``sys.argv``).
+    :return: exit code: 0 on SIGINT/SIGTERM or when ``duration`` is reached, 2 on bad
+        parameters.
+    """
+    from shape_compliance.nodes.spin import run
+
+    def on_stop(node: SimBridgeNode) -> None:
+        node.get_logger().info(node.summary())
+
+    return run(lambda stop: SimBridgeNode(stop), list(args) if args is not None else None,
+               on_stop=on_stop)
+
+
+if __name__ == '__main__':
+    sys.exit(main())

@@ -1,0 +1,158 @@
+"""The bridge node as a separate process, seen from ROS: topics, commands, pacing, exit."""
+
+import math
+import os
+import signal
+import subprocess
+import sys
+import time
+
+import pytest
+
+rclpy = pytest.importorskip('rclpy')
+from geometry_msgs.msg import PoseArray  # noqa: E402
+from rclpy.executors import SingleThreadedExecutor  # noqa: E402
+from rclpy.qos import QoSProfile, ReliabilityPolicy  # noqa: E402
+from rosgraph_msgs.msg import Clock  # noqa: E402
+from sensor_msgs.msg import JointState  # noqa: E402
+
+pytestmark = pytest.mark.ros
+
+DOMAIN = 61
+NAMES = [f'joint_{i:02d}' for i in range(1, 19)]
+CMD_TOPIC = '/shape_controller/joint_commands'
+
+
+@pytest.fixture
+def ros(monkeypatch):
+    """An rclpy context of our own on the test's private, localhost-only domain."""
+    monkeypatch.setenv('ROS_DOMAIN_ID', str(DOMAIN))
+    monkeypatch.setenv('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
+    context = rclpy.Context()
+    rclpy.init(context=context, domain_id=DOMAIN)
+    node = rclpy.create_node('sim_bridge_probe', context=context)
+    executor = SingleThreadedExecutor(context=context)
+    executor.add_node(node)
+    yield node, executor
+    executor.shutdown()
+    node.destroy_node()
+    rclpy.try_shutdown(context=context)
+
+
+def start_bridge(*params: str) -> subprocess.Popen:
+    env = dict(os.environ, ROS_DOMAIN_ID=str(DOMAIN), ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST')
+    args = [sys.executable, '-m', 'sim_bridge.bridge_node', '--ros-args']
+    for p in params:
+        args += ['-p', p]
+    return subprocess.Popen(args, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                            text=True)
+
+
+def stop(proc: subprocess.Popen) -> str:
+    """Kill the bridge if it still runs and return its output (safe to call twice)."""
+    if proc.poll() is None:
+        proc.kill()
+    if proc.stdout is None or proc.stdout.closed:
+        return ''
+    out, _ = proc.communicate(timeout=5)
+    return out
+
+
+def spin_until(executor, predicate, timeout: float) -> bool:
+    end = time.monotonic() + timeout
+    while time.monotonic() < end:
+        if predicate():
+            return True
+        executor.spin_once(timeout_sec=0.02)
+    return predicate()
+
+
+def command(positions, names=None, stamp=None) -> JointState:
+    msg = JointState()
+    msg.name = list(NAMES if names is None else names)
+    msg.position = [float(v) for v in positions]
+    if stamp is not None:
+        msg.header.stamp = stamp
+    return msg
+
+
+def test_realtime_bridge_follows_commands_survives_garbage_and_exits_cleanly(ros):
+    node, executor = ros
+    states, clocks, poses = [], [], []
+    qos = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
+    node.create_subscription(JointState, '/joint_states', states.append, qos)
+    node.create_subscription(Clock, '/clock', clocks.append, qos)
+    node.create_subscription(PoseArray, '/sim/body_poses', poses.append, qos)
+    pub = node.create_publisher(JointState, CMD_TOPIC, qos)
+    proc = start_bridge('publish_rate:=100.0', 'pose_rate:=10.0')
+    try:
+        assert spin_until(executor, lambda: len(states) > 3 and poses, 20.0), stop(proc)
+        msg = states[-1]
+        assert list(msg.name) == NAMES
+        for values in (msg.position, msg.velocity, msg.effort):
+            assert len(values) == 18 and all(math.isfinite(v) for v in values)
+        assert clocks and len(poses[-1].poses) == 19 and poses[-1].header.frame_id == 'world'
+
+        # A subset by name, in another order, with a name the bridge does not know.
+        good = command([-0.3, 0.4, 9.0], names=['joint_05', 'joint_01', 'bogus'])
+        deadline = time.monotonic() + 1.5
+        while time.monotonic() < deadline:
+            pub.publish(good)
+            spin_until(executor, lambda: False, 0.05)
+        q = dict(zip(states[-1].name, states[-1].position))
+        assert q['joint_01'] == pytest.approx(0.4, abs=0.05)
+        assert q['joint_05'] == pytest.approx(-0.3, abs=0.05)
+        assert abs(q['joint_03']) < 0.05
+
+        n_before = len(states)
+        for bad in (command([math.nan] * 18), command([0.1] * 17),
+                    command([math.inf], names=['joint_01']),
+                    command([0.2] * 5, names=[])):
+            pub.publish(bad)
+        assert spin_until(executor, lambda: len(states) > n_before + 20, 5.0)
+        assert proc.poll() is None
+        q = dict(zip(states[-1].name, states[-1].position))
+        assert q['joint_01'] == pytest.approx(0.4, abs=0.05)
+        assert all(math.isfinite(v) for v in states[-1].position)
+
+        proc.send_signal(signal.SIGINT)
+        start = time.monotonic()
+        code = proc.wait(timeout=5)
+        assert time.monotonic() - start < 2.0
+        assert code == 0
+    finally:
+        out = stop(proc)
+    assert 'rejected' in out and 'non_finite' in out and 'bad_length' in out, out
+
+
+def test_lockstep_waits_for_stamped_commands_and_exits_at_duration(ros):
+    node, executor = ros
+    states = []
+    qos = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
+    pub = node.create_publisher(JointState, CMD_TOPIC, qos)
+    target = [0.0] * 18
+    target[0] = 0.2
+
+    def on_state(msg):
+        states.append(msg)
+        # Act as the controller: answer every state with a command stamped like it.
+        pub.publish(command(target, stamp=msg.header.stamp))
+
+    node.create_subscription(JointState, '/joint_states', on_state, qos)
+    proc = start_bridge('mode:=lockstep', 'duration:=0.5', 'publish_rate:=100.0',
+                        'lockstep_timeout:=2.0')
+    try:
+        code = None
+        end = time.monotonic() + 25.0
+        while time.monotonic() < end and code is None:
+            executor.spin_once(timeout_sec=0.02)
+            code = proc.poll()
+        assert code == 0, stop(proc)
+    finally:
+        out = stop(proc)
+    stamps = [s.header.stamp.sec * 10 ** 9 + s.header.stamp.nanosec for s in states]
+    ticks = sorted(set(stamps))
+    # Every tick from 0 to 0.5 s, 10 ms apart, none skipped, none timed out.
+    assert ticks == [k * 10_000_000 for k in range(51)], ticks
+    assert '0 lockstep misses' in out, out
+    assert states[-1].position[0] == pytest.approx(0.2, abs=0.05)
