@@ -1,0 +1,170 @@
+"""End-to-end tests of the ``recorder`` node, run as a separate process on its own domain."""
+
+import os
+from pathlib import Path
+import signal
+import subprocess
+import sys
+import time
+
+import pytest
+import rclpy
+from rclpy.context import Context
+from rclpy.qos import QoSProfile, ReliabilityPolicy
+from sensor_msgs.msg import JointState
+from shape_compliance_msgs.msg import ShapeState
+
+from shape_compliance.recording.bag_reader import is_finished_mcap, read_bag
+from shape_compliance.recording.recovery import recover
+
+pytestmark = pytest.mark.ros
+
+DOMAIN_ID = 62
+JOINT_COUNT = 200
+SHAPE_COUNT = 5
+
+
+@pytest.fixture
+def ros(monkeypatch):
+    """Environment for the recorder process, and a node of ours on the same isolated domain."""
+    monkeypatch.setenv('ROS_DOMAIN_ID', str(DOMAIN_ID))
+    monkeypatch.setenv('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
+    env = dict(os.environ)
+    context = Context()
+    rclpy.init(context=context, domain_id=DOMAIN_ID)
+    node = rclpy.create_node('recorder_test_publisher', context=context)
+    try:
+        yield env, node
+    finally:
+        node.destroy_node()
+        rclpy.try_shutdown(context=context)
+
+
+def recorder_command(*parameters: str) -> list:
+    script = Path(sys.executable).with_name('recorder')
+    command = [str(script)] if script.exists() else [
+        sys.executable, '-m', 'shape_compliance.nodes.recorder_node']
+    arguments = ['--ros-args']
+    for parameter in parameters:
+        arguments += ['-p', parameter]
+    return command + arguments
+
+
+def start_recorder(env: dict, *parameters: str) -> subprocess.Popen:
+    return subprocess.Popen(recorder_command(*parameters), env=env, stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True)
+
+
+def stop(process: subprocess.Popen) -> None:
+    if process.poll() is None:
+        process.kill()
+    process.communicate(timeout=10)
+
+
+def joint_state(i: int) -> JointState:
+    msg = JointState()
+    msg.header.stamp.sec = i
+    msg.header.frame_id = 'snake'
+    msg.name = [f'j{k}' for k in range(18)]
+    msg.position = [0.001 * i * k for k in range(18)]
+    msg.velocity = [float(i)] * 18
+    msg.effort = [-float(k) for k in range(18)]
+    return msg
+
+
+def shape_state(i: int) -> ShapeState:
+    msg = ShapeState()
+    msg.shape_family = 'windows'
+    msg.names = ['A_1', 'A_2', 'A_3']
+    msg.nominal = [0.5, 0.5, 0.5]
+    msg.desired = [0.5 + i, 0.4, 0.3]
+    msg.external_force = [0.1 * i, 0.0, -0.1]
+    msg.phase = 0.25 * i
+    return msg
+
+
+def publish_run(node, process: subprocess.Popen) -> None:
+    """Wait until the recorder subscribed, then publish both topics."""
+    qos = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE)
+    joints = node.create_publisher(JointState, '/joint_states', qos)
+    shapes = node.create_publisher(ShapeState, '/shape_state', qos)
+    deadline = time.monotonic() + 20.0
+    while joints.get_subscription_count() < 1 or shapes.get_subscription_count() < 1:
+        assert process.poll() is None, process.communicate()
+        assert time.monotonic() < deadline, 'recorder never subscribed'
+        time.sleep(0.05)
+    for i in range(JOINT_COUNT):
+        joints.publish(joint_state(i))
+        if i % 40 == 0:
+            shapes.publish(shape_state(i // 40))
+        time.sleep(0.0005)
+    # Reliable delivery on localhost: give the last samples time to arrive.
+    time.sleep(0.5)
+
+
+def assert_bag_has_run(bag: Path) -> None:
+    messages = list(read_bag(bag, topics=['/joint_states', '/shape_state']))
+    joints = [m for t, m, _ in messages if t == '/joint_states']
+    shapes = [m for t, m, _ in messages if t == '/shape_state']
+    assert joints == [joint_state(i) for i in range(JOINT_COUNT)]
+    assert shapes == [shape_state(i) for i in range(SHAPE_COUNT)]
+    times = [t for _, _, t in messages]
+    assert times == sorted(times)
+    assert abs(times[-1] - time.time_ns()) < 60 * 10**9  # receive times on the wall clock
+
+
+@pytest.mark.parametrize('signum, topics', [
+    (signal.SIGINT, "topics:=['/joint_states', 'shape_state']"),
+    (signal.SIGTERM, 'topics:=[]'),  # every topic, found by discovery
+])
+def test_records_and_stops_cleanly(ros, tmp_path, signum, topics):
+    env, node = ros
+    bag = tmp_path / 'bag'
+    process = start_recorder(env, f'output:={bag}', topics)
+    try:
+        publish_run(node, process)
+        process.send_signal(signum)
+        sent = time.monotonic()
+        out, err = process.communicate(timeout=10)
+        elapsed = time.monotonic() - sent
+        assert process.returncode == 0, err
+        assert elapsed < 2.0
+        assert out.count(str(bag)) == 2, out  # printed at start and at end
+        assert is_finished_mcap(bag / 'bag_0.mcap')
+        assert (bag / 'metadata.yaml').is_file()
+        assert_bag_has_run(bag)
+    finally:
+        stop(process)
+
+
+def test_output_that_cannot_be_opened_exits_2(ros, tmp_path):
+    env, _ = ros
+    bag = tmp_path / 'taken'
+    bag.mkdir()
+    (bag / 'other.txt').write_text('not a bag')
+    process = start_recorder(env, f'output:={bag}')
+    try:
+        _, err = process.communicate(timeout=20)
+        assert process.returncode == 2
+        assert str(bag) in err
+        assert sorted(p.name for p in bag.iterdir()) == ['other.txt']
+    finally:
+        stop(process)
+
+
+def test_killed_recorder_loses_at_most_the_last_interval(ros, tmp_path):
+    env, node = ros
+    bag = tmp_path / 'bag'
+    process = start_recorder(env, f'output:={bag}', 'chunk_interval:=0.2',
+                             "topics:=['/joint_states', '/shape_state']")
+    try:
+        publish_run(node, process)
+        time.sleep(0.5)  # more than chunk_interval + the flush check period
+        process.kill()
+        process.communicate(timeout=10)
+        assert not is_finished_mcap(bag / 'bag_0.mcap')
+        result = recover(bag)
+        assert result.recovered_files == [bag / 'bag_0.mcap']
+        assert_bag_has_run(bag)
+    finally:
+        stop(process)
