@@ -2,12 +2,15 @@
 
 import math
 import os
+from pathlib import Path
 import signal
 import subprocess
 import sys
 import time
+from typing import Optional
 
 import pytest
+import yaml
 
 rclpy = pytest.importorskip('rclpy')
 from geometry_msgs.msg import PoseArray  # noqa: E402
@@ -21,6 +24,19 @@ pytestmark = pytest.mark.ros
 DOMAIN = 61
 NAMES = [f'joint_{i:02d}' for i in range(1, 19)]
 CMD_TOPIC = '/shape_controller/joint_commands'
+CONFIG = Path(__file__).resolve().parents[1] / 'config' / 'sim_snake.yaml'
+
+
+def test_default_config_file_matches_declared_defaults():
+    from sim_bridge.bridge_node import SEA_DOC, SNAKE_DOC, TOP_PARAMETERS
+    from sim_bridge.sea import SEAParams
+    from sim_bridge.snake import SnakeParams
+
+    params = yaml.safe_load(CONFIG.read_text())['/sim_bridge']['ros__parameters']
+    expected = {name: spec[0] for name, spec in TOP_PARAMETERS.items()}
+    expected['sea'] = {name: getattr(SEAParams(), name) for name in SEA_DOC}
+    expected['snake'] = {name: getattr(SnakeParams(), name) for name in SNAKE_DOC}
+    assert params == expected
 
 
 @pytest.fixture
@@ -39,9 +55,11 @@ def ros(monkeypatch):
     rclpy.try_shutdown(context=context)
 
 
-def start_bridge(*params: str) -> subprocess.Popen:
+def start_bridge(*params: str, params_file: Optional[Path] = None) -> subprocess.Popen:
     env = dict(os.environ, ROS_DOMAIN_ID=str(DOMAIN), ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST')
     args = [sys.executable, '-m', 'sim_bridge.bridge_node', '--ros-args']
+    if params_file is not None:
+        args += ['--params-file', str(params_file)]
     for p in params:
         args += ['-p', p]
     return subprocess.Popen(args, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
@@ -84,7 +102,7 @@ def test_realtime_bridge_follows_commands_survives_garbage_and_exits_cleanly(ros
     node.create_subscription(Clock, '/clock', clocks.append, qos)
     node.create_subscription(PoseArray, '/sim/body_poses', poses.append, qos)
     pub = node.create_publisher(JointState, CMD_TOPIC, qos)
-    proc = start_bridge('publish_rate:=100.0', 'pose_rate:=10.0')
+    proc = start_bridge('publish_rate:=100.0', 'pose_rate:=10.0', params_file=CONFIG)
     try:
         assert spin_until(executor, lambda: len(states) > 3 and poses, 20.0), stop(proc)
         msg = states[-1]

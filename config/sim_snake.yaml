@@ -1,0 +1,40 @@
+# PyBullet bridge for the 18-module series-elastic snake: every parameter at its default.
+# ros2 run shape_compliance sim_bridge --ros-args --params-file config/sim_snake.yaml
+/sim_bridge:
+  ros__parameters:
+    physics_rate: 1000.0        # Hz, physics steps per simulated second (>= 500)
+    publish_rate: 200.0         # Hz, /joint_states and /clock ticks (5 physics steps each)
+    pose_rate: 50.0             # Hz, /sim/body_poses (0 = off)
+    mode: realtime              # realtime | lockstep
+    lockstep_timeout: 1.0       # s wall, then advance with the last command (a miss)
+    command_topic: /shape_controller/joint_commands
+    duration: 0.0               # s simulated, then exit 0; 0 = run forever
+    gui: false
+    seed: 0                     # effort-noise generator
+    gravity: 9.81               # m/s^2
+    initial_joint_positions: [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0,
+                              0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]  # rad, head first
+    base_pose: [0.0, 0.0, 0.0]  # head module [x m, y m, yaw rad], lying on the ground
+    # YAML strings. Push links are body indices: 0 = head module .. 17 = module 18,
+    # 18 = tail cap. mode flatten: toward the head-tail line in the ground plane;
+    # mode world: along direction. Example:
+    # "[{links: [3, 4, 5], start: 1.0, end: 3.5, force: 4.0, mode: flatten, ramp: 0.2}]"
+    pushes: '[]'
+    pegs: '[]'                  # "[{x: -0.3, y: 0.1, radius: 0.02}, [-0.6, -0.1, 0.02]]"
+    peg_friction: 1.0
+    solver_iterations: 50
+    sea:                        # series-elastic module (estimates, see sim_bridge/sea.py)
+      stiffness: 8.0            # N m/rad, natural-rubber torsional spring
+      damping: 0.05             # N m s/rad, on the deflection rate
+      torque_limit: 7.0         # N m, the motor stalls there
+      motor_gain: 60.0          # 1/s, motor position loop
+      motor_max_velocity: 3.0   # rad/s
+      joint_limit: 1.5707963267948966  # rad, commands clipped
+      effort_noise_std: 0.0     # N m
+      effort_bias: 0.0          # N m
+    snake:
+      friction_mode: isotropic  # isotropic (braided sleeve) | anisotropic (open ground)
+      friction: 0.2             # isotropic Coulomb coefficient
+      friction_axial: 0.1       # anisotropic, along the body (nominal)
+      friction_lateral: 0.6     # anisotropic, sideways (nominal)
+      self_collision: false
