@@ -191,8 +191,7 @@ class SnakeSimulator:
         self._link_idx = list(range(self.n_bodies - 1))
         self._steps = 0
         self._push_magnitudes = np.zeros(len(config.pushes))
-        self._world_dirs = [np.asarray(p.direction) / np.linalg.norm(p.direction)
-                            if p.mode == 'world' else None for p in config.pushes]
+        self._init_push_rows(config.pushes)
         self.body = -1
         self.ground = -1
         self.pegs: List[int] = []
@@ -287,37 +286,69 @@ class SnakeSimulator:
             self._step_sim()
             self._steps += 1
 
+    def _init_push_rows(self, pushes: Sequence[Push]) -> None:
+        # One row per (push, body) so a step handles all pushes with a few array operations.
+        self._row_push = np.array([i for i, p in enumerate(pushes) for _ in p.links], dtype=int)
+        self._row_body = np.array([b for p in pushes for b in p.links], dtype=int)
+        self._row_force = np.array([p.force for p in pushes for _ in p.links])
+        self._row_flatten = np.array([p.mode == 'flatten' for p in pushes for _ in p.links],
+                                     dtype=bool)
+        self._row_dir = np.array([np.asarray(p.direction) / np.linalg.norm(p.direction)
+                                  if p.mode == 'world' else np.zeros(3)
+                                  for p in pushes for _ in p.links]).reshape(-1, 3)
+        # Only the bodies a push needs are read each step: the pushed ones, and the head and
+        # tail when a 'flatten' push needs the line through them.
+        needed = set(self._row_body.tolist())
+        if self._row_flatten.any():
+            needed |= {0, self.n_bodies - 1}
+        self._read_bodies = np.array(sorted(needed), dtype=int)
+        self._read_links = [int(b) - 1 for b in self._read_bodies if b > 0]
+        self._read_base = 0 in needed
+
+    def _read_positions(self) -> np.ndarray:
+        """COM positions of the bodies the pushes need (other rows are left at zero)."""
+        pos = np.zeros((self.n_bodies, 3))
+        rows = []
+        if self._read_base:
+            rows.append(self._get_base(self.body)[0])
+        if self._read_links:
+            rows += [s[0] for s in self._get_link_states(self.body, self._read_links,
+                                                         computeForwardKinematics=1)]
+        pos[self._read_bodies] = rows
+        return pos
+
     def _apply_pushes(self, t: float) -> None:
-        scales = [p.scale(t) for p in self.config.pushes]
+        scales = np.array([p.scale(t) for p in self.config.pushes])
         self._push_magnitudes[:] = 0.0
-        if not any(scales):
+        if not scales.any():
             return
-        com, _ = self.body_poses()
-        head, tail = com[0, :2], com[-1, :2]
-        axis = tail - head
-        axis_len = np.linalg.norm(axis)
-        for i, (push, scale) in enumerate(zip(self.config.pushes, scales)):
-            if scale == 0.0:
-                continue
-            links = np.asarray(push.links)
-            if push.mode == 'world':
-                forces = np.tile(self._world_dirs[i] * push.force * scale, (len(links), 1))
-            else:
-                if axis_len < 1e-6:
-                    continue  # head on tail: no line to flatten toward
+        gain = scales[self._row_push] * self._row_force
+        com = self._read_positions()
+        forces = self._row_dir * gain[:, None]
+        flat = self._row_flatten & (gain > 0.0)
+        if flat.any():
+            axis = com[-1, :2] - com[0, :2]
+            axis_len = np.linalg.norm(axis)
+            if axis_len > 1e-6:  # else head on tail: no line to flatten toward
                 u = axis / axis_len
-                rel = com[links, :2] - head
+                rel = com[self._row_body[flat], :2] - com[0, :2]
                 # Vector from each body to its foot on the head-tail line.
-                to_line = rel @ u[:, None] * u[None, :] - rel
+                to_line = (rel @ u)[:, None] * u[None, :] - rel
                 dist = np.linalg.norm(to_line, axis=1)
-                gain = push.force * scale * np.minimum(dist / FLATTEN_DEADBAND, 1.0)
-                forces = np.zeros((len(links), 3))
+                mag = gain[flat] * np.minimum(dist / FLATTEN_DEADBAND, 1.0)
+                planar = np.zeros_like(to_line)
                 nz = dist > 0.0
-                forces[nz, :2] = to_line[nz] * (gain[nz] / dist[nz])[:, None]
-            for link, f, p in zip(links, forces, com[links]):
-                self._apply_force(self.body, int(link) - 1, f.tolist(), p.tolist(),
-                                  pybullet.WORLD_FRAME)
-            self._push_magnitudes[i] = float(np.linalg.norm(forces, axis=1).sum())
+                planar[nz] = to_line[nz] * (mag[nz] / dist[nz])[:, None]
+                forces[flat, :2] = planar
+            else:
+                forces[flat] = 0.0
+        mags = np.linalg.norm(forces, axis=1)
+        for row in np.flatnonzero(mags > 0.0):
+            body = int(self._row_body[row])
+            self._apply_force(self.body, body - 1, forces[row].tolist(), com[body].tolist(),
+                              pybullet.WORLD_FRAME)
+        self._push_magnitudes[:] = np.bincount(self._row_push, weights=mags,
+                                               minlength=len(self.config.pushes))
 
     # ----------------------------------------------------------------------------- reading
     @property
