@@ -16,7 +16,7 @@ case "$job" in
   demo)
     exec "$venv/bin/demo" "$@" ;;
   test)
-    "$venv/bin/python" -m flake8 shape_compliance sim_bridge test bench tools
+    "$venv/bin/python" -m flake8
     exec "$venv/bin/python" -m pytest -q -p no:cacheprovider "$@" ;;
   bench)
     for b in bench/bench_*.py; do
