@@ -17,7 +17,8 @@
     base_pose: [0.0, 0.0, 0.0]  # head module [x m, y m, yaw rad], lying on the ground
     # YAML strings. Push links are body indices: 0 = head module .. 17 = module 18,
     # 18 = tail cap. mode flatten: toward the head-tail line in the ground plane;
-    # mode world: along direction. Example:
+    # mode world: along direction. Optional: ramp [s], line (head_tail | principal),
+    # balance (true: the balanced pushes together exert no net force or yaw moment). Example:
     # "[{links: [3, 4, 5], start: 1.0, end: 3.5, force: 4.0, mode: flatten, ramp: 0.2}]"
     pushes: '[]'
     pegs: '[]'                  # "[{x: -0.3, y: 0.1, radius: 0.02}, [-0.6, -0.1, 0.02]]"

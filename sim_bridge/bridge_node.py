@@ -32,6 +32,9 @@ Pacing (``mode``):
   pegs: "[{x: -0.3, y: 0.1, radius: 0.02}, [-0.6, -0.1, 0.02]]"
 
 Push ``links`` are body indices: 0 = head module (module 1) ... 17 = module 18, 18 = tail cap.
+Optional push keys: ``ramp`` [s], ``line`` ('head_tail' | 'principal', the 'flatten' target)
+and ``balance`` (bool: cancel the net force and yaw moment of all balanced pushes together);
+see :class:`sim_bridge.simulator.Push`.
 """
 
 from dataclasses import fields
@@ -82,9 +85,9 @@ TOP_PARAMETERS: Dict[str, Tuple[Any, str, Optional[Tuple[float, float]]]] = {
     'initial_joint_positions': ([0.0] * 18, 'Joint angles at start, head first [rad]', None),
     'base_pose': ([0.0, 0.0, 0.0], 'Head module at start: [x m, y m, yaw rad], on the ground',
                   None),
-    'pushes': ('[]', 'Scripted forces, YAML list of {links, start, end, force, mode '
-               "('flatten'|'world'), direction, ramp}; links are body indices 0 (head) .. 18 "
-               '(tail cap)', None),
+    'pushes': ('[]', 'Scripted forces, YAML list of {links, start, end, force [N], mode '
+               "('flatten'|'world'), direction, ramp [s], line ('head_tail'|'principal'), "
+               'balance (bool)}; links are body indices 0 (head) .. 18 (tail cap)', None),
     'pegs': ('[]', 'Static cylinders, YAML list of {x, y, radius[, height]} or [x, y, radius] '
              '[m]', None),
     'peg_friction': (1.0, 'Peg friction (multiplied with the snake friction)', (0.0, 10.0)),

@@ -18,6 +18,7 @@ from .snake import build_snake, joint_axes, joint_names, SnakeParams
 from .terrain import build_ground, build_pegs, Peg, pegs_from_config
 
 PUSH_MODES = ('flatten', 'world')
+FLATTEN_LINES = ('head_tail', 'principal')
 
 # Within this distance [m] of the head-tail line a 'flatten' push fades out linearly, so it
 # does not flip direction every step once the body has been pushed straight.
@@ -37,6 +38,15 @@ class Push:
         tail bodies, recomputed every step; 'world': along the fixed ``direction``.
     :param direction: world-frame direction for 'world' mode (normalised here).
     :param ramp: rise and fall time [s] of a linear ramp at both ends (0: a step).
+    :param line: 'flatten' target: 'head_tail', the line through the head and tail bodies,
+        or 'principal', the body's mass-weighted least-squares axis (better for waves whose
+        head-tail chord is skewed, e.g. 1.5 waves, where the head-tail line cuts across).
+    :param balance: correct the forces of all balanced pushes together (equally over their
+        bodies) so that their planar sum and yaw moment are zero: hands that press crests on
+        both sides bend the body without shoving it, whereas unbalanced crest pushes of a few
+        newtons per module, far above the ~0.4 N of friction a module has, slide the whole
+        snake away. Needs pushed bodies on both sides of the line (a one-sided push is
+        cancelled). ``None``: off (the forces are exactly ``force`` toward the line).
     """
 
     links: Tuple[int, ...]
@@ -46,13 +56,18 @@ class Push:
     mode: str = 'flatten'
     direction: Tuple[float, float, float] = (0.0, 0.0, 0.0)
     ramp: float = 0.0
+    balance: Optional[bool] = None
+    line: str = 'head_tail'
 
     def __post_init__(self) -> None:
         """Normalise and check the fields."""
+        object.__setattr__(self, 'balance', bool(self.balance))
         object.__setattr__(self, 'links', tuple(int(i) for i in self.links))
         object.__setattr__(self, 'direction', tuple(float(v) for v in self.direction))
         if not self.links:
             raise ValueError('Push.links must not be empty')
+        if self.line not in FLATTEN_LINES:
+            raise ValueError(f'Push.line must be one of {FLATTEN_LINES}, got {self.line!r}')
         if self.mode not in PUSH_MODES:
             raise ValueError(f'Push.mode must be one of {PUSH_MODES}, got {self.mode!r}')
         values = (self.start, self.end, self.force, self.ramp) + self.direction
@@ -87,7 +102,8 @@ def pushes_from_config(items: Iterable[Any]) -> List[Push]:
     :raises ValueError: on a malformed entry.
     """
     pushes = []
-    allowed = {'links', 'start', 'end', 'force', 'mode', 'direction', 'ramp'}
+    allowed = {'links', 'start', 'end', 'force', 'mode', 'direction', 'ramp', 'balance',
+               'line'}
     for i, item in enumerate(items or []):
         try:
             if not isinstance(item, Mapping):
@@ -296,11 +312,16 @@ class SnakeSimulator:
         self._row_dir = np.array([np.asarray(p.direction) / np.linalg.norm(p.direction)
                                   if p.mode == 'world' else np.zeros(3)
                                   for p in pushes for _ in p.links]).reshape(-1, 3)
-        # Only the bodies a push needs are read each step: the pushed ones, and the head and
-        # tail when a 'flatten' push needs the line through them.
+        self._row_balance = np.array([p.balance for p in pushes for _ in p.links], dtype=bool)
+        self._row_principal = self._row_flatten & np.array(
+            [p.line == 'principal' for p in pushes for _ in p.links], dtype=bool)
+        # Only the bodies a push needs are read each step: the pushed ones, the head and tail
+        # when a 'flatten' push needs the line through them, all for the principal axis.
         needed = set(self._row_body.tolist())
         if self._row_flatten.any():
             needed |= {0, self.n_bodies - 1}
+        if self._row_principal.any():
+            needed = set(range(self.n_bodies))
         self._read_bodies = np.array(sorted(needed), dtype=int)
         self._read_links = [int(b) - 1 for b in self._read_bodies if b > 0]
         self._read_base = 0 in needed
@@ -326,22 +347,13 @@ class SnakeSimulator:
         com = self._read_positions()
         forces = self._row_dir * gain[:, None]
         flat = self._row_flatten & (gain > 0.0)
-        if flat.any():
-            axis = com[-1, :2] - com[0, :2]
-            axis_len = np.linalg.norm(axis)
-            if axis_len > 1e-6:  # else head on tail: no line to flatten toward
-                u = axis / axis_len
-                rel = com[self._row_body[flat], :2] - com[0, :2]
-                # Vector from each body to its foot on the head-tail line.
-                to_line = (rel @ u)[:, None] * u[None, :] - rel
-                dist = np.linalg.norm(to_line, axis=1)
-                mag = gain[flat] * np.minimum(dist / FLATTEN_DEADBAND, 1.0)
-                planar = np.zeros_like(to_line)
-                nz = dist > 0.0
-                planar[nz] = to_line[nz] * (mag[nz] / dist[nz])[:, None]
-                forces[flat, :2] = planar
-            else:
-                forces[flat] = 0.0
+        for principal in (False, True):
+            rows = flat & (self._row_principal == principal)
+            if rows.any():
+                forces[rows, :2] = self._flatten_forces(com, rows, gain[rows], principal)
+        balanced = self._row_balance & (gain > 0.0)
+        if balanced.any():
+            forces[balanced] = self._balanced(com[self._row_body[balanced]], forces[balanced])
         mags = np.linalg.norm(forces, axis=1)
         for row in np.flatnonzero(mags > 0.0):
             body = int(self._row_body[row])
@@ -349,6 +361,52 @@ class SnakeSimulator:
                               pybullet.WORLD_FRAME)
         self._push_magnitudes[:] = np.bincount(self._row_push, weights=mags,
                                                minlength=len(self.config.pushes))
+
+    def _flatten_forces(self, com: np.ndarray, rows: np.ndarray, gain: np.ndarray,
+                        principal: bool) -> np.ndarray:
+        """Planar forces of magnitude ``gain`` from the rows' bodies toward the target line."""
+        xy = com[:, :2]
+        if principal:
+            m = self.masses
+            origin = m @ xy / m.sum()
+            d = xy - origin
+            cov = (d * m[:, None]).T @ d
+            _, vecs = np.linalg.eigh(cov)
+            u = vecs[:, -1]
+        else:
+            origin = xy[0]
+            axis = xy[-1] - origin
+            axis_len = np.linalg.norm(axis)
+            if axis_len < 1e-6:
+                return np.zeros((int(rows.sum()), 2))  # head on tail: no line
+            u = axis / axis_len
+        rel = xy[self._row_body[rows]] - origin
+        # Vector from each body to its foot on the line.
+        to_line = (rel @ u)[:, None] * u[None, :] - rel
+        dist = np.linalg.norm(to_line, axis=1)
+        mag = gain * np.minimum(dist / FLATTEN_DEADBAND, 1.0)
+        out = np.zeros_like(to_line)
+        nz = dist > 0.0
+        out[nz] = to_line[nz] * (mag[nz] / dist[nz])[:, None]
+        return out
+
+    @staticmethod
+    def _balanced(points: np.ndarray, forces: np.ndarray) -> np.ndarray:
+        """``forces`` at ``points`` minus the rigid-body correction that zeroes their sum.
+
+        Row i gets f_i − (F/n + α ẑ × d_i), d_i its offset from the points' mean, with
+        α = M_z / Σ |d_i|²: the corrected forces have zero sum and zero yaw moment, exactly.
+        Vertical components are left alone.
+        """
+        out = forces.copy()
+        d = points[:, :2] - points[:, :2].mean(axis=0)
+        net = forces[:, :2].sum(axis=0)
+        moment = float(np.sum(d[:, 0] * forces[:, 1] - d[:, 1] * forces[:, 0]))
+        spread = float(np.einsum('ij,ij->', d, d))
+        alpha = moment / spread if spread > 1e-12 else 0.0
+        out[:, 0] -= net[0] / len(forces) - alpha * d[:, 1]
+        out[:, 1] -= net[1] / len(forces) + alpha * d[:, 0]
+        return out
 
     # ----------------------------------------------------------------------------- reading
     @property

@@ -217,7 +217,11 @@ def test_config_from_dict_and_push_parsing():
                 {'initial_joint_positions': [0.0] * 3}, {'pegs': [[0, 0, -1]]}):
         with pytest.raises(ValueError):
             config_from_dict(bad)
-    ramp = pushes_from_config([{'links': [1], 'start': 1, 'end': 2, 'force': 2, 'ramp': 0.5}])[0]
+    ramp = pushes_from_config([{'links': [1], 'start': 1, 'end': 2, 'force': 2, 'ramp': 0.5,
+                                'line': 'principal', 'balance': True}])[0]
+    assert ramp.line == 'principal' and ramp.balance and not cfg.pushes[0].balance
+    with pytest.raises(ValueError):
+        pushes_from_config([{'links': [1], 'start': 1, 'end': 2, 'force': 2, 'line': 'x'}])
     assert ramp.scale(1.25) == pytest.approx(0.5) and ramp.scale(1.9) == pytest.approx(0.2)
 
 
@@ -228,3 +232,36 @@ def test_bad_command_rejected_and_previous_kept(sim):
     with pytest.raises(ValueError):
         sim.set_command([0.0] * 17)
     assert np.allclose(sim.sea.command, c_shape(0.1))
+
+
+def test_balanced_forces_have_zero_net_force_and_moment():
+    rng = np.random.default_rng(1)
+    for n in (2, 3, 9):
+        points = rng.normal(size=(n, 3))
+        forces = rng.normal(size=(n, 3))
+        out = SnakeSimulator._balanced(points, forces)
+        d = points[:, :2] - points[:, :2].mean(axis=0)
+        assert np.allclose(out[:, :2].sum(axis=0), 0.0, atol=1e-12)
+        assert np.sum(d[:, 0] * out[:, 1] - d[:, 1] * out[:, 0]) == pytest.approx(0.0, abs=1e-12)
+        assert np.array_equal(out[:, 2], forces[:, 2])
+
+
+def _wave_push_run(**push_kw):
+    q0 = np.zeros(18)
+    q0[0::2] = 0.8 * np.sin(1.5 * np.linspace(0.0, 2 * np.pi, 9))
+    crests = ([3, 4, 5], [9, 10, 11], [15, 16, 17])
+    pushes = [Push(links=c, start=0.2, end=1.2, force=4.0, ramp=0.1, **push_kw) for c in crests]
+    with SnakeSimulator(SimConfig(initial_joint_positions=q0, pushes=pushes)) as sim:
+        head0 = sim.base_pose()[0]
+        sim.step(1000)
+        return q0, sim.joint_state()[0], np.linalg.norm(sim.base_pose()[0] - head0)
+
+
+def test_balanced_principal_push_bends_without_shoving():
+    _, _, slide = _wave_push_run()
+    q0, q, slide_balanced = _wave_push_run(balance=True, line='principal')
+    # Crest pushes of 4 N per module, ten times a module's friction, shove the whole snake
+    # unless the hands balance each other.
+    assert slide > 0.3
+    assert slide_balanced < 0.1
+    assert abs(q[8]) < abs(q0[8]) - 0.1  # the middle crest is flattened
