@@ -174,3 +174,21 @@ def test_lockstep_waits_for_stamped_commands_and_exits_at_duration(ros):
     assert ticks == [k * 10_000_000 for k in range(51)], ticks
     assert '0 lockstep misses' in out, out
     assert states[-1].position[0] == pytest.approx(0.2, abs=0.05)
+
+
+def test_lockstep_times_out_and_advances_with_the_last_command(ros):
+    node, executor = ros
+    qos = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
+    pub = node.create_publisher(JointState, CMD_TOPIC, qos)
+    proc = start_bridge('mode:=lockstep', 'duration:=0.05', 'publish_rate:=100.0',
+                        'lockstep_timeout:=0.1')
+    try:
+        # Only ever answer tick 0; the repeats are duplicates the bridge must not re-apply.
+        end = time.monotonic() + 25.0
+        while time.monotonic() < end and proc.poll() is None:
+            pub.publish(command([0.1] * 18))
+            spin_until(executor, lambda: False, 0.05)
+        assert proc.poll() == 0, stop(proc)
+    finally:
+        out = stop(proc)
+    assert '5 ticks' in out and '4 lockstep misses' in out, out
