@@ -169,7 +169,7 @@ def build_snake(client, params: SnakeParams, base_position: Sequence[float],
     flags = 0
     if params.self_collision:
         flags = (pybullet.URDF_USE_SELF_COLLISION
-                 | pybullet.URDF_USE_SELF_COLLISION_EXCLUDE_ALL_PARENTS)
+                 | pybullet.URDF_USE_SELF_COLLISION_EXCLUDE_PARENT)
     body = client.createMultiBody(
         baseMass=0.0 if fixed_base else params.module_mass,
         baseCollisionShapeIndex=base_col,

@@ -265,3 +265,12 @@ def test_balanced_principal_push_bends_without_shoving():
     assert slide > 0.3
     assert slide_balanced < 0.1
     assert abs(q[8]) < abs(q0[8]) - 0.1  # the middle crest is flattened
+
+
+def test_self_collision_keeps_a_tight_coil_from_interpenetrating():
+    with SnakeSimulator(SimConfig(snake=SnakeParams(self_collision=True))) as sim:
+        sim.set_command(c_shape(1.2))  # 1.7 turns in total: the tail would cross the head
+        sim.step(2000)
+        com = sim.link_positions()
+    dist = np.linalg.norm(com[:, None] - com[None], axis=2)[np.triu_indices(19, 3)]
+    assert dist.min() > 2 * SnakeParams().module_radius - 0.003
