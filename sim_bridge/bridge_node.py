@@ -178,6 +178,7 @@ class SimBridgeNode(Node):
         self.rejected: Dict[str, int] = {}
         self.commands_received = 0
         self._held_stamp = -1
+        self._js_cache: Optional[Tuple[int, JointState]] = None
         self._done = False
 
         qos = QoSProfile(depth=10, history=HistoryPolicy.KEEP_LAST,
@@ -361,13 +362,20 @@ class SimBridgeNode(Node):
     # ----------------------------------------------------------------------------- output
     def _publish(self) -> None:
         stamp = _stamp(self.sim.time_ns)
-        q, qd, effort = self.sim.joint_state()
-        js = JointState()
-        js.header.stamp = stamp
-        js.name = self.names
-        js.position = q.tolist()
-        js.velocity = qd.tolist()
-        js.effort = effort.tolist()
+        if self._js_cache is not None and self._js_cache[0] == self.sim.steps:
+            # Republishing a tick (lockstep, before the first command): send the very same
+            # state, so that sensor noise is drawn once per tick and a run does not depend on
+            # how long the controller took to start.
+            js = self._js_cache[1]
+        else:
+            q, qd, effort = self.sim.joint_state()
+            js = JointState()
+            js.header.stamp = stamp
+            js.name = self.names
+            js.position = q.tolist()
+            js.velocity = qd.tolist()
+            js.effort = effort.tolist()
+            self._js_cache = (self.sim.steps, js)
         self._js_pub.publish(js)
         self._clock_pub.publish(ClockMsg(clock=stamp))
         total, per_push = self.sim.external_force()
