@@ -49,17 +49,23 @@ def nominal_joint_positions(params: dict) -> list:
 
 def write_bridge_params(path: Path, args, initial: list) -> Path:
     """Bridge parameters for the Fig. 2 scenario."""
-    # Crests of sin(1.5 s) on the in-plane joints lie near modules 4, 10 and 16.
+    # Crests of sin(1.5 s) on the in-plane joints lie near modules 4, 10 and 16. Balanced
+    # pushes (no net force or yaw moment, like two hands) flatten the wave without
+    # sliding the whole snake across the floor.
     pushes = [{'links': [3, 4, 5], 'start': args.push_start, 'end': args.push_end,
-               'force': args.force, 'mode': 'flatten', 'ramp': 0.2},
+               'force': args.force, 'mode': 'flatten', 'ramp': 0.2, 'balance': True,
+               'line': 'principal'},
               {'links': [9, 10, 11], 'start': args.push_start, 'end': args.push_end,
-               'force': args.force, 'mode': 'flatten', 'ramp': 0.2},
+               'force': args.force, 'mode': 'flatten', 'ramp': 0.2, 'balance': True,
+               'line': 'principal'},
               {'links': [15, 16, 17], 'start': args.push_start, 'end': args.push_end,
-               'force': args.force, 'mode': 'flatten', 'ramp': 0.2}]
+               'force': args.force, 'mode': 'flatten', 'ramp': 0.2, 'balance': True,
+               'line': 'principal'}]
     params = {'mode': 'realtime' if args.realtime else 'lockstep',
               'physics_rate': 1000.0, 'publish_rate': args.rate, 'duration': args.duration,
               'initial_joint_positions': initial, 'pushes': yaml.safe_dump(pushes),
-              'gui': bool(args.gui), 'seed': args.seed}
+              'gui': bool(args.gui), 'seed': args.seed,
+              'snake': {'friction_mode': 'isotropic', 'friction': args.friction}}
     path.write_text(yaml.safe_dump({'/sim_bridge': {'ros__parameters': params}}))
     return path
 
@@ -74,7 +80,9 @@ def main(argv=None) -> int:
     parser.add_argument('--duration', type=float, default=7.0, help='simulated seconds')
     parser.add_argument('--push-start', type=float, default=1.0)
     parser.add_argument('--push-end', type=float, default=3.5)
-    parser.add_argument('--force', type=float, default=4.0, help='push per module [N]')
+    parser.add_argument('--force', type=float, default=8.0, help='push per module [N]')
+    parser.add_argument('--friction', type=float, default=0.05,
+                        help='isotropic ground friction (a smooth floor)')
     parser.add_argument('--rate', type=float, default=200.0, help='control rate [Hz]')
     parser.add_argument('--seed', type=int, default=0)
     parser.add_argument('--gui', action='store_true', help='open the PyBullet GUI')
@@ -109,6 +117,12 @@ def main(argv=None) -> int:
         group.start('controller', [executable('controller'), '--ros-args',
                                    '--params-file', str(config), *sim_time,
                                    '-p', f'trigger:={trigger}', '-p', f'rate:={args.rate}'])
+        # The recorder must hold the controller's topics before the run starts: lockstep
+        # begins as soon as the bridge is up.
+        ready = [f'subscribed to {t}' for t in topics if t.startswith('/shape_controller')]
+        if not wait_for(lambda: all(r in group.log('recorder') for r in ready), 20):
+            print('warning: the recorder has not subscribed to the controller yet',
+                  file=sys.stderr)
         group.start('sim_bridge', [executable('sim_bridge'), '--ros-args',
                                    '--params-file', str(bridge_yaml)])
         print(f'running Fig. 2 on ROS domain {domain} '

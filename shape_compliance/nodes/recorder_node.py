@@ -42,7 +42,7 @@ from shape_compliance.recording.schema import DefinitionNotFoundError
 __all__ = ['Recorder', 'main', 'subscription_qos']
 
 SUBSCRIPTION_DEPTH = 1000
-DISCOVERY_PERIOD = 1.0
+DISCOVERY_PERIOD = 0.25  # s; cheap (a local graph query), and bounds what a new topic loses
 FLUSH_CHECK_PERIOD = 0.25
 SPIN_SLICE = 0.05
 # After a stop request, keep taking what DDS already delivered for this long.
