@@ -12,6 +12,7 @@ integrator reset, and the event is counted.
 """
 
 from dataclasses import dataclass
+import math
 from typing import Optional, Sequence, Union
 
 import numpy as np
@@ -84,8 +85,20 @@ class ShapeController:
             np.asarray(hold_positions, dtype=float)
         self.limits = limits or CommandLimits()
         self.effort_sign = float(effort_sign)
-        self._uses_jacobian_rate = isinstance(dynamics, ShapeSpaceAdmittance)
+        #: Optional slow adaptation of sigma_0 (shape_compliance.adaptation); None: off.
+        self.adaptation = None
         self.rejected_commands = 0
+        # Hot-path preparations: a slice indexes faster than an index array and shapes that
+        # do not recirculate need no advance() call. What depends on the dynamics and the
+        # limits is prepared again whenever those are swapped (the node tunes them live).
+        self._active_index = _as_slice(self.active)
+        self._recirculates = type(shape).advance is not ShapeFunction.advance
+        self._linear = bool(shape.linear)
+        # Shape functions whose sigma_0 never depends on the phase may say so
+        # (nominal_depends_on_phase = False); sigma_0's rate is then zero.
+        self._nominal_moves = bool(getattr(shape, 'nominal_depends_on_phase', True))
+        self._prepared_dynamics = None
+        self._prepared_bounds = (None, None, None)
         self.shape.configure(gait.current)
         self.reset()
 
@@ -96,8 +109,14 @@ class ShapeController:
         self.e_dot = np.zeros(p)
         self.shape.reset()
         self._command: Optional[np.ndarray] = None
-        self.sigma_0 = self.shape.nominal(self.gait.current, self.gait.phase)
+        self.sigma_0 = self._nominal(self.gait.phase)
         self._zero_force = np.zeros(p)
+
+    def _nominal(self, phase: float) -> np.ndarray:
+        sigma_0 = self.shape.nominal(self.gait.current, phase)
+        if self.adaptation is not None:
+            sigma_0 = sigma_0 + self.adaptation.offset
+        return sigma_0
 
     def start_from(self, positions: np.ndarray) -> None:
         """Take the measured joint positions as the previous command.
@@ -136,47 +155,116 @@ class ShapeController:
         :return: the tick's output; `command` is finite and within the limits.
         """
         shape, gait, lim = self.shape, self.gait, self.limits
+        if self.dynamics is not self._prepared_dynamics:
+            self._prepare_dynamics()
+        bounds = self._prepared_bounds
+        if lim is not bounds[0] or lim.sigma_lower is not bounds[1] or \
+                lim.sigma_upper is not bounds[2]:
+            self._prepare_bounds()
         phase_before = gait.phase
         if gait.advance(dt):
             shape.configure(gait.current)
         phase = gait.phase
         sigma_0_before = self.sigma_0
-        remap = shape.advance(phase_before, phase, sigma_0_before + self.e)
-        if remap is not None:
-            # Hand amplitudes on (eq. 16): sigma_d and its rate move with their windows.
-            self.e = self.e[remap] + sigma_0_before[remap] - sigma_0_before
-            self.e_dot = self.e_dot[remap]
+        if self._recirculates:
+            remap = shape.advance(phase_before, phase, sigma_0_before + self.e)
+            if remap is not None:
+                # Hand amplitudes on (eq. 16): sigma_d and its rate move with their windows.
+                self.e = self.e[remap] + sigma_0_before[remap] - sigma_0_before
+                self.e_dot = self.e_dot[remap]
         sigma_0 = shape.nominal(gait.current, phase)
-        sigma_d = sigma_0 + self.e
+        if self.adaptation is not None:
+            sigma_0 = sigma_0 + self.adaptation.offset
+        # J of a linear shape function does not depend on sigma: skip forming sigma_d.
+        sigma_d = sigma_0 if self._linear else sigma_0 + self.e
         jac = shape.jacobian(sigma_d, phase)
         if effort is None:
             external = self._zero_force
         else:
-            external = jac.T @ (self.effort_sign * effort[self.active])
+            external = effort[self._active_index] @ jac     # J^T tau, without a transpose
+            external *= self.effort_sign
         force = self.forcing(external)
-        if self._uses_jacobian_rate:
+        if self.adaptation is not None:
+            self.adaptation.update(force, dt)
+        if self._fast_dmp:
+            self._dmp_step(force, dt)
+        elif self._uses_jacobian_rate:
             omega = gait.current.temporal_frequency
             jac_rate = shape.jacobian_phase_derivative(sigma_d, phase) * omega
-            self.e, self.e_dot = self.dynamics.step(self.e, self.e_dot, force, dt, jac, jac_rate)
+            jac_accel = None if self._jacobian_accel is None else \
+                self._jacobian_accel(sigma_d, phase) * (omega * omega)
+            self.e, self.e_dot = self.dynamics.step(self.e, self.e_dot, force, dt, jac, jac_rate,
+                                                    jac_accel)
         else:
             self.e, self.e_dot = self.dynamics.step(self.e, self.e_dot, force, dt)
-        sigma_d = np.clip(sigma_0 + self.e, lim.sigma_lower, lim.sigma_upper)
-        clipped = sigma_d != sigma_0 + self.e
-        if clipped.any():
-            self.e = sigma_d - sigma_0
-            self.e_dot[clipped] = 0.0
+        sigma_d = sigma_0 + self.e
+        if self._sigma_bounded:
+            bounded = np.minimum(np.maximum(sigma_d, lim.sigma_lower), lim.sigma_upper)
+            clipped = bounded != sigma_d
+            if clipped.any():
+                sigma_d = bounded
+                self.e = sigma_d - sigma_0
+                self.e_dot[clipped] = 0.0
         self.sigma_0 = sigma_0
         command = self.hold.copy()
-        command[self.active] = shape.evaluate(sigma_d, phase)
+        command[self._active_index] = shape.evaluate(sigma_d, phase)
         command = self._limit(command, dt)
-        sigma_0_rate = shape.nominal_phase_derivative(gait.current, phase) * \
-            gait.current.temporal_frequency
-        return ControlOutput(command, sigma_0, sigma_d, sigma_0_rate + self.e_dot, external,
-                             force, phase)
+        if self._nominal_moves:
+            rate = shape.nominal_phase_derivative(gait.current, phase) * \
+                gait.current.temporal_frequency
+            rate += self.e_dot
+        else:
+            rate = self.e_dot.copy()
+        return ControlOutput(command, sigma_0, sigma_d, rate, external, force, phase)
+
+    def _prepare_dynamics(self) -> None:
+        dynamics = self.dynamics
+        self._prepared_dynamics = dynamics
+        self._uses_jacobian_rate = isinstance(dynamics, ShapeSpaceAdmittance)
+        # Exact eq. (9) for a basis that moves in time needs J_dd too (travelling windows).
+        self._jacobian_accel = getattr(self.shape, 'jacobian_phase_second_derivative', None) \
+            if self._uses_jacobian_rate else None
+        self._fast_dmp = type(dynamics) is ShapeSpaceDMP
+        self._dmp_key = None
+
+    def _prepare_bounds(self) -> None:
+        lim = self.limits
+        # Compared by identity; holding the objects keeps their ids from being recycled.
+        self._prepared_bounds = (lim, lim.sigma_lower, lim.sigma_upper)
+        self._sigma_bounded = bool(np.any(np.isfinite(lim.sigma_lower)) or
+                                   np.any(np.isfinite(lim.sigma_upper)))
+
+    def _dmp_step(self, force: np.ndarray, dt: float) -> None:
+        """dynamics.implicit_euler_step for diagonal gains as one cached linear map.
+
+        Backward Euler is linear in (e, e_dot, F): e_dot' = k1 e_dot + k2 (F - K e) and
+        e' = e + dt e_dot', with k1 = M / D, k2 = dt / D, D = M + dt B + dt^2 K; one matrix
+        product replaces the seven element-wise operations. The matrix follows a change of dt
+        or of the gains object; gains are never edited in place (the node swaps whole
+        dynamics objects).
+        """
+        g = self.dynamics.gains
+        key = self._dmp_key
+        if key is None or dt != key[0] or g is not key[1]:
+            den = g.mass + dt * g.damping + dt * dt * g.stiffness
+            keep, gain = g.mass / den, dt / den
+            p = keep.size
+            rate = np.hstack([np.diag(-gain * g.stiffness), np.diag(keep), np.diag(gain)])
+            position = rate * dt
+            position[:, :p] += np.eye(p)
+            self._dmp_map = np.vstack([position, rate])
+            self._dmp_key = (dt, g)
+            self._dmp_p = p
+        x = self._dmp_map @ np.concatenate((self.e, self.e_dot, force))
+        p = self._dmp_p
+        self.e = x[:p]
+        self.e_dot = x[p:]
 
     def _limit(self, command: np.ndarray, dt: float) -> np.ndarray:
         lim = self.limits
-        if not np.all(np.isfinite(command)):
+        # A finite sum implies finite entries (NaN and inf propagate); only a sum that is not
+        # finite needs the element-wise check.
+        if not (math.isfinite(command.sum()) or np.all(np.isfinite(command))):
             self.rejected_commands += 1
             held = self._command if self._command is not None else self.nominal_command()
             self.e[:] = 0.0
@@ -184,7 +272,33 @@ class ShapeController:
             return held.copy()
         if self._command is not None:
             step = lim.velocity * dt
-            command = np.clip(command, self._command - step, self._command + step)
-        command = np.clip(command, lim.position_lower, lim.position_upper)
+            prev = self._command
+            _clip(command, prev - step, prev + step, out=command)
+        _clip(command, lim.position_lower, lim.position_upper, out=command)
         self._command = command
         return command
+
+
+def _clip_fallback(a: np.ndarray, lower, upper, out: np.ndarray) -> np.ndarray:
+    np.maximum(a, lower, out=out)
+    return np.minimum(out, upper, out=out)
+
+
+# np.clip's Python wrapper costs several times the clip itself on arrays this small; its
+# ufunc is used where this numpy has one (same result: minimum(maximum(a, lower), upper)).
+_clip = getattr(getattr(np, '_core', None), 'umath', None)
+_clip = getattr(_clip, 'clip', None)
+if not isinstance(_clip, np.ufunc):
+    _clip = _clip_fallback
+
+
+def _as_slice(index: np.ndarray):
+    """`index` as an equivalent slice when it is an arithmetic progression, else itself."""
+    if index.size == 0:
+        return index
+    if index.size == 1:
+        return slice(int(index[0]), int(index[0]) + 1)
+    stride = int(index[1] - index[0])
+    if stride > 0 and np.all(np.diff(index) == stride):
+        return slice(int(index[0]), int(index[-1]) + 1, stride)
+    return index

@@ -55,13 +55,104 @@ DEFAULTS: Dict[str, Any] = {
     'joint_velocity_limit': 10.0,
     'sigma_lower': [],
     'sigma_upper': [],
+    # Activation windows (families 'windows', 'torsional_windows'), eqs. (13)-(18).
+    'window_count': 3,                 # number of windows for the 'peaks*' layouts
+    # 'peaks' (highest curvature of sin(eta s)), 'peaks_and_zeros' (highest and zero
+    # curvature from the head) or 'joints' (one window at each driven joint).
+    'window_layout': 'peaks',
+    'window_centers': [],              # explicit centres mu_j at phase 0; overrides the layout
+    'window_spacing': 0.0,             # recirculation spacing; 0: that of the centres
+    'window_width': 0.5235987755982988,   # psi (pi / 6)
+    'window_travel': False,            # windows move with the wave and recirculate (eq. 15)
+    'window_ghosts': True,             # ghost windows beyond the ends (travelling windows)
+    'window_normalize': True,          # divide a travelling lattice by its sum at a centre
+    'window_twists': [],               # nominal phi_k of torsional windows; empty: zeros
+    # Hexapod legs (family 'hexapod_legs'), eq. (19): per-leg arc length, base 0 to toe 1.
+    'leg_joint_arc_length': [0.3333333333333333, 0.6666666666666666],
+    'leg_sigmoid_steepness': 10.0,     # lambda
+    'leg_sigmoid_midpoint': 0.5,       # mu
+    # Learned linear basis (family 'learned'): .npz with components, mean[, nominal_scores].
+    'learned_basis_file': '',
+    # CPG baselines (families 'cpg', 'cpg_force'), Section VI.
+    'cpg_amplitude_rate': 20.0,        # a of r_dd = a (a/4 (R - r) - r_d), plain CPG
+    'cpg_coupling': 4.0,               # nearest-neighbour phase coupling [rad/s]
 }
 
 #: Builders of shape functions by family: (config, arc length of the driven joints).
 ShapeBuilder = Callable[[Mapping[str, Any], np.ndarray], ShapeFunction]
 SHAPE_FAMILIES: Dict[str, ShapeBuilder] = {
     'serpenoid': lambda cfg, s: Serpenoid(s, cfg['spatial_frequency']),
+    'windows': lambda cfg, s: _build_windows(cfg, s, torsional=False),
+    'torsional_windows': lambda cfg, s: _build_windows(cfg, s, torsional=True),
+    'hexapod_legs': lambda cfg, s: _build_hexapod(cfg, s),
+    'learned': lambda cfg, s: _build_learned(cfg, s),
 }
+
+#: Families built as CPG controllers (same interface as ShapeController).
+CPG_FAMILIES = ('cpg', 'cpg_force')
+
+
+def _build_windows(cfg: Mapping[str, Any], s: np.ndarray, torsional: bool) -> ShapeFunction:
+    """Activation windows over the driven joints (see shapes.windows)."""
+    from shape_compliance.shapes.windows import ActivationWindows, TorsionalWindows, \
+        window_layout
+    eta = float(cfg['spatial_frequency'])
+    if len(cfg['window_centers']):
+        centers = np.asarray(cfg['window_centers'], dtype=float)
+        spacing = None
+    else:
+        try:
+            centers, spacing = window_layout(cfg['window_layout'], eta,
+                                             int(cfg['window_count']), s)
+        except ValueError as exc:
+            raise ConfigError('window_layout', str(exc)) from exc
+    if float(cfg['window_spacing']) < 0.0:
+        raise ConfigError('window_spacing', 'must be >= 0')
+    if float(cfg['window_spacing']) > 0.0:
+        spacing = float(cfg['window_spacing'])
+    if not float(cfg['window_width']) > 0.0:
+        raise ConfigError('window_width', 'must be > 0')
+    args = (s, centers, float(cfg['window_width']), eta, bool(cfg['window_travel']), spacing,
+            bool(cfg['window_ghosts']), bool(cfg['window_normalize']))
+    try:
+        if not torsional:
+            return ActivationWindows(*args)
+        planes = active_joint_indices(cfg) % 2   # 0-based even: the odd-joint plane
+        return TorsionalWindows(*args, planes=planes, twists=list(cfg['window_twists']))
+    except ValueError as exc:
+        key = 'window_twists' if 'twists' in str(exc) else 'window_centers'
+        raise ConfigError(key, str(exc)) from exc
+
+
+def _build_hexapod(cfg: Mapping[str, Any], s: np.ndarray) -> ShapeFunction:
+    """Hexapod legs; the snake-style `s` is ignored (legs have their own arc length)."""
+    from shape_compliance.shapes.hexapod import HexapodLegs
+    per_leg = len(cfg['leg_joint_arc_length'])
+    if per_leg < 1 or s.size % per_leg:
+        raise ConfigError('active_joints', f'{s.size} driven joints are not whole legs of '
+                                           f'{per_leg} distal joints')
+    try:
+        return HexapodLegs(s.size // per_leg, [float(x) for x in cfg['leg_joint_arc_length']],
+                           float(cfg['leg_sigmoid_steepness']),
+                           float(cfg['leg_sigmoid_midpoint']))
+    except ValueError as exc:
+        raise ConfigError('leg_sigmoid_midpoint', str(exc)) from exc
+
+
+def _build_learned(cfg: Mapping[str, Any], s: np.ndarray) -> ShapeFunction:
+    """A learned linear basis from `learned_basis_file`."""
+    from shape_compliance.shapes.learned import load_learned_basis
+    path = cfg['learned_basis_file']
+    if not path:
+        raise ConfigError('learned_basis_file', "family 'learned' needs a .npz file")
+    try:
+        shape = load_learned_basis(path)
+    except (OSError, ValueError, KeyError) as exc:
+        raise ConfigError('learned_basis_file', str(exc)) from exc
+    if shape.n_joints != s.size:
+        raise ConfigError('learned_basis_file', f'the basis has {shape.n_joints} joints, '
+                                                f'{s.size} joints are driven')
+    return shape
 
 
 def with_defaults(config: Mapping[str, Any]) -> Dict[str, Any]:
@@ -136,6 +227,10 @@ def build_controller(config: Mapping[str, Any]) -> ShapeController:
     if len(names) < 2 or len(set(names)) != len(names) or not all(names):
         raise ConfigError('joint_names', 'needs at least two distinct, non-empty names')
     family = cfg['shape_family']
+    if family in CPG_FAMILIES:
+        # The CPG baselines of Section VI are not shape controllers; same interface.
+        from shape_compliance.cpg import build_cpg_controller
+        return build_cpg_controller(cfg)
     if family not in SHAPE_FAMILIES:
         raise ConfigError('shape_family',
                           f'unknown family {family!r}; known: {", ".join(sorted(SHAPE_FAMILIES))}')

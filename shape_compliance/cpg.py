@@ -1,0 +1,322 @@
+"""CPG baselines of Section VI (after Ijspeert and Crespi 2007), with the shape controller's API.
+
+One phase oscillator per in-plane joint, all at the gait's temporal frequency omega, coupled
+to their nearest neighbours with phase biases that make the travelling wave sin(eta s - omega t):
+
+    dphi_i/dt = omega + w sum_{j = i +- 1} sin(phi_j - phi_i - b_ij),   b_ij = -eta (s_j - s_i)
+    theta_i   = kappa + r_i sin(phi_i)
+
+(phi_i = omega t - eta s_i + pi on the wave, so the tail lags by eta * delta_s per joint). The
+coupling is not weighted by the neighbour's amplitude as in the original: the forced variant
+can drive an amplitude through zero, which would flip an amplitude-weighted coupling.
+
+Amplitudes follow critically damped dynamics toward the estimated amplitudes R_i,
+r_dd = a (a/4 (R_i - r_i) - r_d), i.e. M r_dd + B r_d + K (r - R) = F with M = 1, B = a,
+K = a^2 / 4. The "simple fitting procedure" for R_i is the serpenoid's amplitude at each joint:
+the gait's `amplitude` (or per-oscillator `window_amplitudes`).
+
+"CPG with force" drives the same amplitude dynamics, with the nine-window controller's M, B, K,
+by that controller's amplitude force: F = J^T tau_ext - F_offset with the Jacobian of windows
+fixed at the joints, d theta_i / d r_i = sin(phi_i), so F_i = sin(phi_i) tau_ext_i. With force
+the CPG's amplitude dynamics are the nine-window DMP's, except that its windows do not travel.
+"""
+
+from typing import Any, Mapping, Optional, Sequence
+
+import numpy as np
+
+from shape_compliance.controller import CommandLimits, ControlOutput
+from shape_compliance.dynamics import implicit_euler_step, ShapeGains
+from shape_compliance.forcing import ShapeForcing
+from shape_compliance.gait import GaitParameters, NominalGait
+from shape_compliance.shapes.base import ShapeFunction
+
+
+class OscillatorAmplitudes(ShapeFunction):
+    """The CPG seen as a shape function: windows fixed at the joints, theta_i = r_i sin(phi_i).
+
+    The oscillator phases are the controller's state (set by it every tick); the carrier phase
+    argument is ignored. On the wave every phi_i advances one for one with the carrier phase.
+    """
+
+    family = 'cpg'
+    linear = True
+
+    def __init__(self, n_oscillators: int) -> None:
+        """Create the map for `n_oscillators` oscillators (one per driven joint)."""
+        self.n_joints = n_oscillators
+        # Per-oscillator estimated amplitudes travel as the gait's window_amplitudes.
+        self.n_windows = n_oscillators
+        self.names = tuple(f'r{i + 1}' for i in range(n_oscillators))
+        self.phases = np.zeros(n_oscillators)
+        self._nominal_gait = None
+
+    def evaluate(self, sigma: np.ndarray, phase: float) -> np.ndarray:
+        """theta_i = r_i sin(phi_i) (offset excluded)."""
+        return sigma * np.sin(self.phases)
+
+    def jacobian(self, sigma: np.ndarray, phase: float) -> np.ndarray:
+        """J = diag(sin(phi_i))."""
+        return np.diag(np.sin(self.phases))
+
+    def jacobian_phase_derivative(self, sigma: np.ndarray, phase: float) -> np.ndarray:
+        """diag(cos(phi_i)): on the wave the oscillator phases move with the carrier."""
+        return np.diag(np.cos(self.phases))
+
+    def nominal(self, gait: GaitParameters, phase: float) -> np.ndarray:
+        """R_i: the gait's per-oscillator amplitudes or its `amplitude` for all."""
+        if gait is not self._nominal_gait:
+            nominal = gait.window_amplitude_array(self.n_joints).copy()
+            nominal.flags.writeable = False
+            self._nominal, self._nominal_gait = nominal, gait
+        return self._nominal
+
+
+class CPGController:
+    """Phase-oscillator controller with the interface of :class:`ShapeController`."""
+
+    def __init__(self, gait: NominalGait, n_joints: int, active_joints: Sequence[int],
+                 arc_length: np.ndarray, amplitude_gains: ShapeGains,
+                 forcing: Optional[ShapeForcing] = None, coupling: float = 4.0,
+                 limits: Optional[CommandLimits] = None, effort_sign: float = -1.0,
+                 hold_positions: Optional[np.ndarray] = None) -> None:
+        """Assemble the CPG.
+
+        :param gait: the nominal gait (omega, eta, amplitude, offset; ramps and phase).
+        :param n_joints: number of joints commanded.
+        :param active_joints: the joints with an oscillator (the in-plane joints).
+        :param arc_length: s of those joints (body arc length, 0 at the head).
+        :param amplitude_gains: M, B, K of the amplitude dynamics, one per oscillator.
+        :param forcing: the amplitude force (CPG with force); None for the plain CPG.
+        :param coupling: w, nearest-neighbour coupling strength [rad/s].
+        :param limits: command limits.
+        :param effort_sign: tau_ext = effort_sign * effort (as for the shape controller).
+        :param hold_positions: command of the joints without an oscillator (default 0).
+        """
+        self.gait = gait
+        self.n_joints = n_joints
+        self.active = np.asarray(active_joints, dtype=int)
+        self.s = np.asarray(arc_length, dtype=float)
+        if self.s.shape != self.active.shape or self.active.size < 2:
+            raise ValueError('one arc length per oscillator, at least two oscillators')
+        amplitude_gains.validate()
+        self.gains = amplitude_gains
+        self.force_driven = forcing is not None
+        n = self.active.size
+        self.forcing = forcing if forcing is not None else ShapeForcing(n)
+        if self.forcing.n_params != n:
+            raise ValueError(f'the forcing must have {n} parameters')
+        if not coupling > 0.0:
+            raise ValueError('coupling must be > 0')
+        self.coupling = float(coupling)
+        self.limits = limits or CommandLimits()
+        self.effort_sign = float(effort_sign)
+        self.hold = np.zeros(n_joints) if hold_positions is None else \
+            np.asarray(hold_positions, dtype=float)
+        self.shape = OscillatorAmplitudes(n)
+        self._ds = np.diff(self.s)
+        self._zero_force = np.zeros(n)
+        self.rejected_commands = 0
+        self.reset()
+
+    @property
+    def names(self):
+        """Names of the amplitude parameters (r1, r2, ...)."""
+        return self.shape.names
+
+    @property
+    def phases(self) -> np.ndarray:
+        """The oscillator phases phi_i [rad]."""
+        return self.shape.phases
+
+    def reset(self) -> None:
+        """Oscillators on the nominal wave at the gait's phase, amplitudes at R, at rest."""
+        gait = self.gait
+        self.shape.phases = gait.phase - gait.current.spatial_frequency * self.s + np.pi
+        self.r = self.shape.nominal(gait.current, gait.phase).copy()
+        self.r_dot = np.zeros_like(self.r)
+        self._command: Optional[np.ndarray] = None
+
+    def start_from(self, positions: np.ndarray) -> None:
+        """Take the measured joint positions as the previous command (see ShapeController).
+
+        :param positions: measured angle of every joint [rad].
+        """
+        positions = np.asarray(positions, dtype=float)
+        if positions.shape == (self.n_joints,) and np.all(np.isfinite(positions)):
+            self._command = np.clip(positions, self.limits.position_lower,
+                                    self.limits.position_upper)
+
+    def set_state(self, phases: Optional[np.ndarray] = None,
+                  amplitudes: Optional[np.ndarray] = None,
+                  amplitude_rates: Optional[np.ndarray] = None) -> None:
+        """Put the oscillators in a given state (tests, warm starts).
+
+        :param phases: phi_i [rad].
+        :param amplitudes: r_i [rad].
+        :param amplitude_rates: r_dot_i [rad/s].
+        """
+        if phases is not None:
+            self.shape.phases = np.array(phases, dtype=float)
+        if amplitudes is not None:
+            self.r = np.array(amplitudes, dtype=float)
+        if amplitude_rates is not None:
+            self.r_dot = np.array(amplitude_rates, dtype=float)
+
+    def set_goal(self, goal: GaitParameters) -> None:
+        """Ramp the nominal gait toward `goal`."""
+        self.gait.set_target(goal)
+
+    @property
+    def sigma_0(self) -> np.ndarray:
+        """The estimated amplitudes R_i now."""
+        return self.shape.nominal(self.gait.current, self.gait.phase)
+
+    @property
+    def sigma_d(self) -> np.ndarray:
+        """The oscillator amplitudes r_i now."""
+        return self.r
+
+    def phase_errors(self) -> np.ndarray:
+        """phi_{i+1} - phi_i + eta delta_s, wrapped to (-pi, pi]: zero on the wave."""
+        eta = self.gait.current.spatial_frequency
+        err = np.diff(self.shape.phases) + eta * self._ds
+        return np.angle(np.exp(1j * err))
+
+    def nominal_command(self) -> np.ndarray:
+        """kappa + R_i sin(phi_i) on the oscillator joints, within the position limits."""
+        theta = self.hold.copy()
+        theta[self.active] = self.gait.current.offset + \
+            self.shape.evaluate(self.sigma_0, self.gait.phase)
+        return np.clip(theta, self.limits.position_lower, self.limits.position_upper)
+
+    def step(self, dt: float, effort: Optional[np.ndarray]) -> ControlOutput:
+        """Advance one control period.
+
+        :param dt: period [s], > 0.
+        :param effort: measured effort of every joint [N m], or None (no force integrated).
+        :return: the tick's output (desired = r, nominal = R, phase = the gait's phase).
+        """
+        gait, lim = self.gait, self.limits
+        gait.advance(dt)
+        cur = gait.current
+        phi = self.shape.phases
+        # Nearest-neighbour coupling: err_i = 0 when phi_{i+1} lags phi_i by eta * delta_s.
+        err = np.sin(phi[1:] - phi[:-1] + cur.spatial_frequency * self._ds)
+        rate = np.full(phi.size, cur.temporal_frequency)
+        rate[:-1] += self.coupling * err
+        rate[1:] -= self.coupling * err
+        phi = phi + dt * rate
+        self.shape.phases = phi
+        sin_phi = np.sin(phi)
+        if effort is None:
+            external = self._zero_force
+        else:
+            external = sin_phi * (self.effort_sign * np.asarray(effort)[self.active])
+        force = self.forcing(external) if self.force_driven else self._zero_force
+        nominal = self.shape.nominal(cur, gait.phase)
+        g = self.gains
+        e, self.r_dot = implicit_euler_step(g.mass, g.damping, g.stiffness, self.r - nominal,
+                                            self.r_dot, force, dt)
+        r = np.clip(nominal + e, lim.sigma_lower, lim.sigma_upper)
+        clipped = r != nominal + e
+        if clipped.any():
+            self.r_dot[clipped] = 0.0
+        self.r = r
+        command = self.hold.copy()
+        command[self.active] = cur.offset + r * sin_phi
+        command = self._limit(command, dt)
+        return ControlOutput(command, nominal, r, self.r_dot, external, force, gait.phase)
+
+    def _limit(self, command: np.ndarray, dt: float) -> np.ndarray:
+        lim = self.limits
+        if not np.all(np.isfinite(command)):
+            self.rejected_commands += 1
+            held = self._command if self._command is not None else self.nominal_command()
+            self.r = self.sigma_0.copy()
+            self.r_dot = np.zeros_like(self.r)
+            return held.copy()
+        if self._command is not None:
+            step = lim.velocity * dt
+            command = np.clip(command, self._command - step, self._command + step)
+        command = np.clip(command, lim.position_lower, lim.position_upper)
+        self._command = command
+        return command
+
+
+def build_cpg_controller(cfg: Mapping[str, Any]) -> CPGController:
+    """Build 'cpg' or 'cpg_force' from a configuration completed with the factory's defaults.
+
+    'cpg' uses `cpg_amplitude_rate` (a) for its amplitude dynamics; 'cpg_force' uses
+    `mass`, `damping`, `stiffness` (per oscillator, as for the nine-window DMP) and the forcing
+    keys (`compliance_sign`, `friction_offset`, `compliant_parameters`).
+
+    :param cfg: configuration with every key of factory.DEFAULTS.
+    :return: the controller at the gait's phase 0 on the nominal wave.
+    :raises ConfigError: naming the first parameter that is wrong.
+    """
+    from shape_compliance.factory import (
+        _optional_vector, _per_item, active_joint_indices, ConfigError, gait_from_config)
+    from shape_compliance.gait import GaitRates
+    from shape_compliance.shapes.base import body_arc_length
+
+    family = cfg['shape_family']
+    n_joints = len(cfg['joint_names'])
+    active = active_joint_indices(cfg)
+    if active.size < 2:
+        raise ConfigError('active_joints', 'the CPG needs at least two oscillators')
+    s = body_arc_length(n_joints)[active]
+    n = active.size
+    if family == 'cpg_force':
+        if cfg['dynamics'] != 'dmp':
+            raise ConfigError('dynamics', "the CPG's amplitude dynamics are a DMP: use 'dmp'")
+        gains = ShapeGains(*(_per_item(cfg, k, n) for k in ('mass', 'damping', 'stiffness')))
+        try:
+            gains.validate()
+        except ValueError as exc:
+            raise ConfigError('mass', str(exc)) from exc
+        names = [f'r{i + 1}' for i in range(n)]
+        compliant = None
+        if len(cfg['compliant_parameters']):
+            unknown = set(cfg['compliant_parameters']) - set(names)
+            if unknown:
+                raise ConfigError('compliant_parameters', f'{sorted(unknown)} are not CPG '
+                                                          f'amplitudes ({", ".join(names)})')
+            compliant = np.array([x in cfg['compliant_parameters'] for x in names])
+        if cfg['compliance_sign'] not in (1.0, -1.0, 1, -1):
+            raise ConfigError('compliance_sign', 'must be 1 or -1')
+        forcing = ShapeForcing(n, float(cfg['compliance_sign']),
+                               _optional_vector(cfg, 'friction_offset', n),
+                               _optional_vector(cfg, 'gravity_feedforward', n), compliant)
+    else:
+        a = float(cfg['cpg_amplitude_rate'])
+        if not a > 0.0:
+            raise ConfigError('cpg_amplitude_rate', 'must be > 0')
+        gains = ShapeGains.uniform(n, 1.0, a, a * a / 4.0)
+        forcing = None
+    if not float(cfg['cpg_coupling']) > 0.0:
+        raise ConfigError('cpg_coupling', 'must be > 0')
+    try:
+        gait = gait_from_config(cfg)
+        if gait.window_amplitudes:
+            gait.window_amplitude_array(n)
+    except ValueError as exc:
+        raise ConfigError('window_amplitudes', str(exc)) from exc
+    rates = GaitRates(*(float(cfg[k]) for k in (
+        'ramp_offset_rate', 'ramp_amplitude_rate', 'ramp_spatial_frequency_rate',
+        'ramp_temporal_frequency_rate')))
+    if min(rates.as_array()) <= 0.0:
+        raise ConfigError('ramp_amplitude_rate', 'every ramp rate must be > 0')
+    for key in ('joint_position_limit', 'joint_velocity_limit'):
+        if not cfg[key] > 0.0:
+            raise ConfigError(key, 'must be > 0')
+    if cfg['effort_sign'] not in (1.0, -1.0, 1, -1):
+        raise ConfigError('effort_sign', 'must be 1 or -1')
+    limit = float(cfg['joint_position_limit'])
+    limits = CommandLimits(-limit, limit, float(cfg['joint_velocity_limit']),
+                           _optional_vector(cfg, 'sigma_lower', n) if len(cfg['sigma_lower'])
+                           else -np.inf,
+                           _optional_vector(cfg, 'sigma_upper', n) if len(cfg['sigma_upper'])
+                           else np.inf)
+    return CPGController(NominalGait(gait, rates), n_joints, active, s, gains, forcing,
+                         float(cfg['cpg_coupling']), limits, float(cfg['effort_sign']))
