@@ -35,7 +35,9 @@ def test_demo_reproduces_fig2_from_the_bag(ros_env, tmp_path):
     for topic in ('/joint_states', '/clock', '/shape_controller/joint_commands',
                   '/shape_controller/shape_state', '/sim/body_poses'):
         assert topics.get(topic, 0) > 0, topics
-    # Lockstep: one command for every joint state the controller answered.
-    assert abs(topics['/shape_controller/joint_commands'] - topics['/joint_states']) <= 5
+    # Lockstep at 200 Hz for 7 s: a command for every tick (the bridge repeats tick 0 until
+    # the controller is up, so there are a few more joint states than commands).
+    assert topics['/shape_controller/joint_commands'] >= 0.99 * 7.0 * 200
+    assert topics['/joint_states'] >= topics['/shape_controller/joint_commands']
     first = next(msg for topic, msg, _ in read_bag(out / 'bag', ['/joint_states']))
     assert len(first.name) == 18 and len(first.effort) == 18

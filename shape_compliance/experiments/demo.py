@@ -70,6 +70,12 @@ def write_bridge_params(path: Path, args, initial: list) -> Path:
     return path
 
 
+def _wait_subscribed(group: ProcessGroup, topics: list, timeout: float = 20.0) -> None:
+    lines = [f'subscribed to {t}' for t in topics]
+    if not wait_for(lambda: all(line in group.log('recorder') for line in lines), timeout):
+        print(f'warning: the recorder has not subscribed to all of {topics}', file=sys.stderr)
+
+
 def main(argv=None) -> int:
     """Run the demo; exit code 0 when the run shows Fig. 2's behaviour."""
     parser = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
@@ -114,17 +120,16 @@ def main(argv=None) -> int:
         if group.procs['recorder'].poll() is not None:
             print(group.log('recorder'), file=sys.stderr)
             return 1
+        # Lockstep: the bridge holds tick 0 until the controller answers, so start it first,
+        # let the recorder take its topics, then start the controller and let the recorder
+        # take the controller's. What the recorder could still miss are repeats of tick 0.
+        group.start('sim_bridge', [executable('sim_bridge'), '--ros-args',
+                                   '--params-file', str(bridge_yaml)])
+        _wait_subscribed(group, [t for t in topics if not t.startswith('/shape_controller')])
         group.start('controller', [executable('controller'), '--ros-args',
                                    '--params-file', str(config), *sim_time,
                                    '-p', f'trigger:={trigger}', '-p', f'rate:={args.rate}'])
-        # The recorder must hold the controller's topics before the run starts: lockstep
-        # begins as soon as the bridge is up.
-        ready = [f'subscribed to {t}' for t in topics if t.startswith('/shape_controller')]
-        if not wait_for(lambda: all(r in group.log('recorder') for r in ready), 20):
-            print('warning: the recorder has not subscribed to the controller yet',
-                  file=sys.stderr)
-        group.start('sim_bridge', [executable('sim_bridge'), '--ros-args',
-                                   '--params-file', str(bridge_yaml)])
+        _wait_subscribed(group, [t for t in topics if t.startswith('/shape_controller')])
         print(f'running Fig. 2 on ROS domain {domain} '
               f"({'real time' if args.realtime else 'lockstep'}), {args.duration:.1f} s ...",
               flush=True)
