@@ -1,0 +1,24 @@
+# Fig. 10 "Three Windows": three travelling windows at the highest-curvature points of
+# sin(eta s - omega t) (eq. 15), spacing pi / eta, passing amplitudes down the body (eq. 16).
+/shape_controller:
+  ros__parameters:
+    shape_family: windows
+    shape_joints: odd
+    dynamics: dmp
+    mass: [1.0]
+    damping: [6.3]
+    stiffness: [10.0]
+    window_layout: peaks
+    window_count: 3
+    window_width: 0.5235987755982988   # pi / 6
+    window_travel: true
+    window_ghosts: true
+    window_normalize: true
+    amplitude: 1.0           # the paper's A0 = 1; joint limits are +-1.57 rad on this snake
+    spatial_frequency: 1.5
+    temporal_frequency: 1.0
+    joint_position_limit: 1.57
+    joint_velocity_limit: 6.0
+    # F_offset ("feed-forward frictional model", Section VI): measure it on open ground with
+    # forcing.OffsetEstimator and enter one value per shape parameter; empty: zero.
+    friction_offset: []

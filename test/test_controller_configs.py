@@ -1,0 +1,66 @@
+"""The paper's experiment configurations (config/fig5 ... fig10) load and run."""
+
+import pathlib
+
+import numpy as np
+import pytest
+import yaml
+
+from shape_compliance.factory import build_controller, DEFAULTS
+
+CONFIG = pathlib.Path(__file__).resolve().parent.parent / 'config'
+FILES = {
+    'fig5_windows.yaml': ('windows', 3),
+    'fig6_torsional.yaml': ('torsional_windows', 3),
+    'fig7_torsional_rocks.yaml': ('torsional_windows', 3),
+    'fig9_hexapod.yaml': ('hexapod_legs', 6),
+    'fig10_single_amplitude.yaml': ('windows', 1),
+    'fig10_three_windows.yaml': ('windows', 3),
+    'fig10_six_windows.yaml': ('windows', 6),
+    'fig10_nine_windows.yaml': ('windows', 9),
+    'fig10_cpg.yaml': ('cpg', 9),
+    'fig10_cpg_force.yaml': ('cpg_force', 9),
+}
+
+
+def _parameters(name):
+    with open(CONFIG / name) as stream:
+        return yaml.safe_load(stream)['/shape_controller']['ros__parameters']
+
+
+@pytest.mark.parametrize('name', sorted(FILES))
+def test_config_loads_and_runs(name):
+    params = _parameters(name)
+    assert set(params) <= set(DEFAULTS), set(params) - set(DEFAULTS)
+    family, n_params = FILES[name]
+    assert params['shape_family'] == family
+    ctl = build_controller(params)
+    assert ctl.shape.n_params == n_params
+    limit = params['joint_position_limit']
+    for _ in range(300):
+        out = ctl.step(0.01, np.zeros(18))
+        assert np.all(np.isfinite(out.command)) and np.all(np.abs(out.command) <= limit)
+    assert ctl.rejected_commands == 0
+
+
+@pytest.mark.parametrize('name', [n for n in FILES if n.startswith('fig10')])
+def test_fig10_controllers_share_the_wave(name):
+    """eta = 1.5, A0 = 1, omega = 1 for all six; the nominal peak amplitude is A0."""
+    params = _parameters(name)
+    assert (params['spatial_frequency'], params['amplitude'],
+            params['temporal_frequency']) == (1.5, 1.0, 1.0)
+    ctl = build_controller(params)
+    peak = 0.0
+    for _ in range(700):                      # a wave cycle and more, through recirculations
+        peak = max(peak, np.max(np.abs(ctl.step(0.01, None).command)))
+    assert peak == pytest.approx(1.0, abs=0.03)
+
+
+def test_fig10_dmp_gains_match_the_cpg_amplitude_dynamics():
+    nine, cpg, forced = (_parameters(f'fig10_{n}.yaml') for n in ('nine_windows', 'cpg',
+                                                                  'cpg_force'))
+    a = cpg['cpg_amplitude_rate']
+    assert (forced['mass'], forced['damping'], forced['stiffness']) == \
+        (nine['mass'], nine['damping'], nine['stiffness'])
+    assert nine['damping'][0] == pytest.approx(a, rel=0.01)
+    assert nine['stiffness'][0] == pytest.approx(a * a / 4, rel=0.01)
