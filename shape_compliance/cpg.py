@@ -26,7 +26,7 @@ from typing import Any, Mapping, Optional, Sequence
 import numpy as np
 
 from shape_compliance.controller import CommandLimits, ControlOutput
-from shape_compliance.dynamics import implicit_euler_step, ShapeGains
+from shape_compliance.dynamics import implicit_euler_step, ShapeGains, ShapeSpaceDMP
 from shape_compliance.forcing import ShapeForcing
 from shape_compliance.gait import GaitParameters, NominalGait
 from shape_compliance.shapes.base import ShapeFunction
@@ -99,8 +99,9 @@ class CPGController:
         self.s = np.asarray(arc_length, dtype=float)
         if self.s.shape != self.active.shape or self.active.size < 2:
             raise ValueError('one arc length per oscillator, at least two oscillators')
-        amplitude_gains.validate()
-        self.gains = amplitude_gains
+        # The amplitude dynamics as a shape-space DMP, so that a node can swap `dynamics`
+        # (live gain tuning) on either kind of controller.
+        self.dynamics = ShapeSpaceDMP(amplitude_gains)
         self.force_driven = forcing is not None
         n = self.active.size
         self.forcing = forcing if forcing is not None else ShapeForcing(n)
@@ -118,6 +119,11 @@ class CPGController:
         self._zero_force = np.zeros(n)
         self.rejected_commands = 0
         self.reset()
+
+    @property
+    def gains(self) -> ShapeGains:
+        """M, B, K of the amplitude dynamics."""
+        return self.dynamics.gains
 
     @property
     def names(self):
@@ -215,7 +221,7 @@ class CPGController:
             external = sin_phi * (self.effort_sign * np.asarray(effort)[self.active])
         force = self.forcing(external) if self.force_driven else self._zero_force
         nominal = self.shape.nominal(cur, gait.phase)
-        g = self.gains
+        g = self.dynamics.gains
         e, self.r_dot = implicit_euler_step(g.mass, g.damping, g.stiffness, self.r - nominal,
                                             self.r_dot, force, dt)
         r = np.clip(nominal + e, lim.sigma_lower, lim.sigma_upper)

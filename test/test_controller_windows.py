@@ -68,6 +68,18 @@ def test_command_is_continuous_across_recirculation(layout, count, width):
     assert max(jumps) < 1e-4                         # ~ |theta_dot| dt, no jump
 
 
+def test_reset_mid_run_starts_on_the_nominal_windows():
+    ctl = build_controller(dict(THREE, mass=[1.0], damping=[6.3], stiffness=[10.0]))
+    _run_to(ctl, 10.0, 0.01, _constant_effort())
+    ctl.reset()
+    nominal = ctl.nominal_command()[::2]
+    phase = ctl.gait.phase
+    fresh = build_controller(dict(THREE))
+    assert np.allclose(nominal, fresh.shape.evaluate(np.ones(3), phase), atol=1e-12)
+    first = ctl.step(0.001, None).command[::2]
+    assert np.max(np.abs(first - nominal)) < 0.01
+
+
 def test_without_ghosts_the_command_jumps():
     ctl = build_controller(dict(THREE, window_ghosts=False, joint_velocity_limit=1e4))
     _run_to(ctl, math.pi - 1e-5, 0.005)
@@ -178,3 +190,24 @@ def test_adaptation_is_off_by_default_and_moves_the_nominal_slowly():
     assert np.max(np.abs(b.nominal - a.nominal)) <= 0.05 + 1e-12
     with pytest.raises(ValueError):
         NominalAdaptation(10.0, time_constant=5.0, n_params=3)
+
+
+@pytest.mark.parametrize('family', ['windows', 'cpg_force'])
+def test_live_swap_of_dynamics_forcing_and_limits(family):
+    """The node tunes gains and limits by swapping these objects; the hot path follows."""
+    cfg = {'shape_family': family, 'window_centers': [math.pi / 3, math.pi, 5 * math.pi / 3],
+           'amplitude': 1.0, 'mass': [1.0], 'damping': [6.3], 'stiffness': [10.0],
+           'joint_velocity_limit': 100.0}
+    if family == 'cpg_force':
+        del cfg['window_centers']
+    ctl = build_controller(cfg)
+    effort = _constant_effort(9)
+    for _ in range(3000):
+        out = ctl.step(0.005, effort)
+    soft = out.desired - out.nominal
+    stiff = build_controller(dict(cfg, stiffness=[20.0], sigma_upper=[1.0 + 0.25 * soft.max()]))
+    ctl.dynamics, ctl.forcing, ctl.limits = stiff.dynamics, stiff.forcing, stiff.limits
+    for _ in range(3000):
+        out = ctl.step(0.005, effort)
+    hard = out.desired - out.nominal
+    assert np.allclose(hard, np.minimum(soft / 2.0, 0.25 * soft.max()), atol=1e-6)

@@ -91,9 +91,11 @@ def test_no_jump_at_recirculation(layout, count, width):
     rng = np.random.default_rng(5)
     sigma = rng.uniform(0.3, 1.5, count)
     eps = 1e-9
+    phase = 0.0
     for k in range(1, 4):                          # three recirculations in a row
         before = k * wrap - eps
-        assert shape.advance(shape._phase_ref, before, sigma) is None
+        assert shape.advance(phase, before, sigma) is None
+        phase = before + 2 * eps
         theta_before = shape.evaluate(sigma, before)
         remap = shape.advance(before, before + 2 * eps, sigma)
         assert remap is not None
@@ -140,6 +142,17 @@ def test_envelope_dent_travels_to_the_tail():
     # ... at the wave's speed, 1 / eta per radian of phase, across two recirculations.
     assert positions[-1] - positions[0] == pytest.approx((phase - 0.02) / ETA, abs=0.05)
     assert sigma[2] == pytest.approx(0.4)          # window 3 carries it after two handovers
+
+
+def test_labelling_after_reset_follows_eq_15_at_any_phase():
+    shape = _three()
+    shape.advance(0.0, 7.0, np.ones(3))
+    shape.reset()                                  # e.g. the controller reset mid-run
+    phase = 11.3
+    expected = np.array([math.pi / 3, math.pi, 5 * math.pi / 3]) + \
+        math.fmod(phase / ETA, shape.spacing)
+    assert np.allclose(shape.centers(phase), expected)
+    assert shape.advance(phase, phase + 0.01, np.ones(3)) is None
 
 
 def test_backward_travel_uses_the_mirrored_rule():

@@ -193,12 +193,25 @@ class ActivationWindows(ShapeFunction):
         """Window displacement along s at `phase` in the current lattice labelling."""
         if not self.travel:
             return 0.0
+        if self._phase_ref is None:
+            self._sync(phase)
         return self._offset_ref + (phase - self._phase_ref) / self._eta
+
+    def _sync(self, phase: float) -> None:
+        """Label the lattice as eq. (15) does at `phase`: offset mod(phase / eta, spacing).
+
+        Done at the first use after a reset, which knows no phase (a controller may be reset
+        in the middle of a run).
+        """
+        self._offset_ref = math.fmod(phase / self._eta, self.spacing) % self.spacing
+        self._phase_ref = phase
 
     def _gaussians(self, phase: float) -> np.ndarray:
         """G (n_joints x lattice size) at `phase`."""
         if not self.travel:
             return self._g_static
+        if self._phase_ref is None:
+            self._sync(phase)
         o = (self._offset_ref + (phase - self._phase_ref) / self._eta) / self._root2psi
         v = self._quad_weights
         v[1] = 2.0 * o
@@ -255,7 +268,7 @@ class ActivationWindows(ShapeFunction):
     def reset(self) -> None:
         """Labelling back to phase 0; tail ghosts back to the nominal of the last window."""
         self._offset_ref = 0.0
-        self._phase_ref = 0.0
+        self._phase_ref = None           # labelled at the first phase seen (see _sync)
         self._version = getattr(self, '_version', 0) + 1
         self._cache_phase = None
         self._cache_version = -1
@@ -289,6 +302,8 @@ class ActivationWindows(ShapeFunction):
         """
         if not self.travel:
             return None
+        if self._phase_ref is None:
+            self._sync(phase_before)
         self._offset_ref += (phase_after - self._phase_ref) / self._eta
         self._phase_ref = phase_after
         d = self.spacing
