@@ -19,5 +19,5 @@
     joint_position_limit: 1.57
     joint_velocity_limit: 6.0
     # F_offset ("feed-forward frictional model", Section VI): measure it on open ground with
-    # forcing.OffsetEstimator and enter one value per shape parameter; empty: zero.
-    friction_offset: []
+    # forcing.OffsetEstimator and set friction_offset, one value per shape parameter (unset:
+    # zero; an empty list is left out because ROS parameter files cannot type it).

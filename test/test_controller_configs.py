@@ -32,6 +32,8 @@ def _parameters(name):
 def test_config_loads_and_runs(name):
     params = _parameters(name)
     assert set(params) <= set(DEFAULTS), set(params) - set(DEFAULTS)
+    # ROS parameter files cannot type an empty list: leave such keys out.
+    assert all(value != [] for value in params.values())
     family, n_params = FILES[name]
     assert params['shape_family'] == family
     ctl = build_controller(params)
