@@ -61,7 +61,8 @@ def write_bridge_params(path: Path, args, initial: list) -> Path:
               {'links': [15, 16, 17], 'start': args.push_start, 'end': args.push_end,
                'force': args.force, 'mode': 'flatten', 'ramp': 0.2, 'balance': True,
                'line': 'principal'}]
-    params = {'mode': 'realtime' if args.realtime else 'lockstep',
+    # A generous lockstep timeout: on a loaded 2-core machine a late answer is not a fault.
+    params = {'mode': 'realtime' if args.realtime else 'lockstep', 'lockstep_timeout': 5.0,
               'physics_rate': 1000.0, 'publish_rate': args.rate, 'duration': args.duration,
               'initial_joint_positions': initial, 'pushes': yaml.safe_dump(pushes),
               'gui': bool(args.gui), 'seed': args.seed,
