@@ -152,6 +152,40 @@ def test_output_that_cannot_be_opened_exits_2(ros, tmp_path):
         stop(process)
 
 
+def test_log_time_follows_sim_time(ros, tmp_path):
+    from rosgraph_msgs.msg import Clock
+    env, node = ros
+    bag = tmp_path / 'bag'
+    process = start_recorder(env, f'output:={bag}', 'use_sim_time:=true',
+                             "topics:=['/joint_states']")
+    try:
+        clock = node.create_publisher(Clock, '/clock', 10)
+        joints = node.create_publisher(JointState, '/joint_states', QoSProfile(depth=100))
+        deadline = time.monotonic() + 20.0
+        while joints.get_subscription_count() < 1 or clock.get_subscription_count() < 1:
+            assert process.poll() is None, process.communicate()
+            assert time.monotonic() < deadline, 'recorder never subscribed'
+            time.sleep(0.05)
+        sim = Clock()
+        sim.clock.sec = 42
+        for i in range(20):
+            clock.publish(sim)
+            time.sleep(0.01)
+        for i in range(10):
+            joints.publish(joint_state(i))
+            clock.publish(sim)
+            time.sleep(0.01)
+        time.sleep(0.3)
+        process.send_signal(signal.SIGINT)
+        process.communicate(timeout=10)
+        assert process.returncode == 0
+        times = [t for _, _, t in read_bag(bag)]
+        assert len(times) == 10
+        assert all(42 * 10**9 <= t < 43 * 10**9 for t in times), times
+    finally:
+        stop(process)
+
+
 def test_killed_recorder_loses_at_most_the_last_interval(ros, tmp_path):
     env, node = ros
     bag = tmp_path / 'bag'

@@ -31,6 +31,7 @@ from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.signals import SignalHandlerOptions
+from rclpy.task import Future
 
 from rcl_interfaces.msg import ParameterDescriptor
 
@@ -105,6 +106,9 @@ class Recorder(Node):
             min_free_space=int(self.get_parameter('min_free_space_mb').value) * 2**20)
         self._deadline = time.monotonic() + duration if duration > 0.0 else None
         self._failure: Optional[BaseException] = None
+        # Asking the clock per message costs a lock; use_sim_time rarely changes, so the flag
+        # is refreshed with the periodic flush check instead.
+        self._sim_time = self.get_clock().ros_time_is_active
         self._subscribed: Dict[str, object] = {}
         self._ignored: Set[str] = set()
         print(f'recording to {self._bag.path}', flush=True)
@@ -219,7 +223,7 @@ class Recorder(Node):
         def on_message(data: bytes) -> None:
             received = wall_ns()
             # Without sim time the node clock is the system clock: skip building a Time.
-            log_time = clock.now().nanoseconds if clock.ros_time_is_active else received
+            log_time = clock.now().nanoseconds if self._sim_time else received
             try:
                 write(topic, data, log_time, received)
             except (OSError, ValueError) as exc:
@@ -228,6 +232,7 @@ class Recorder(Node):
         return on_message
 
     def _flush_if_due(self) -> None:
+        self._sim_time = self.get_clock().ros_time_is_active
         try:
             self._bag.flush_if_due()
         except OSError as exc:
@@ -257,9 +262,17 @@ def main(args: Optional[List[str]] = None) -> int:
     :return: exit code: 0 on a clean stop, 1 if writing failed, 2 if recording could not start
     """
     stop = threading.Event()
+    # Completed from callbacks (never from the signal handler, which may interrupt code holding
+    # the future's lock) to end a spin slice early.
+    wake = Future()
 
     def on_signal(signum: int, frame: object) -> None:
         stop.set()
+
+    def request_stop() -> None:
+        stop.set()
+        if not wake.done():
+            wake.set_result(None)
 
     # Our own handlers that only set a flag: rclpy's would raise inside the EventsExecutor,
     # which then hangs instead of returning.
@@ -271,7 +284,7 @@ def main(args: Optional[List[str]] = None) -> int:
     executor = None
     try:
         try:
-            node = Recorder(stop.set)
+            node = Recorder(request_stop)
         except Exception as exc:  # any failure to start is reported the same way
             print(f'recorder: cannot start recording: {exc}', file=sys.stderr, flush=True)
             return 2
@@ -279,11 +292,12 @@ def main(args: Optional[List[str]] = None) -> int:
         executor = EventsExecutor()
         executor.add_node(node)
         try:
+            # spin_until_future_complete handles all events of a slice in C++; a spin_once
+            # loop would come back to Python after every single message.
             while not stop.is_set() and not node.should_stop() and rclpy.ok():
-                executor.spin_once(timeout_sec=SPIN_SLICE)
-            drain_until = time.monotonic() + DRAIN_TIME
-            while node.failure is None and time.monotonic() < drain_until and rclpy.ok():
-                executor.spin_once(timeout_sec=0.01)
+                executor.spin_until_future_complete(wake, timeout_sec=SPIN_SLICE)
+            if node.failure is None and rclpy.ok():
+                executor.spin_until_future_complete(Future(), timeout_sec=DRAIN_TIME)
         finally:
             node.close_bag()
         if node.failure is not None:
