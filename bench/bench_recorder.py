@@ -3,7 +3,9 @@
 1. BagWriter throughput with 18-joint JointState messages (goal: >= 20,000 msg/s), already
    serialized and serialized on the fly, without and with chunk compression.
 2. CPU share of the ``recorder`` node (a separate process) while this process publishes three
-   topics at 1 kHz each (goal: <= 5 % of one core), measured from /proc over a steady window.
+   topics at 1 kHz each (goal: <= 5 % of one core), measured from /proc over a steady window;
+   then, for comparison, that of a subscriber that does nothing with the same traffic (what
+   rclpy and the DDS layer cost before any recording).
 
 Usage: ``python bench/bench_recorder.py [--seconds 10] [--messages 100000]``.
 """
@@ -22,6 +24,31 @@ from shape_compliance.recording.bag_writer import BagWriter
 
 DOMAIN_ID = 64
 JOINTS = 18
+
+# The floor under any rclpy recorder: raw subscriptions whose callbacks do nothing, spun the
+# way the recorder spins.
+_BASELINE = """
+import signal, sys, threading
+import rclpy
+from rclpy.experimental import EventsExecutor
+from rclpy.qos import QoSProfile
+from rclpy.signals import SignalHandlerOptions
+from rclpy.task import Future
+from sensor_msgs.msg import JointState
+from shape_compliance_msgs.msg import ShapeState
+from std_msgs.msg import Float64MultiArray
+stop = threading.Event()
+signal.signal(signal.SIGINT, lambda *_: stop.set())
+rclpy.init(signal_handler_options=SignalHandlerOptions.NO)
+node = rclpy.create_node('baseline_subscriber')
+for topic, kind in zip(sys.argv[1:], (JointState, ShapeState, Float64MultiArray)):
+    node.create_subscription(kind, topic, lambda data: None, QoSProfile(depth=1000), raw=True)
+executor = EventsExecutor()
+executor.add_node(node)
+never = Future()
+while not stop.is_set():
+    executor.spin_until_future_complete(never, timeout_sec=0.05)
+"""
 
 
 def joint_state(i: int):
@@ -87,7 +114,7 @@ def _publish_at(rate_hz: float, seconds: float, publishers, messages) -> int:
     return sent
 
 
-def bench_node(seconds: float) -> None:
+def bench_node(seconds: float, baseline: bool = False) -> None:
     import rclpy
     from rclpy.context import Context
     from rclpy.qos import QoSProfile
@@ -101,11 +128,14 @@ def bench_node(seconds: float) -> None:
     command = [str(script)] if script.exists() else [
         sys.executable, '-m', 'shape_compliance.nodes.recorder_node']
     topics = ['/joint_states', '/shape_state', '/joint_commands']
+    if baseline:
+        command = [sys.executable, '-c', _BASELINE] + topics
     with tempfile.TemporaryDirectory() as root:
         bag = Path(root) / 'bench'
-        process = subprocess.Popen(
-            command + ['--ros-args', '-p', f'output:={bag}', '-p', f'topics:={topics}'],
-            env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        arguments = [] if baseline else [
+            '--ros-args', '-p', f'output:={bag}', '-p', f'topics:={topics}']
+        process = subprocess.Popen(command + arguments, env=env, stdout=subprocess.DEVNULL,
+                                   stderr=subprocess.DEVNULL)
         context = Context()
         rclpy.init(context=context, domain_id=DOMAIN_ID)
         node = rclpy.create_node('bench_publisher', context=context)
@@ -136,6 +166,10 @@ def bench_node(seconds: float) -> None:
             time.sleep(0.5)
             process.send_signal(signal.SIGINT)
             process.wait(timeout=10)
+            if baseline:
+                print(f'baseline: do-nothing raw rclpy subscriber, same traffic: '
+                      f'{100 * busy:5.1f} % of one core ({100 * idle:.1f} % idle)')
+                return
             recorded = sum(1 for _ in read_raw_messages(bag))
             print(f'recorder node, three topics published at 1 kHz each for {wall:.1f} s '
                   f'({sent / wall:,.0f} msg/s achieved by the publisher)')
@@ -156,11 +190,15 @@ def main() -> None:
     parser.add_argument('--messages', type=int, default=100_000)
     parser.add_argument('--seconds', type=float, default=10.0)
     parser.add_argument('--skip-node', action='store_true')
+    parser.add_argument('--skip-baseline', action='store_true',
+                        help='do not measure the do-nothing subscriber for comparison')
     options = parser.parse_args()
     print(f'{os.cpu_count()} CPUs, Python {sys.version.split()[0]}')
     bench_writer(options.messages)
     if not options.skip_node:
         bench_node(options.seconds)
+        if not options.skip_baseline:
+            bench_node(options.seconds, baseline=True)
 
 
 if __name__ == '__main__':

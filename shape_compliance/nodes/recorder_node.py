@@ -249,10 +249,20 @@ class Recorder(Node):
         for subscription in self._subscribed.values():
             self.destroy_subscription(subscription)
         self._subscribed.clear()
-        if not self._bag.closed:
+        if self._bag.closed:
+            return
+        try:
             self._bag.close()
-            print(f'bag complete: {self._bag.path} ({self._bag.message_count} messages)',
-                  flush=True)
+        except OSError as exc:
+            # E.g. the disk filled up: what reached it is still recoverable.
+            if self._failure is None:
+                self._failure = exc
+            print(f'recorder: could not finish {self._bag.path}: {exc}; complete it with '
+                  f'python -m shape_compliance.recording.recovery {self._bag.path}',
+                  file=sys.stderr, flush=True)
+            return
+        print(f'bag complete: {self._bag.path} ({self._bag.message_count} messages)',
+              flush=True)
 
 
 def main(args: Optional[List[str]] = None) -> int:
