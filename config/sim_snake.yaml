@@ -9,6 +9,7 @@
     lockstep_timeout: 1.0       # s wall, then advance with the last command (a miss)
     command_topic: /shape_controller/joint_commands
     duration: 0.0               # s simulated, then exit 0; 0 = run forever
+    wait_for_subscribers: 0     # publish nothing until /joint_states has this many subscribers
     gui: false
     seed: 0                     # effort-noise generator
     gravity: 9.81               # m/s^2

@@ -79,6 +79,9 @@ TOP_PARAMETERS: Dict[str, Tuple[Any, str, Optional[Tuple[float, float]]]] = {
                       '(positions by joint name) [rad]', None),
     'duration': (0.0, 'Simulated seconds to run, then exit with code 0; 0 = forever',
                  (0.0, 1e9)),
+    'wait_for_subscribers': (0, 'Publish nothing until /joint_states has this many '
+                             'subscribers (e.g. 2: controller and recorder), so that a '
+                             'recorded run starts at its first tick', (0, 100)),
     'gui': (False, 'Open the PyBullet GUI', None),
     'seed': (0, 'Seed of the effort-noise generator', (0, 2 ** 31 - 1)),
     'gravity': (9.81, 'Gravitational acceleration [m/s^2], toward -z', (0.0, 100.0)),
@@ -194,9 +197,8 @@ class SimBridgeNode(Node):
             self.create_timer(1.0 / self.tick_rate, self._on_realtime_timer, clock=steady)
         else:
             self.create_timer(LOCKSTEP_IDLE_PERIOD, self._on_lockstep_timer, clock=steady)
-        self._wall0 = time.monotonic()
-        self._published_at = self._wall0
-        self._publish()
+        self._wait_for = p['wait_for_subscribers']
+        self._start_clock()
         self.get_logger().info(
             f'{self.n}-joint SEA snake, {self.mode}, physics {rate:g} Hz, joint states '
             f'{self.tick_rate:g} Hz ({self.substeps} steps/tick), commands on '
@@ -314,8 +316,18 @@ class SimBridgeNode(Node):
         self.sim.set_command(command)
 
     # ----------------------------------------------------------------------------- pacing
+    def _start_clock(self) -> None:
+        if self._wait_for and self._js_pub.get_subscription_count() < self._wait_for:
+            return
+        self._wait_for = 0
+        self._wall0 = time.monotonic()
+        self._published_at = self._wall0
+        self._publish()
+
     def _on_realtime_timer(self) -> None:
-        if self._done:
+        if self._wait_for:
+            self._start_clock()
+        if self._done or self._wait_for:
             return
         due = int((time.monotonic() - self._wall0) * self.tick_rate) - self.ticks
         if due <= 0:
@@ -332,7 +344,9 @@ class SimBridgeNode(Node):
         self._publish()
 
     def _on_lockstep_timer(self) -> None:
-        if self._done:
+        if self._wait_for:
+            self._start_clock()
+        if self._done or self._wait_for:
             return
         if self.commands_received == 0:
             self._publish()  # the controller may not be up yet: say tick 0 again

@@ -35,9 +35,9 @@ def test_demo_reproduces_fig2_from_the_bag(ros_env, tmp_path):
     for topic in ('/joint_states', '/clock', '/shape_controller/joint_commands',
                   '/shape_controller/shape_state', '/sim/body_poses'):
         assert topics.get(topic, 0) > 0, topics
-    # Lockstep at 200 Hz for 7 s: a command for every tick (the bridge repeats tick 0 until
-    # the controller is up, so there are a few more joint states than commands).
-    assert topics['/shape_controller/joint_commands'] >= 0.99 * 7.0 * 200
-    assert topics['/joint_states'] >= topics['/shape_controller/joint_commands']
+    # Lockstep at 200 Hz for 7 s, the bridge starting once controller and recorder listen:
+    # every tick is in the bag, with one command for each joint state.
+    assert topics['/shape_controller/joint_commands'] >= 7.0 * 200
+    assert 0 <= topics['/joint_states'] - topics['/shape_controller/joint_commands'] <= 2
     first = next(msg for topic, msg, _ in read_bag(out / 'bag', ['/joint_states']))
     assert len(first.name) == 18 and len(first.effort) == 18

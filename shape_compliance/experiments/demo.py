@@ -121,16 +121,15 @@ def main(argv=None) -> int:
         if group.procs['recorder'].poll() is not None:
             print(group.log('recorder'), file=sys.stderr)
             return 1
-        # Lockstep: the bridge holds tick 0 until the controller answers, so start it first,
-        # let the recorder take its topics, then start the controller and let the recorder
-        # take the controller's. What the recorder could still miss are repeats of tick 0.
-        group.start('sim_bridge', [executable('sim_bridge'), '--ros-args',
-                                   '--params-file', str(bridge_yaml)])
-        _wait_subscribed(group, [t for t in topics if not t.startswith('/shape_controller')])
+        # The recorder takes the controller's topics before the bridge starts; the bridge
+        # then waits for both to subscribe to /joint_states, so the bag starts at tick 0.
         group.start('controller', [executable('controller'), '--ros-args',
                                    '--params-file', str(config), *sim_time,
                                    '-p', f'trigger:={trigger}', '-p', f'rate:={args.rate}'])
         _wait_subscribed(group, [t for t in topics if t.startswith('/shape_controller')])
+        group.start('sim_bridge', [executable('sim_bridge'), '--ros-args',
+                                   '--params-file', str(bridge_yaml),
+                                   '-p', 'wait_for_subscribers:=2'])
         print(f'running Fig. 2 on ROS domain {domain} '
               f"({'real time' if args.realtime else 'lockstep'}), {args.duration:.1f} s ...",
               flush=True)
