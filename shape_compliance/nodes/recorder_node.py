@@ -94,16 +94,23 @@ class Recorder(Node):
         topics = [_absolute(t) for t in self._string_array('topics') if t]
         self._wanted: Optional[Set[str]] = set(topics) or None
         self._include_hidden = bool(self.get_parameter('include_hidden').value)
-        duration = float(self.get_parameter('duration').value or 0.0)
+        duration = self._number('duration')
         if duration < 0.0:
             raise ValueError(f'duration must be >= 0, got {duration}')
-        chunk_interval = float(self.get_parameter('chunk_interval').value)
+        chunk_interval = self._number('chunk_interval')
         compression = str(self.get_parameter('compression').value).lower()
         self._bag = BagWriter(
             output, chunk_size=int(self.get_parameter('chunk_size').value),
             compression=None if compression == 'none' else compression,
             chunk_interval=chunk_interval if chunk_interval > 0.0 else None,
             min_free_space=int(self.get_parameter('min_free_space_mb').value) * 2**20)
+        try:
+            self._start(duration)
+        except BaseException:
+            self._bag.close()  # never leave an unfinished file behind a failed start
+            raise
+
+    def _start(self, duration: float) -> None:
         self._deadline = time.monotonic() + duration if duration > 0.0 else None
         self._failure: Optional[BaseException] = None
         # Asking the clock per message costs a lock; use_sim_time rarely changes, so the flag
@@ -151,6 +158,14 @@ class Recorder(Node):
         except ParameterUninitializedException:
             return []
         return [str(v) for v in value or []]
+
+    def _number(self, name: str) -> float:
+        value = self.get_parameter(name).value
+        try:
+            return float(value or 0.0)
+        except (TypeError, ValueError):
+            raise ValueError(f'parameter {name} must be a number of seconds, got {value!r}') \
+                from None
 
     @staticmethod
     def _default_output() -> str:
