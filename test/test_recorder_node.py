@@ -22,6 +22,9 @@ pytestmark = pytest.mark.ros
 DOMAIN_ID = 62
 JOINT_COUNT = 200
 SHAPE_COUNT = 5
+# Test-specific names: another test run that happens to share the domain cannot mix in.
+JOINTS_TOPIC = '/recorder_test/joint_states'
+SHAPE_TOPIC = '/recorder_test/shape_state'
 
 
 @pytest.fixture
@@ -86,8 +89,8 @@ def shape_state(i: int) -> ShapeState:
 def publish_run(node, process: subprocess.Popen) -> None:
     """Wait until the recorder subscribed, then publish both topics."""
     qos = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE)
-    joints = node.create_publisher(JointState, '/joint_states', qos)
-    shapes = node.create_publisher(ShapeState, '/shape_state', qos)
+    joints = node.create_publisher(JointState, JOINTS_TOPIC, qos)
+    shapes = node.create_publisher(ShapeState, SHAPE_TOPIC, qos)
     deadline = time.monotonic() + 20.0
     while joints.get_subscription_count() < 1 or shapes.get_subscription_count() < 1:
         assert process.poll() is None, process.communicate()
@@ -103,9 +106,9 @@ def publish_run(node, process: subprocess.Popen) -> None:
 
 
 def assert_bag_has_run(bag: Path) -> None:
-    messages = list(read_bag(bag, topics=['/joint_states', '/shape_state']))
-    joints = [m for t, m, _ in messages if t == '/joint_states']
-    shapes = [m for t, m, _ in messages if t == '/shape_state']
+    messages = list(read_bag(bag, topics=[JOINTS_TOPIC, SHAPE_TOPIC]))
+    joints = [m for t, m, _ in messages if t == JOINTS_TOPIC]
+    shapes = [m for t, m, _ in messages if t == SHAPE_TOPIC]
     assert joints == [joint_state(i) for i in range(JOINT_COUNT)]
     assert shapes == [shape_state(i) for i in range(SHAPE_COUNT)]
     times = [t for _, _, t in messages]
@@ -114,7 +117,7 @@ def assert_bag_has_run(bag: Path) -> None:
 
 
 @pytest.mark.parametrize('signum, topics', [
-    (signal.SIGINT, "topics:=['/joint_states', 'shape_state']"),
+    (signal.SIGINT, f"topics:=['{JOINTS_TOPIC}', '{SHAPE_TOPIC[1:]}']"),  # relative name too
     (signal.SIGTERM, 'topics:=[]'),  # every topic, found by discovery
 ])
 def test_records_and_stops_cleanly(ros, tmp_path, signum, topics):
@@ -157,10 +160,10 @@ def test_log_time_follows_sim_time(ros, tmp_path):
     env, node = ros
     bag = tmp_path / 'bag'
     process = start_recorder(env, f'output:={bag}', 'use_sim_time:=true',
-                             "topics:=['/joint_states']")
+                             f"topics:=['{JOINTS_TOPIC}']")
     try:
         clock = node.create_publisher(Clock, '/clock', 10)
-        joints = node.create_publisher(JointState, '/joint_states', QoSProfile(depth=100))
+        joints = node.create_publisher(JointState, JOINTS_TOPIC, QoSProfile(depth=100))
         deadline = time.monotonic() + 20.0
         while joints.get_subscription_count() < 1 or clock.get_subscription_count() < 1:
             assert process.poll() is None, process.communicate()
@@ -190,7 +193,7 @@ def test_killed_recorder_loses_at_most_the_last_interval(ros, tmp_path):
     env, node = ros
     bag = tmp_path / 'bag'
     process = start_recorder(env, f'output:={bag}', 'chunk_interval:=0.2',
-                             "topics:=['/joint_states', '/shape_state']")
+                             f"topics:=['{JOINTS_TOPIC}', '{SHAPE_TOPIC}']")
     try:
         publish_run(node, process)
         time.sleep(0.5)  # more than chunk_interval + the flush check period
