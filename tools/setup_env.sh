@@ -11,6 +11,7 @@ venv=${1:-${SHAPE_COMPLIANCE_VENV:-$repo/.venv}}
 stamp=$venv/.shape_compliance_stamp
 
 log() { printf '[setup] %s\n' "$*" >&2; }
+trap 'log "failed (line $LINENO, exit $?)"' ERR
 
 pick_python() {
   # rclpy wheels exist for CPython 3.10-3.13; Jazzy itself runs on 3.12.
@@ -44,7 +45,8 @@ fix_cmake_exports() {
   local py_inc np_inc
   py_inc=$("$venv/bin/python" -c 'import sysconfig; print(sysconfig.get_paths()["include"])')
   np_inc=$("$venv/bin/python" -c 'import numpy; print(numpy.get_include())')
-  grep -rlZ '/opt/python/' --include='*.cmake' "$venv/share" 2>/dev/null | xargs -0 -r sed -i -E \
+  { grep -rlZ '/opt/python/' --include='*.cmake' "$venv/share" 2>/dev/null || true; } \
+    | xargs -0 -r sed -i -E \
     -e "s#/opt/python/cp3[0-9]+-cp3[0-9]+/lib/python3\.[0-9]+/site-packages/numpy/_core/include#$np_inc#g" \
     -e "s#/opt/python/cp3[0-9]+-cp3[0-9]+/include/python3\.[0-9]+#$py_inc#g"
 }

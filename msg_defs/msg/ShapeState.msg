@@ -17,5 +17,7 @@ float64[] shape_force          # F_sigma: total forcing after offset, feed-forwa
 
 # Phase of the carrier wave, omega t (wrapped to [0, 2 pi)) [rad].
 float64 phase
+# Stamp of the joint state whose efforts this tick integrated (zero before the first).
+builtin_interfaces/Time feedback_stamp
 # True while the watchdog holds the shape because joint feedback is stale.
 bool feedback_stale
