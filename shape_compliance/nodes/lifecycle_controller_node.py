@@ -1,0 +1,74 @@
+"""The managed (lifecycle) controller node: configure, activate, deactivate, cleanup.
+
+    unconfigured --configure--> inactive --activate--> active
+    active --deactivate--> inactive --cleanup--> unconfigured
+
+configure declares nothing new (parameters exist from the start) but builds the controller
+from them and creates the topics; activate starts integrating from the next joint state (the
+robot's measured posture becomes the previous command); deactivate stops commanding;
+cleanup destroys the topics. A configuration error fails `configure` with its reason logged.
+"""
+
+import sys
+from typing import Optional
+
+from rclpy.lifecycle import LifecycleNode, LifecycleState, TransitionCallbackReturn
+
+from shape_compliance.nodes.controller_runtime import ControllerRuntime
+from shape_compliance.nodes.spin import run, StopFlag
+
+
+class LifecycleControllerNode(LifecycleNode):
+    """A shape controller under lifecycle management."""
+
+    def __init__(self, stop: Optional[StopFlag] = None) -> None:
+        super().__init__('shape_controller')
+        self.runtime: Optional[ControllerRuntime] = None
+        self._declared = False
+
+    def on_configure(self, state: LifecycleState) -> TransitionCallbackReturn:
+        """Build the controller from the parameters and create the topics."""
+        try:
+            if self.runtime is None:
+                self.runtime = ControllerRuntime(self)
+            self.runtime.create_interfaces(lifecycle=True)
+        except ValueError as exc:
+            self.get_logger().error(f'configure failed: {exc}')
+            return TransitionCallbackReturn.FAILURE
+        self.get_logger().info(f'configured: {self.runtime.family} shape controller')
+        return TransitionCallbackReturn.SUCCESS
+
+    def on_activate(self, state: LifecycleState) -> TransitionCallbackReturn:
+        """Start commanding from the next joint state."""
+        self.runtime.activate()
+        self.get_logger().info('active')
+        return super().on_activate(state)
+
+    def on_deactivate(self, state: LifecycleState) -> TransitionCallbackReturn:
+        """Stop commanding."""
+        self.runtime.deactivate()
+        self.get_logger().info('inactive')
+        return super().on_deactivate(state)
+
+    def on_cleanup(self, state: LifecycleState) -> TransitionCallbackReturn:
+        """Destroy the topics."""
+        self.runtime.destroy_interfaces()
+        return TransitionCallbackReturn.SUCCESS
+
+    def on_shutdown(self, state: LifecycleState) -> TransitionCallbackReturn:
+        """Stop and release everything."""
+        if self.runtime is not None:
+            self.runtime.deactivate()
+        return TransitionCallbackReturn.SUCCESS
+
+
+def main(args=None) -> int:
+    """Run the managed controller node until SIGINT/SIGTERM."""
+    code = run(LifecycleControllerNode, args)
+    if args is None:
+        sys.exit(code)
+    return code
+
+
+if __name__ == '__main__':
+    main()
