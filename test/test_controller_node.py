@@ -4,64 +4,11 @@ import time
 
 import numpy as np
 import pytest
+from ros_probe import CONFIG, good_state, NAMES, Probe
+from sensor_msgs.msg import JointState
+from shape_compliance_msgs.msg import GaitGoal
 
-rclpy = pytest.importorskip('rclpy')
-from rclpy.node import Node  # noqa: E402
-from sensor_msgs.msg import JointState  # noqa: E402
-from shape_compliance_msgs.msg import GaitGoal, GaitGoalStatus, ShapeState  # noqa: E402
-from std_msgs.msg import Float64MultiArray  # noqa: E402
-
-from shape_compliance.experiments.launch import executable, ProcessGroup  # noqa: E402
-
-NAMES = [f'joint_{i:02d}' for i in range(1, 19)]
-CONFIG = 'config/fig2_whole_body.yaml'
-
-
-class Probe:
-    """A test-side node that feeds the controller and records what it says."""
-
-    def __init__(self):
-        self.context = rclpy.Context()
-        rclpy.init(context=self.context)
-        self.node = Node('probe', context=self.context)
-        self.commands, self.arrays, self.states, self.status = [], [], [], []
-        n = self.node
-        n.create_subscription(JointState, '/shape_controller/joint_commands',
-                              self.commands.append, 100)
-        n.create_subscription(Float64MultiArray, '/shape_controller/commands',
-                              self.arrays.append, 100)
-        n.create_subscription(ShapeState, '/shape_controller/shape_state', self.states.append, 100)
-        n.create_subscription(GaitGoalStatus, '/shape_controller/gait_goal_status',
-                              self.status.append, 10)
-        self.joints = n.create_publisher(JointState, '/joint_states', 100)
-        self.goals = n.create_publisher(GaitGoal, '/shape_controller/gait_goal', 10)
-        self.executor = rclpy.executors.SingleThreadedExecutor(context=self.context)
-        self.executor.add_node(n)
-
-    def spin(self, seconds, publish=None):
-        end = time.monotonic() + seconds
-        while time.monotonic() < end:
-            if publish is not None:
-                publish()
-            self.executor.spin_once(timeout_sec=0.005)
-
-    def wait_for(self, predicate, timeout, publish=None):
-        end = time.monotonic() + timeout
-        while time.monotonic() < end and not predicate():
-            if publish is not None:
-                publish()
-            self.executor.spin_once(timeout_sec=0.005)
-        return predicate()
-
-    def close(self):
-        self.executor.shutdown()
-        self.node.destroy_node()
-        rclpy.shutdown(context=self.context)
-
-
-def good_state(effort=0.0):
-    return JointState(name=NAMES, position=[0.0] * 18, velocity=[0.0] * 18,
-                      effort=[float(effort)] * 18)
+from shape_compliance.experiments.launch import executable, ProcessGroup
 
 
 @pytest.fixture

@@ -1,0 +1,180 @@
+"""What operators rely on, across processes: watchdog, lifecycle, live tuning, smooth goals,
+diagnostics."""
+
+import numpy as np
+import pytest
+from lifecycle_msgs.msg import Transition
+from lifecycle_msgs.srv import ChangeState, GetState
+from rcl_interfaces.msg import Parameter, ParameterType, ParameterValue
+from rcl_interfaces.srv import SetParameters
+from ros_probe import CONFIG, diagnostic_values, good_state, NAMES, Probe
+from sensor_msgs.msg import JointState
+from shape_compliance_msgs.msg import GaitGoal
+
+from shape_compliance.experiments.launch import executable, ProcessGroup
+
+BASIS = np.sin(1.5 * np.linspace(0, 2 * np.pi, 18))
+
+
+def load(scale):
+    return JointState(name=NAMES, position=[0.0] * 18, velocity=[0.0] * 18,
+                      effort=list(scale * BASIS))
+
+
+def amplitude(state):
+    return float(np.hypot(state.desired[1], state.desired[2]))
+
+
+def start(group, *args, exe='controller'):
+    group.start('controller', [executable(exe), '--ros-args', '--params-file', CONFIG,
+                               '-p', 'rate:=200.0', '-p', 'diagnostics_period:=0.2', *args])
+
+
+def call(probe, client, request, timeout=10.0):
+    assert client.wait_for_service(timeout_sec=timeout), 'service not available'
+    future = client.call_async(request)
+    assert probe.wait_for(future.done, timeout)
+    return future.result()
+
+
+@pytest.mark.parametrize('action', ['nominal', 'hold'])
+def test_watchdog_trips_and_recovers(ros_env, tmp_path, action):
+    with ProcessGroup(ros_env, tmp_path) as group:
+        start(group, '-p', f'watchdog_action:={action}', '-p', 'feedback_timeout_periods:=10')
+        probe = Probe()
+        try:
+            pub = probe.joints
+            assert probe.wait_for(lambda: len(probe.states) > 100, 20.0,
+                                  lambda: pub.publish(load(2.0))), group.log('controller')
+            pushed = amplitude(probe.states[-1])
+            assert pushed < 0.75
+            # Feedback stops: after 10 periods (50 ms) the watchdog trips.
+            count = len(probe.states)
+            probe.spin(1.5)
+            stale = [s for s in probe.states[count:] if s.feedback_stale]
+            if action == 'nominal':
+                assert stale, 'watchdog did not trip'
+                assert amplitude(probe.states[-1]) == pytest.approx(0.8, abs=0.01)
+            else:
+                held = probe.commands[-20:]
+                assert len({tuple(c.position) for c in held}) == 1, 'hold must freeze commands'
+            assert any(diagnostic_values(d).get('watchdog') == 'tripped'
+                       for d in probe.diagnostics)
+            # Feedback returns: integration resumes and the shape complies again.
+            count = len(probe.states)
+            probe.spin(1.5, lambda: pub.publish(load(2.0)))
+            fresh = probe.states[count:]
+            assert fresh and not fresh[-1].feedback_stale
+            assert amplitude(fresh[-1]) < 0.75
+            assert diagnostic_values(probe.diagnostics[-1])['watchdog'] == 'ok'
+            trips = int(diagnostic_values(probe.diagnostics[-1])['watchdog_trips'])
+            assert trips == 1
+            assert 'watchdog: joint states are back' in group.log('controller')
+        finally:
+            probe.close()
+
+
+def test_lifecycle_transitions(ros_env, tmp_path):
+    with ProcessGroup(ros_env, tmp_path) as group:
+        start(group, exe='controller_lifecycle')
+        probe = Probe()
+        try:
+            node = probe.node
+            change = node.create_client(ChangeState, '/shape_controller/change_state')
+            get = node.create_client(GetState, '/shape_controller/get_state')
+            pub = probe.joints
+
+            def transition(tid):
+                return call(probe, change, ChangeState.Request(
+                    transition=Transition(id=tid))).success
+
+            assert call(probe, get, GetState.Request()).current_state.label == 'unconfigured'
+            probe.spin(0.5, lambda: pub.publish(good_state()))
+            assert not probe.commands
+            assert transition(Transition.TRANSITION_CONFIGURE)
+            probe.spin(0.5, lambda: pub.publish(good_state()))
+            assert not probe.commands, 'an inactive controller must not command'
+            assert transition(Transition.TRANSITION_ACTIVATE)
+            assert call(probe, get, GetState.Request()).current_state.label == 'active'
+            assert probe.wait_for(lambda: len(probe.commands) > 20, 10.0,
+                                  lambda: pub.publish(good_state()))
+            assert transition(Transition.TRANSITION_DEACTIVATE)
+            probe.spin(0.3, lambda: pub.publish(good_state()))
+            count = len(probe.commands)
+            probe.spin(0.5, lambda: pub.publish(good_state()))
+            assert len(probe.commands) == count, 'deactivated controller still commands'
+            assert transition(Transition.TRANSITION_CLEANUP)
+            assert call(probe, get, GetState.Request()).current_state.label == 'unconfigured'
+            assert transition(Transition.TRANSITION_CONFIGURE)
+            assert transition(Transition.TRANSITION_ACTIVATE)
+            assert probe.wait_for(lambda: len(probe.commands) > count + 20, 10.0,
+                                  lambda: pub.publish(good_state()))
+        finally:
+            probe.close()
+
+
+def _double_array(name, values):
+    return Parameter(name=name, value=ParameterValue(type=ParameterType.PARAMETER_DOUBLE_ARRAY,
+                                                     double_array_value=values))
+
+
+def test_live_tuning_is_validated_and_ramped(ros_env, tmp_path):
+    with ProcessGroup(ros_env, tmp_path) as group:
+        start(group, '-p', 'tuning_ramp_time:=0.5')
+        probe = Probe()
+        try:
+            client = probe.node.create_client(SetParameters, '/shape_controller/set_parameters')
+            pub = probe.joints
+            assert probe.wait_for(lambda: len(probe.states) > 100, 20.0,
+                                  lambda: pub.publish(load(2.0)))
+            bad = call(probe, client, SetParameters.Request(parameters=[
+                _double_array('stiffness', [-1.0]),
+                _double_array('mass', [1.0, 2.0, 3.0, 4.0])]))
+            assert not bad.results[0].successful
+            assert 'stiffness' in bad.results[0].reason
+            read_only = call(probe, client, SetParameters.Request(parameters=[Parameter(
+                name='amplitude', value=ParameterValue(type=ParameterType.PARAMETER_DOUBLE,
+                                                       double_value=0.3))]))
+            assert not read_only.results[0].successful
+            before = amplitude(probe.states[-1])
+            count = len(probe.commands)
+            ok = call(probe, client, SetParameters.Request(parameters=[
+                _double_array('stiffness', [40.0])]))
+            assert ok.results[0].successful
+            probe.spin(2.0, lambda: pub.publish(load(2.0)))
+            after = amplitude(probe.states[-1])
+            # A stiffer shape complies less: the deviation shrinks about 40/12 times.
+            assert (0.8 - after) < 0.5 * (0.8 - before)
+            positions = np.array([c.position for c in probe.commands[count:]])
+            step = np.max(np.abs(np.diff(positions, axis=0)))
+            assert step < 0.01, f'command jumped by {step} rad while the gain changed'
+        finally:
+            probe.close()
+
+
+def test_goal_change_is_smooth_and_diagnostics_report(ros_env, tmp_path):
+    with ProcessGroup(ros_env, tmp_path) as group:
+        start(group)
+        probe = Probe()
+        try:
+            pub = probe.joints
+            assert probe.wait_for(lambda: len(probe.states) > 50, 20.0,
+                                  lambda: pub.publish(good_state()))
+            count = len(probe.commands)
+            probe.goals.publish(GaitGoal(amplitude=0.4, spatial_frequency=2.0,
+                                         temporal_frequency=1.5))
+            probe.spin(3.0, lambda: pub.publish(good_state()))
+            assert probe.status and probe.status[-1].accepted
+            positions = np.array([c.position for c in probe.commands[count:]])
+            steps = np.max(np.abs(np.diff(positions, axis=0)), axis=1)
+            # Wave speed A * omega * (1 + eta s / ...) plus the ramps, per 5 ms tick: well
+            # below 0.05 rad; a jump of the wave would be ~0.5 rad.
+            assert steps.max() < 0.05, steps.max()
+            assert np.all(np.abs(positions) <= 1.57)
+            values = diagnostic_values(probe.diagnostics[-1])
+            for key in ('rate_hz', 'jitter_p99_us', 'compute_p99_us', 'input_age_ms',
+                        'watchdog', 'rejected_total'):
+                assert key in values, values
+            assert 150.0 < float(values['rate_hz']) < 250.0
+        finally:
+            probe.close()
