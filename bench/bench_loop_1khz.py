@@ -1,0 +1,150 @@
+"""The controller at 1 kHz against a joint-state source in another process.
+
+The source publishes sensor_msgs/JointState at 1 kHz (wall clock), stamped with its send
+time, and listens for the controller's ShapeState, which carries the stamp of the joint
+state each tick integrated (`feedback_stamp`) and is published right after the command of
+that tick. Figures:
+
+- ticks on time: share of controller ticks that start within half a period of when due
+  (the controller's own /diagnostics, `late_share`);
+- period jitter p99: |period - 1 ms| (diagnostics);
+- tick to published command p99: timer callback start to the command and ShapeState being
+  handed to rmw (diagnostics, `compute_p99_us`);
+- loop delay p99: a JointState leaving the source to the source receiving the first tick
+  computed from it;
+- CPU share of the controller process (user + system time / wall time).
+
+The source is a stand-in with no physics, so the figures are the controller's and the
+middleware's. Usage: python bench/bench_loop_1khz.py [--seconds 20] [--rate 1000]
+"""
+
+import argparse
+import os
+from pathlib import Path
+import sys
+import tempfile
+import threading
+import time
+
+import numpy as np
+
+REPO = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(REPO))
+
+from shape_compliance.experiments.launch import (executable, private_ros_env,  # noqa: E402
+                                                 ProcessGroup)
+
+NAMES = [f'joint_{i:02d}' for i in range(1, 19)]
+
+
+def cpu_seconds(pid: int) -> float:
+    """User + system CPU time of a process [s]."""
+    fields = Path(f'/proc/{pid}/stat').read_text().rsplit(')', 1)[1].split()
+    return (int(fields[11]) + int(fields[12])) / os.sysconf('SC_CLK_TCK')
+
+
+def main() -> int:
+    """Run the benchmark and print its figures."""
+    parser = argparse.ArgumentParser()
+    parser.add_argument('--seconds', type=float, default=20.0)
+    parser.add_argument('--rate', type=float, default=1000.0)
+    parser.add_argument('--config', default=str(REPO / 'config' / 'fig10_nine_windows.yaml'))
+    args = parser.parse_args()
+
+    env = private_ros_env(90)
+    os.environ.update({k: env[k] for k in ('ROS_DOMAIN_ID', 'ROS_AUTOMATIC_DISCOVERY_RANGE')})
+    import rclpy
+    from diagnostic_msgs.msg import DiagnosticArray
+    from rclpy.node import Node
+    from rclpy.qos import QoSProfile, ReliabilityPolicy
+    from sensor_msgs.msg import JointState
+    from shape_compliance_msgs.msg import ShapeState
+
+    with tempfile.TemporaryDirectory() as logs, ProcessGroup(env, Path(logs)) as group:
+        proc = group.start('controller', [
+            executable('controller'), '--ros-args', '--params-file', args.config,
+            '-p', f'rate:={args.rate}', '-p', 'diagnostics_period:=1.0',
+            '-p', 'feedback_timeout_periods:=50'])
+        rclpy.init()
+        node = Node('bench_source')
+        qos = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
+        pub = node.create_publisher(JointState, '/joint_states', qos)
+        sent = {}
+        first_reply = {}
+        diagnostics = []
+
+        def on_state(msg):
+            now = time.perf_counter()
+            key = msg.feedback_stamp.sec * 1_000_000_000 + msg.feedback_stamp.nanosec
+            if key in sent and key not in first_reply:
+                first_reply[key] = now
+
+        node.create_subscription(ShapeState, '/shape_controller/shape_state', on_state, qos)
+        node.create_subscription(DiagnosticArray, '/diagnostics', diagnostics.append, 10)
+        from rclpy.experimental import EventsExecutor
+        executor = EventsExecutor()
+        executor.add_node(node)
+        stop = threading.Event()
+        spinner = threading.Thread(target=lambda: [executor.spin_once(timeout_sec=0.05)
+                                                   for _ in iter(stop.is_set, True)])
+        spinner.start()
+        msg = JointState(name=NAMES, position=[0.0] * 18, velocity=[0.0] * 18,
+                         effort=[0.1] * 18)
+        period = 1.0 / args.rate
+        while pub.get_subscription_count() == 0:
+            time.sleep(0.05)
+        warmup, start = 2.0, time.perf_counter()
+        cpu0 = None
+        k = 0
+        while True:
+            due = start + k * period
+            now = time.perf_counter()
+            if due > now:
+                time.sleep(due - now)
+            elapsed = time.perf_counter() - start
+            if elapsed > warmup + args.seconds:
+                break
+            if cpu0 is None and elapsed >= warmup:
+                cpu0, wall0, diag0 = cpu_seconds(proc.pid), time.perf_counter(), len(diagnostics)
+            ns = time.time_ns()
+            msg.header.stamp.sec, msg.header.stamp.nanosec = divmod(ns, 1_000_000_000)
+            if elapsed >= warmup:
+                sent[ns] = time.perf_counter()
+            pub.publish(msg)
+            k += 1
+        cpu = (cpu_seconds(proc.pid) - cpu0) / (time.perf_counter() - wall0)
+        time.sleep(1.2)
+        stop.set()
+        spinner.join()
+        window = diagnostics[diag0:] or diagnostics
+        executor.shutdown()
+        node.destroy_node()
+        rclpy.shutdown()
+
+    def values(array):
+        return {kv.key: kv.value for kv in array.status[0].values}
+
+    stats = [values(d) for d in window if d.status and 'late_share' in values(d)]
+    delays = np.array([first_reply[k] - sent[k] for k in sent if k in first_reply]) * 1e6
+    answered = len(delays) / max(len(sent), 1)
+    late = max(float(s['late_share']) for s in stats) if stats else float('nan')
+    jitter = max(float(s['jitter_p99_us']) for s in stats) if stats else float('nan')
+    compute = max(float(s['compute_p99_us']) for s in stats) if stats else float('nan')
+    rate = np.median([float(s['rate_hz']) for s in stats]) if stats else float('nan')
+    goal_delay = period * 1e6 + 500.0
+    print(f'controller at {args.rate:.0f} Hz, {os.path.basename(args.config)}, '
+          f'{args.seconds:.0f} s, {os.cpu_count()} cores')
+    print(f'  loop rate (median of 1 s windows)    {rate:10.1f} Hz')
+    print(f'  ticks on time (worst window)         {100 * (1 - late):10.2f} %   goal >= 99.5 %')
+    print(f'  period jitter p99 (worst window)     {jitter:10.1f} us  goal <= 250 us')
+    print(f'  tick to published command p99        {compute:10.1f} us  goal <= 200 us')
+    if delays.size:
+        print(f'  loop delay p50 / p99                 {np.median(delays):10.1f} / '
+              f'{np.percentile(delays, 99):.1f} us  goal p99 <= {goal_delay:.0f} us')
+    print(f'  joint states answered by a tick      {100 * answered:10.2f} %')
+    print(f'  controller CPU share                 {100 * cpu:10.1f} % of one core')
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())
