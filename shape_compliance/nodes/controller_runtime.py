@@ -68,6 +68,10 @@ NODE_PARAMETERS: Dict[str, Tuple[Any, ParameterDescriptor]] = {
                                                            'may ask for')),
     'max_temporal_frequency': (3.0, _float_range(0.0, 20.0, 'Largest |temporal frequency| a '
                                                             'goal may ask for [rad/s]')),
+    'input_queue_depth': (100, ParameterDescriptor(
+        description='Depth of the /joint_states subscription: a burst is validated (and '
+                    'counted) message by message; the newest valid one is used',
+        read_only=True, integer_range=[IntegerRange(from_value=1, to_value=10000)])),
     'allow_extra_joints': (False, ParameterDescriptor(
         description='Accept joint states that also carry joints not in joint_names')),
 }
@@ -100,6 +104,8 @@ class ControllerRuntime:
         self._order_cache: Dict[Tuple[str, ...], np.ndarray] = {}
         self._n_windows = getattr(self.controller.shape, 'n_windows', 0)
         self.rejected: Dict[str, int] = {}
+        self.received = 0      # joint states taken off the wire
+        self.accepted = 0      # of which passed validation
         self.stats = LoopStats(1.0 / self.param('rate'))
         self._ramp: Optional[TuningRamp] = None
         self._active = False
@@ -143,8 +149,11 @@ class ControllerRuntime:
         self._diag_pub = make_pub(DiagnosticArray, '/diagnostics', 10)
         self._interfaces = [self._cmd_pub, self._array_pub, self._state_pub, self._status_pub,
                             self._diag_pub,
-                            node.create_subscription(JointState, '/joint_states',
-                                                     self._on_joint_state, qos),
+                            node.create_subscription(
+                                JointState, '/joint_states', self._on_joint_state,
+                                QoSProfile(depth=self.param('input_queue_depth'),
+                                           history=HistoryPolicy.KEEP_LAST,
+                                           reliability=ReliabilityPolicy.RELIABLE)),
                             node.create_subscription(GaitGoal, '~/gait_goal', self._on_goal, 10)]
         self._timer = None if self.lockstep else \
             node.create_timer(self.period, self._on_timer)
@@ -210,6 +219,7 @@ class ControllerRuntime:
         return order
 
     def _on_joint_state(self, msg: JointState) -> None:
+        self.received += 1
         order = self._message_order(msg.name)
         if order is None:
             return
@@ -222,6 +232,7 @@ class ControllerRuntime:
         if not np.all(np.isfinite(effort)) or np.any(np.abs(effort) > 1e4):
             self._reject('non_finite', 'non-finite or absurd effort')
             return
+        self.accepted += 1
         if not self._active:
             return
         if not self._started:
@@ -414,6 +425,8 @@ class ControllerRuntime:
             'watchdog_trips': str(self.watchdog_trips),
             'rejected_commands': str(self.controller.rejected_commands),
             'tuning_ramp': 'running' if self._ramp is not None else 'idle',
+            'joint_states_received': str(self.received),
+            'joint_states_accepted': str(self.accepted),
         })
         for reason, count in sorted(self.rejected.items()):
             values[f'rejected_{reason}'] = str(count)
