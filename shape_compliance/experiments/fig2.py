@@ -77,7 +77,48 @@ def analyse(bag: Path, push_start: float, push_end: float, tolerance: float = 0.
             force.append(msg.external_force)
     if not stamps:
         raise ValueError(f'{bag}: no {SHAPE_STATE} messages')
-    t = np.asarray(stamps)
+    return analyse_arrays(np.asarray(stamps), np.asarray(desired), np.asarray(nominal),
+                          np.asarray(force), push_start, push_end, tolerance, bad, counts)
+
+
+def analyse_trace(trace, push_start: float, push_end: float, tolerance: float = 0.05
+                  ) -> Fig2Result:
+    """Compute the Fig. 2 curves and checks from a run's trace (fast or nodes mode).
+
+    :param trace: a :class:`shape_compliance.experiments.common.Trace` of the serpenoid
+        controller (sigma = kappa, A1, A2).
+    :param push_start: start of the push [s, sim time].
+    :param push_end: end of the push [s].
+    :param tolerance: relative band around nominal that counts as recovered.
+    :return: the result.
+    """
+    values = [trace.nominal, trace.desired, trace.external, trace.shape_force]
+    bad = int(sum(int(np.sum(~np.all(np.isfinite(v), axis=1))) for v in values))
+    return analyse_arrays(trace.t, trace.desired, trace.nominal, trace.external, push_start,
+                          push_end, tolerance, {SHAPE_STATE: bad} if bad else {},
+                          {SHAPE_STATE: int(trace.t.size)})
+
+
+def analyse_arrays(t: np.ndarray, desired: np.ndarray, nominal: np.ndarray, force: np.ndarray,
+                   push_start: float, push_end: float, tolerance: float = 0.05,
+                   bad: Optional[Dict[str, int]] = None,
+                   counts: Optional[Dict[str, int]] = None) -> Fig2Result:
+    """The Fig. 2 curves and checks from per-tick arrays (rows: ticks).
+
+    :param t: tick times [s].
+    :param desired: sigma_d = (kappa, A1, A2) per tick.
+    :param nominal: sigma_0 per tick.
+    :param force: tau'_ext = J^T tau_ext per tick.
+    :param push_start: start of the push [s].
+    :param push_end: end of the push [s].
+    :param tolerance: relative band around nominal that counts as recovered.
+    :param bad: topic -> count of messages with non-finite values.
+    :param counts: topic -> message count.
+    :return: the result.
+    """
+    bad = dict(bad or {})
+    counts = dict(counts or {})
+    t = np.asarray(t, dtype=float)
     order = np.argsort(t, kind='stable')
     t = t[order]
     desired = np.asarray(desired)[order]
@@ -130,3 +171,65 @@ def plot(result: Fig2Result, path: Path) -> Path:
     fig.savefig(path)
     plt.close(fig)
     return path
+
+
+# ------------------------------------------------------------------------------ runner hooks
+def specs(cfg, seed: int, trials: int) -> list:
+    """The run of Fig. 2 for the experiment runner: the demo's scenario (one run).
+
+    The bridge parameters are the demo's own (``demo.write_bridge_params``), so the runner,
+    in either mode, runs exactly what ``demo`` runs.
+
+    :param cfg: config/experiments/fig2.yaml.
+    :param seed: run seed (the bridge's noise seed).
+    :param trials: ignored (one deterministic run).
+    :return: one run spec.
+    """
+    from argparse import Namespace
+    import tempfile
+
+    import yaml
+
+    from shape_compliance.experiments import demo
+    from shape_compliance.experiments.common import controller_config_path, controller_dict
+    path = controller_config_path(cfg['controller'])
+    initial = demo.nominal_joint_positions(demo.controller_parameters(path))
+    args = Namespace(push_start=float(cfg['push_start']), push_end=float(cfg['push_end']),
+                     force=float(cfg['force']), friction=float(cfg['friction']),
+                     rate=float(cfg['control_rate']), duration=float(cfg['duration']),
+                     seed=int(seed), gui=False, realtime=False)
+    with tempfile.TemporaryDirectory() as tmp:
+        written = demo.write_bridge_params(Path(tmp) / 'sim_bridge.yaml', args, initial)
+        bridge = yaml.safe_load(written.read_text())['/sim_bridge']['ros__parameters']
+    bridge['physics_rate'] = float(cfg.get('physics_rate', bridge['physics_rate']))
+    return [{'name': 'fig2', 'variant': 'whole-body serpenoid', 'sim': 'snake',
+             'controller': controller_dict(cfg['controller']),
+             'controller_name': cfg['controller'], 'bridge': bridge,
+             'duration': float(cfg['duration']), 'control_rate': float(cfg['control_rate']),
+             'pose_rate': 50.0, 'seed': int(seed)}]
+
+
+def report(cfg, runs: list, out: Path, mode: str) -> list:
+    """Analyse and plot the Fig. 2 run; rows for the results table.
+
+    :param cfg: config/experiments/fig2.yaml.
+    :param runs: [(spec, trace)].
+    :param out: directory for the PNG.
+    :param mode: 'fast' or 'nodes'.
+    :return: one results row.
+    """
+    _, trace = runs[0]
+    result = analyse_trace(trace, float(cfg['push_start']), float(cfg['push_end']))
+    checks = cfg.get('checks', {})
+    plot(result, Path(out) / f'fig2_{mode}.png')
+    ok = result.passed(float(checks.get('min_drop', 0.05)), float(checks.get('recovery_s', 2.5)))
+    recovery = 'never' if result.recovered_at is None else \
+        f'{result.recovered_at - result.push_end:.2f} s after release'
+    pushed = (result.time > result.push_start + 0.5) & (result.time < result.push_end)
+    return [{'experiment': 'fig2', 'mode': mode, 'variant': 'whole-body serpenoid',
+             'trials': 1, 'metric': 'A_d drop during push', 'value': f'{100 * result.drop:.1f} %',
+             'check': 'PASS' if ok else 'FAIL',
+             'details': f'A_0 {np.median(result.nominal):.3f} rad, min A_d '
+                        f'{result.min_during_push:.3f} rad, back within 5 %: {recovery}, '
+                        f"mean tau'_ext on A during push "
+                        f'{np.mean(result.force[pushed]):.2f} N m'}]

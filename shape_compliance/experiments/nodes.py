@@ -1,0 +1,180 @@
+"""Nodes mode: one experiment run through the real nodes in lockstep, as the demo does it.
+
+recorder (use_sim_time) -> controller (trigger:=joint_states, use_sim_time) -> bridge
+(lockstep, wait_for_subscribers:=2), each its own process on a private ROS domain; the bridge
+exits after its ``duration`` and the others are stopped. The bag is then read back into a
+:class:`shape_compliance.experiments.common.Trace`, so the figure modules analyse a nodes run
+exactly like a fast one.
+"""
+
+from dataclasses import dataclass
+import os
+from pathlib import Path
+import time
+from typing import Any, Dict, Mapping, Optional
+
+import numpy as np
+
+from shape_compliance.experiments.common import Trace, write_bridge_yaml
+from shape_compliance.experiments.launch import (executable, private_ros_env, ProcessGroup,
+                                                 wait_for)
+
+SHAPE_STATE = '/shape_controller/shape_state'
+BODY_POSES = '/sim/body_poses'
+TOPICS = ['/joint_states', '/clock', SHAPE_STATE, '/shape_controller/joint_commands',
+          BODY_POSES, '/sim/external_force']
+
+
+@dataclass
+class NodesRun:
+    """Where a nodes run left its files and how it ended."""
+
+    bag: Path
+    logs: Path
+    codes: Dict[str, Optional[int]]
+    wall: float
+
+    @property
+    def ok(self) -> bool:
+        """True when every process exited with 0."""
+        return all(code == 0 for code in self.codes.values())
+
+
+def default_domain(offset: int = 0) -> int:
+    """A ROS domain for this process (Fast DDS maps 0-101 to valid ports).
+
+    :param offset: added before wrapping, so parallel runs of one process differ.
+    :return: a domain id in [20, 100).
+    """
+    return 20 + (os.getpid() + 7 * offset) % 80
+
+
+def run_nodes(controller_yaml: Path, bridge_params: Mapping[str, Any], out: Path,
+              control_rate: float = 200.0, domain: Optional[int] = None,
+              timeout: Optional[float] = None) -> NodesRun:
+    """Run controller, bridge and recorder in lockstep until the bridge's duration.
+
+    :param controller_yaml: the controller's parameter file.
+    :param bridge_params: ``/sim_bridge`` parameters (mode and waiting are set here).
+    :param out: run directory (bag/, logs/, sim_bridge.yaml).
+    :param control_rate: the controller's rate parameter [Hz] (the bridge's publish rate).
+    :param domain: ROS domain id (default :func:`default_domain`).
+    :param timeout: wall seconds to wait for the bridge (default 20 x duration, >= 120).
+    :return: what happened.
+    :raises RuntimeError: when the recorder does not start.
+    """
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    params = dict(bridge_params)
+    params.update(mode='lockstep', publish_rate=float(control_rate),
+                  lockstep_timeout=float(params.get('lockstep_timeout', 5.0)))
+    duration = float(params['duration'])
+    bridge_yaml = write_bridge_yaml(out / 'sim_bridge.yaml', params)
+    domain = default_domain() if domain is None else int(domain)
+    bag = out / 'bag'
+    sim_time = ['-p', 'use_sim_time:=true']
+    started = time.monotonic()
+    with ProcessGroup(private_ros_env(domain), out / 'logs') as group:
+        group.start('recorder', [executable('recorder'), '--ros-args', *sim_time,
+                                 '-p', f'output:={bag}', '-p', f'topics:={TOPICS}'])
+        if not wait_for(lambda: bag.exists() or group.procs['recorder'].poll() is not None, 30):
+            raise RuntimeError('the recorder did not start; see ' + str(out / 'logs'))
+        if group.procs['recorder'].poll() is not None:
+            raise RuntimeError('the recorder exited:\n' + group.log('recorder'))
+        group.start('controller', [executable('controller'), '--ros-args',
+                                   '--params-file', str(controller_yaml), *sim_time,
+                                   '-p', 'trigger:=joint_states',
+                                   '-p', f'rate:={float(control_rate)}'])
+        lines = [f'subscribed to {t}' for t in TOPICS if t.startswith('/shape_controller')]
+        wait_for(lambda: all(line in group.log('recorder') for line in lines), 30)
+        group.start('sim_bridge', [executable('sim_bridge'), '--ros-args',
+                                   '--params-file', str(bridge_yaml),
+                                   '-p', 'wait_for_subscribers:=2'])
+        limit = timeout if timeout is not None else max(120.0, 20.0 * duration)
+        code = group.wait('sim_bridge', timeout=limit)
+        codes: Dict[str, Optional[int]] = dict(group.stop(['controller', 'recorder']))
+        if code is None:
+            group.stop(['sim_bridge'])
+        codes['sim_bridge'] = code
+    return NodesRun(bag, out / 'logs', codes, time.monotonic() - started)
+
+
+def trace_from_bag(bag: Path, meta: Optional[Dict[str, Any]] = None) -> Trace:
+    """Read a nodes run's bag into a :class:`Trace` (ShapeState and body poses).
+
+    :param bag: bag directory.
+    :param meta: run description to attach.
+    :return: the trace, sorted by stamp.
+    """
+    from shape_compliance.recording.bag_reader import read_bag
+    rows: Dict[str, list] = {k: [] for k in ('t', 'nominal', 'desired', 'external',
+                                             'shape_force', 'phase')}
+    pose_t, positions, orientations = [], [], []
+    names = []
+    for topic, msg, _ in read_bag(bag, [SHAPE_STATE, BODY_POSES]):
+        stamp = msg.header.stamp.sec + 1e-9 * msg.header.stamp.nanosec
+        if topic == SHAPE_STATE:
+            names = list(msg.names)
+            rows['t'].append(stamp)
+            rows['nominal'].append(np.asarray(msg.nominal))
+            rows['desired'].append(np.asarray(msg.desired))
+            rows['external'].append(np.asarray(msg.external_force))
+            rows['shape_force'].append(np.asarray(msg.shape_force))
+            rows['phase'].append(msg.phase)
+        else:
+            pose_t.append(stamp)
+            positions.append([(p.position.x, p.position.y, p.position.z) for p in msg.poses])
+            orientations.append([(p.orientation.x, p.orientation.y, p.orientation.z,
+                                  p.orientation.w) for p in msg.poses])
+    if not rows['t']:
+        raise ValueError(f'{bag}: no {SHAPE_STATE} messages')
+    arrays = {k: np.asarray(v, dtype=float) for k, v in rows.items()}
+    order = np.argsort(arrays['t'], kind='stable')
+    arrays = {k: v[order] for k, v in arrays.items()}
+    pose_t = np.asarray(pose_t, dtype=float)
+    porder = np.argsort(pose_t, kind='stable')
+    pos = np.asarray(positions, dtype=float).reshape(len(pose_t), -1, 3)[porder]
+    orn = np.asarray(orientations, dtype=float).reshape(len(pose_t), -1, 4)[porder]
+    info = dict(meta or {})
+    info.setdefault('duration', float(arrays['t'][-1]) if arrays['t'].size else 0.0)
+    return Trace(names=names, pose_t=pose_t[porder], positions=pos, orientations=orn,
+                 meta=info, **arrays)
+
+
+def run_spec(spec: Mapping[str, Any], run_dir: Path, domain: Optional[int] = None) -> Trace:
+    """Run one experiment spec through the nodes and read its bag back.
+
+    The controller gets ``spec['controller']`` as its parameter file, the bridge
+    ``spec['bridge']`` with the spec's duration. A spec with an early-stop rule runs its whole
+    duration (the bridge has no such rule) and its trace is cut where the rule fires, which is
+    the same trial because nothing after that moment affects what came before.
+
+    :param spec: the run spec (as for fast mode; ``sim`` must be 'snake').
+    :param run_dir: directory for the bag, logs and parameter files.
+    :param domain: ROS domain id.
+    :return: the trace (meta: exit codes, wall time, bag path).
+    :raises NotImplementedError: for simulators the bridge node cannot build yet.
+    """
+    from shape_compliance.experiments.common import make_stop, truncate, \
+        write_controller_yaml
+    if spec.get('sim', 'snake') != 'snake':
+        raise NotImplementedError(f"nodes mode needs a bridge for sim {spec.get('sim')!r}")
+    run_dir = Path(run_dir)
+    run_dir.mkdir(parents=True, exist_ok=True)
+    controller_yaml = write_controller_yaml(run_dir / 'controller.yaml', spec['controller'])
+    bridge = dict(spec['bridge'])
+    bridge['duration'] = float(spec['duration'])
+    bridge['pose_rate'] = float(spec.get('pose_rate', 50.0))
+    result = run_nodes(controller_yaml, bridge, run_dir, float(spec.get('control_rate', 200.0)),
+                       domain)
+    meta = {k: spec[k] for k in ('name', 'variant', 'seed', 'label') if k in spec}
+    meta.update(mode='nodes', wall=result.wall, codes=dict(result.codes), bag=str(result.bag))
+    trace = trace_from_bag(result.bag, meta)
+    stop = make_stop(spec.get('stop'))
+    if stop is not None:
+        for t, pos in zip(trace.pose_t, trace.positions):
+            if stop(t, pos):
+                trace = truncate(trace, float(t))
+                trace.meta['stopped_early'] = True
+                break
+    return trace
