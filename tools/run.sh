@@ -3,7 +3,7 @@
 #
 #   tools/run.sh demo [demo options]    the Fig. 2 experiment through the real nodes
 #   tools/run.sh test [pytest options]  flake8 and the whole test suite
-#   tools/run.sh bench                  every benchmark under bench/
+#   tools/run.sh bench [--quick]        every benchmark under bench/, with a summary table
 set -euo pipefail
 repo=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 venv=${SHAPE_COMPLIANCE_VENV:-$repo/.venv}
@@ -19,10 +19,7 @@ case "$job" in
     "$venv/bin/python" -m flake8
     exec "$venv/bin/python" -m pytest -q -p no:cacheprovider "$@" ;;
   bench)
-    for b in bench/bench_*.py; do
-      echo "== $b"
-      "$venv/bin/python" "$b"
-    done ;;
+    exec "$venv/bin/python" bench/run_all.py "$@" ;;
   *)
     echo "usage: tools/run.sh {demo|test|bench} [args]" >&2; exit 64 ;;
 esac
