@@ -262,8 +262,8 @@ def build_cpg_controller(cfg: Mapping[str, Any]) -> CPGController:
     :raises ConfigError: naming the first parameter that is wrong.
     """
     from shape_compliance.factory import (
-        _optional_vector, _per_item, active_joint_indices, ConfigError, gait_from_config)
-    from shape_compliance.gait import GaitRates
+        _optional_vector, _per_item, active_joint_indices, ConfigError,
+        effort_sign_from_config, limits_from_config, nominal_gait_from_config)
     from shape_compliance.shapes.base import body_arc_length
 
     family = cfg['shape_family']
@@ -302,27 +302,6 @@ def build_cpg_controller(cfg: Mapping[str, Any]) -> CPGController:
         forcing = None
     if not float(cfg['cpg_coupling']) > 0.0:
         raise ConfigError('cpg_coupling', 'must be > 0')
-    try:
-        gait = gait_from_config(cfg)
-        if gait.window_amplitudes:
-            gait.window_amplitude_array(n)
-    except ValueError as exc:
-        raise ConfigError('window_amplitudes', str(exc)) from exc
-    rates = GaitRates(*(float(cfg[k]) for k in (
-        'ramp_offset_rate', 'ramp_amplitude_rate', 'ramp_spatial_frequency_rate',
-        'ramp_temporal_frequency_rate')))
-    if min(rates.as_array()) <= 0.0:
-        raise ConfigError('ramp_amplitude_rate', 'every ramp rate must be > 0')
-    for key in ('joint_position_limit', 'joint_velocity_limit'):
-        if not cfg[key] > 0.0:
-            raise ConfigError(key, 'must be > 0')
-    if cfg['effort_sign'] not in (1.0, -1.0, 1, -1):
-        raise ConfigError('effort_sign', 'must be 1 or -1')
-    limit = float(cfg['joint_position_limit'])
-    limits = CommandLimits(-limit, limit, float(cfg['joint_velocity_limit']),
-                           _optional_vector(cfg, 'sigma_lower', n) if len(cfg['sigma_lower'])
-                           else -np.inf,
-                           _optional_vector(cfg, 'sigma_upper', n) if len(cfg['sigma_upper'])
-                           else np.inf)
-    return CPGController(NominalGait(gait, rates), n_joints, active, s, gains, forcing,
-                         float(cfg['cpg_coupling']), limits, float(cfg['effort_sign']))
+    return CPGController(nominal_gait_from_config(cfg, n), n_joints, active, s, gains, forcing,
+                         float(cfg['cpg_coupling']), limits_from_config(cfg, n),
+                         effort_sign_from_config(cfg))

@@ -275,10 +275,22 @@ def build_controller(config: Mapping[str, Any]) -> ShapeController:
                            _optional_vector(cfg, 'friction_offset', p),
                            _optional_vector(cfg, 'gravity_feedforward', p), compliant)
 
+    return ShapeController(shape, dynamics, forcing, nominal_gait_from_config(cfg, p),
+                           len(names), active, None, limits_from_config(cfg, p),
+                           effort_sign_from_config(cfg))
+
+
+def nominal_gait_from_config(cfg: Mapping[str, Any], n_params: int) -> NominalGait:
+    """The nominal gait and its goal ramp rates, checked.
+
+    :param cfg: configuration with defaults.
+    :param n_params: number of shape parameters (for per-window amplitudes).
+    :return: the nominal gait at phase 0.
+    """
     try:
         gait = gait_from_config(cfg)
         if gait.window_amplitudes:
-            gait.window_amplitude_array(p)
+            gait.window_amplitude_array(n_params)
     except ValueError as exc:
         raise ConfigError('window_amplitudes', str(exc)) from exc
     rates = GaitRates(*(float(cfg[k]) for k in (
@@ -286,18 +298,28 @@ def build_controller(config: Mapping[str, Any]) -> ShapeController:
         'ramp_temporal_frequency_rate')))
     if min(rates.as_array()) <= 0.0:
         raise ConfigError('ramp_amplitude_rate', 'every ramp rate must be > 0')
+    return NominalGait(gait, rates)
 
-    if not cfg['joint_position_limit'] > 0.0:
-        raise ConfigError('joint_position_limit', 'must be > 0')
-    if not cfg['joint_velocity_limit'] > 0.0:
-        raise ConfigError('joint_velocity_limit', 'must be > 0')
+
+def limits_from_config(cfg: Mapping[str, Any], n_params: int) -> CommandLimits:
+    """Joint position and velocity limits and the sigma bounds, checked.
+
+    :param cfg: configuration with defaults.
+    :param n_params: number of shape parameters (for sigma bounds).
+    :return: the limits.
+    """
+    for key in ('joint_position_limit', 'joint_velocity_limit'):
+        if not cfg[key] > 0.0:
+            raise ConfigError(key, 'must be > 0')
     limit = float(cfg['joint_position_limit'])
-    limits = CommandLimits(-limit, limit, float(cfg['joint_velocity_limit']),
-                           _optional_vector(cfg, 'sigma_lower', p) if len(cfg['sigma_lower'])
-                           else -np.inf,
-                           _optional_vector(cfg, 'sigma_upper', p) if len(cfg['sigma_upper'])
-                           else np.inf)
+    lower = _optional_vector(cfg, 'sigma_lower', n_params)
+    upper = _optional_vector(cfg, 'sigma_upper', n_params)
+    return CommandLimits(-limit, limit, float(cfg['joint_velocity_limit']),
+                         -np.inf if lower is None else lower, np.inf if upper is None else upper)
+
+
+def effort_sign_from_config(cfg: Mapping[str, Any]) -> float:
+    """effort_sign, checked to be +-1."""
     if cfg['effort_sign'] not in (1.0, -1.0, 1, -1):
         raise ConfigError('effort_sign', 'must be 1 or -1')
-    return ShapeController(shape, dynamics, forcing, NominalGait(gait, rates), len(names),
-                           active, None, limits, float(cfg['effort_sign']))
+    return float(cfg['effort_sign'])

@@ -123,6 +123,43 @@ class ShapeFunction(ABC):
         """Forget internal state (recirculation history)."""
 
 
+class FixedBasisShapeFunction(ShapeFunction):
+    """A linear shape function whose basis does not move in time: theta = c + B sigma.
+
+    J = B for every sigma and phase, so dJ/dphase and d^2J/dphase^2 are zero. Subclasses call
+    :meth:`_set_basis` (again whenever the gait changes the basis).
+    """
+
+    linear = True
+
+    def _set_basis(self, basis: np.ndarray, offset: Optional[np.ndarray] = None) -> None:
+        self._basis = basis
+        self._offset = offset
+        self._zeros = np.zeros_like(basis)
+
+    @property
+    def basis(self) -> np.ndarray:
+        """The shape basis functions as columns, shape (n_joints, n_params)."""
+        return self._basis
+
+    def evaluate(self, sigma: np.ndarray, phase: float) -> np.ndarray:
+        """theta = c + B sigma."""
+        theta = self._basis @ sigma
+        return theta if self._offset is None else self._offset + theta
+
+    def jacobian(self, sigma: np.ndarray, phase: float) -> np.ndarray:
+        """J is the basis itself."""
+        return self._basis
+
+    def jacobian_phase_derivative(self, sigma: np.ndarray, phase: float) -> np.ndarray:
+        """Zero: the basis does not move with the phase."""
+        return self._zeros
+
+    def jacobian_phase_second_derivative(self, sigma: np.ndarray, phase: float) -> np.ndarray:
+        """Zero."""
+        return self._zeros
+
+
 def finite_difference_jacobian(shape: ShapeFunction, sigma: Sequence[float], phase: float,
                                step: float = 1e-6) -> np.ndarray:
     """Central-difference Jacobian of `shape` at (`sigma`, `phase`).

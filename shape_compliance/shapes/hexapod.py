@@ -29,7 +29,7 @@ from typing import Optional, Sequence
 import numpy as np
 
 from shape_compliance.gait import GaitParameters
-from shape_compliance.shapes.base import ShapeFunction
+from shape_compliance.shapes.base import FixedBasisShapeFunction, ShapeFunction
 
 
 def sigmoid_leg_basis(leg_arc_length: Sequence[float] = (1.0 / 3.0, 2.0 / 3.0),
@@ -51,11 +51,10 @@ def sigmoid_leg_basis(leg_arc_length: Sequence[float] = (1.0 / 3.0, 2.0 / 3.0),
     return curvature / peak
 
 
-class HexapodLegs(ShapeFunction):
+class HexapodLegs(FixedBasisShapeFunction):
     """sigma_i scales leg i's basis beta over its distal joints; linear, constant J."""
 
     family = 'hexapod_legs'
-    linear = True
     nominal_depends_on_phase = False
 
     def __init__(self, n_legs: int = 6, leg_arc_length: Sequence[float] = (1.0 / 3.0, 2.0 / 3.0),
@@ -80,31 +79,9 @@ class HexapodLegs(ShapeFunction):
         for leg in range(n_legs):
             basis[leg * per_leg:(leg + 1) * per_leg, leg] = self.beta
         basis.flags.writeable = False
-        self._basis = basis
-        self._zeros = np.zeros_like(basis)
+        self._set_basis(basis)
         self._zeros_p = np.zeros(n_legs)
         self._nominal_gait = None
-
-    @property
-    def basis(self) -> np.ndarray:
-        """The composite basis (beta~_1 ... beta~_6) as columns."""
-        return self._basis
-
-    def evaluate(self, sigma: np.ndarray, phase: float) -> np.ndarray:
-        """theta = sum_i sigma_i beta~_i."""
-        return self._basis @ sigma
-
-    def jacobian(self, sigma: np.ndarray, phase: float) -> np.ndarray:
-        """J is the basis."""
-        return self._basis
-
-    def jacobian_phase_derivative(self, sigma: np.ndarray, phase: float) -> np.ndarray:
-        """Zero: legs do not depend on the phase."""
-        return self._zeros
-
-    def jacobian_phase_second_derivative(self, sigma: np.ndarray, phase: float) -> np.ndarray:
-        """Zero."""
-        return self._zeros
 
     def nominal(self, gait: GaitParameters, phase: float) -> np.ndarray:
         """sigma_0: the gait's per-leg amplitudes (window_amplitudes) or `amplitude`."""

@@ -18,14 +18,13 @@ from typing import Optional
 import numpy as np
 
 from shape_compliance.gait import GaitParameters
-from shape_compliance.shapes.base import ShapeFunction
+from shape_compliance.shapes.base import FixedBasisShapeFunction
 
 
-class LearnedBasis(ShapeFunction):
+class LearnedBasis(FixedBasisShapeFunction):
     """Linear shape function from principal components; sigma = component weights."""
 
     family = 'learned'
-    linear = True
 
     def __init__(self, components: np.ndarray, mean: np.ndarray,
                  nominal_scores: Optional[np.ndarray] = None) -> None:
@@ -55,25 +54,8 @@ class LearnedBasis(ShapeFunction):
         self.coefficients = coef
         self.n_joints = n
         self.names = tuple(f'c{i + 1}' for i in range(k))
-        self._basis = np.ascontiguousarray(comps.T)
-        self._zeros = np.zeros_like(self._basis)
+        self._set_basis(np.ascontiguousarray(comps.T), self.mean)
         self._harmonics = np.arange(1, (coef.shape[1] - 1) // 2 + 1)
-
-    def evaluate(self, sigma: np.ndarray, phase: float) -> np.ndarray:
-        """theta = mean + C^T sigma."""
-        return self.mean + self._basis @ sigma
-
-    def jacobian(self, sigma: np.ndarray, phase: float) -> np.ndarray:
-        """J = C^T."""
-        return self._basis
-
-    def jacobian_phase_derivative(self, sigma: np.ndarray, phase: float) -> np.ndarray:
-        """Zero: the basis is fixed."""
-        return self._zeros
-
-    def jacobian_phase_second_derivative(self, sigma: np.ndarray, phase: float) -> np.ndarray:
-        """Zero."""
-        return self._zeros
 
     def nominal(self, gait: GaitParameters, phase: float) -> np.ndarray:
         """sigma_0(phase) from the Fourier coefficients."""

@@ -7,15 +7,14 @@ A1 = A cos(omega t), A2 = -A sin(omega t), which reproduces kappa + A sin(eta s 
 import numpy as np
 
 from shape_compliance.gait import GaitParameters
-from shape_compliance.shapes.base import ShapeFunction
+from shape_compliance.shapes.base import FixedBasisShapeFunction
 
 
-class Serpenoid(ShapeFunction):
+class Serpenoid(FixedBasisShapeFunction):
     """Whole-body serpenoid, linear in sigma = (kappa, A1, A2) with basis (1, sin, cos)."""
 
     family = 'serpenoid'
     names = ('kappa', 'A1', 'A2')
-    linear = True
 
     def __init__(self, arc_length: np.ndarray, spatial_frequency: float = 1.5) -> None:
         """Create the shape function over joints at arc lengths `arc_length`.
@@ -31,30 +30,12 @@ class Serpenoid(ShapeFunction):
     def _set_eta(self, eta: float) -> None:
         if eta != self._eta:
             self._eta = eta
-            self._basis = np.stack([np.ones_like(self.s), np.sin(eta * self.s),
-                                    np.cos(eta * self.s)], axis=1)
-            self._zeros = np.zeros_like(self._basis)
+            self._set_basis(np.stack([np.ones_like(self.s), np.sin(eta * self.s),
+                                      np.cos(eta * self.s)], axis=1))
 
     def configure(self, gait: GaitParameters) -> None:
         """Rebuild the basis for the gait's spatial frequency."""
         self._set_eta(gait.spatial_frequency)
-
-    @property
-    def basis(self) -> np.ndarray:
-        """The shape basis (beta_1, beta_2, beta_3) as columns, shape (n_joints, 3)."""
-        return self._basis
-
-    def evaluate(self, sigma: np.ndarray, phase: float) -> np.ndarray:
-        """theta = basis @ sigma (eq. 12); the basis does not move with the phase."""
-        return self._basis @ sigma
-
-    def jacobian(self, sigma: np.ndarray, phase: float) -> np.ndarray:
-        """J is the basis itself: constant in sigma and in time."""
-        return self._basis
-
-    def jacobian_phase_derivative(self, sigma: np.ndarray, phase: float) -> np.ndarray:
-        """Zero: the serpenoid's basis is fixed; the wave travels through sigma_0."""
-        return self._zeros
 
     def nominal(self, gait: GaitParameters, phase: float) -> np.ndarray:
         """sigma_0 = (kappa, A cos(phase), -A sin(phase))."""
