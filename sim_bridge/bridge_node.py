@@ -1,7 +1,8 @@
-"""ROS 2 node ``sim_bridge``: the simulated SEA snake behind ROS topics.
+"""ROS 2 node ``sim_bridge``: the simulated SEA snake (or hexapod) behind ROS topics.
 
-Thin by design: it declares parameters, turns them into a :class:`SimConfig`, and translates
-messages; the physics is :class:`sim_bridge.simulator.SnakeSimulator`.
+Thin by design: it declares parameters, turns them (or a scenario file) into a simulator
+configuration, and translates messages; the physics is
+:class:`sim_bridge.simulator.SnakeSimulator` / :class:`sim_bridge.hexapod.HexapodSimulator`.
 
 Topics (defaults)::
 
@@ -11,19 +12,36 @@ Topics (defaults)::
   pub  /clock                            rosgraph_msgs/Clock          sim time, every tick
   pub  /sim/body_poses                   geometry_msgs/PoseArray      19 body COM poses, 'world'
   pub  /sim/external_force               std_msgs/Float64MultiArray   [total, per push...] [N]
+  pub  /sim/left_pegs                    std_msgs/Bool (latched)      with >= 3 pegs: False at
+                                                                      start, True once the front
+                                                                      half has left their hull
 
 Commands are matched by name (unknown names ignored, joints not named keep their command); a
-message without names is taken as 18 positions head first. Non-finite values or a name/position
-length mismatch reject the whole message with a throttled warning.
+message without names is taken as all positions in joint order (snake: head first, hexapod:
+leg-major). Non-finite values or a name/position length mismatch reject the whole message with
+a throttled warning.
 
 Pacing (``mode``):
 
 * ``realtime``: a wall-clock timer at ``publish_rate`` advances physics_rate/publish_rate steps
   per tick, catching up at most 5 ticks at once (the rest is dropped: sim time falls behind).
-* ``lockstep``: after publishing tick k (stamp t_k) the bridge waits for a command stamped t_k,
-  applies it and advances to tick k+1. After ``lockstep_timeout`` wall seconds it advances with
-  the last command and counts a miss. Until the first command arrives it republishes tick 0
+* ``lockstep``: after publishing a joint state stamped t the bridge waits for a command stamped
+  t, applies it and advances one tick. After ``lockstep_timeout`` wall seconds it advances with
+  the last command and counts a miss. Until the first command arrives it republishes the tick
   every 50 ms, so the start order of the processes does not matter.
+
+``scenario`` (a YAML file, or a name in ``config/scenarios/``; see :mod:`sim_bridge.scenarios`)
+describes robot, start pose, terrain, pushes and faults in one place. With a scenario the
+parameters ``initial_joint_positions``, ``base_pose``, ``pushes`` and ``pegs`` are not used;
+``sea.*``, ``snake.*``, ``physics_rate``, ``gravity``, ``solver_iterations`` and ``fault.*``
+override the scenario where they differ from their defaults; ``duration`` > 0 overrides its
+duration and ``seed`` >= 0 its seed; ``stop_when_out_of_pegs`` is on if either says so.
+
+Fault injection (off by default, seeded by ``seed``): ``sea.effort_noise_std``,
+``sea.effort_spike_probability`` / ``sea.effort_spike_magnitude`` (reported torque),
+``fault.drop_probability`` and ``fault.delay_ticks`` (joint states lost or late),
+``fault.stall_joint`` / ``fault.stall_start`` / ``fault.stall_end`` (a motor stops following
+commands) and ``fault.restart_at`` (the simulation restarts once: sim time jumps back to 0).
 
 ``pushes`` and ``pegs`` are YAML strings (flow style fits on one line), e.g.::
 
@@ -37,11 +55,12 @@ and ``balance`` (bool: cancel the net force and yaw moment of all balanced pushe
 see :class:`sim_bridge.simulator.Push`.
 """
 
-from dataclasses import fields
+from collections import deque
+from dataclasses import fields, replace
 import math
 import sys
 import time
-from typing import Any, Dict, List, Optional, Sequence, Tuple
+from typing import Any, Deque, Dict, List, Optional, Sequence, Tuple, Union
 
 from builtin_interfaces.msg import Time as TimeMsg
 from geometry_msgs.msg import Pose, PoseArray
@@ -50,22 +69,29 @@ from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescri
 from rclpy.clock import Clock, ClockType
 from rclpy.exceptions import ParameterException
 from rclpy.node import Node
-from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rosgraph_msgs.msg import Clock as ClockMsg
 from sensor_msgs.msg import JointState
-from std_msgs.msg import Float64MultiArray
+from std_msgs.msg import Bool, Float64MultiArray
 import yaml
 
+from .faults import BridgeFaults, FAULT_STREAM, Stall
+from .hexapod import HexapodConfig, HexapodSimulator, joint_names as hexapod_joint_names
+from .metrics import convex_hull, front_half_outside
+from .scenarios import load_scenario, Scenario
 from .sea import SEAParams
 from .simulator import config_from_dict, SimConfig, SnakeSimulator
-from .snake import SnakeParams
+from .snake import joint_names as snake_joint_names, SnakeParams
 
 MAX_CATCHUP_TICKS = 5
 LOCKSTEP_IDLE_PERIOD = 0.05  # s wall: republish period before the first command
 WARN_THROTTLE = 2.0  # s wall
+METRICS_RATE = 50.0  # Hz sim: how often the front-half rule is checked without poses
 
 # name -> (default, description, (low, high) or None)
 TOP_PARAMETERS: Dict[str, Tuple[Any, str, Optional[Tuple[float, float]]]] = {
+    'scenario': ('', 'Scenario YAML (a path, or a name in config/scenarios); empty: the '
+                 'simulation is described by the parameters below', None),
     'physics_rate': (1000.0, 'Physics steps per simulated second [Hz] (explicit SEA spring: '
                      '>= 500)', (500.0, 20000.0)),
     'publish_rate': (200.0, 'Joint-state ticks per simulated second [Hz]; physics_rate / '
@@ -77,13 +103,16 @@ TOP_PARAMETERS: Dict[str, Tuple[Any, str, Optional[Tuple[float, float]]]] = {
                          'with the last one', (0.001, 3600.0)),
     'command_topic': ('/shape_controller/joint_commands', 'sensor_msgs/JointState commands '
                       '(positions by joint name) [rad]', None),
-    'duration': (0.0, 'Simulated seconds to run, then exit with code 0; 0 = forever',
-                 (0.0, 1e9)),
+    'duration': (0.0, 'Simulated seconds to run, then exit with code 0; 0 = forever (or the '
+                 "scenario's duration)", (0.0, 1e9)),
+    'stop_when_out_of_pegs': (False, 'End the run (exit 0) once the front half of the snake '
+                              "has left the pegs' convex hull (Fig. 10)", None),
     'wait_for_subscribers': (0, 'Publish nothing until /joint_states has this many '
                              'subscribers (e.g. 2: controller and recorder), so that a '
                              'recorded run starts at its first tick', (0, 100)),
     'gui': (False, 'Open the PyBullet GUI', None),
-    'seed': (0, 'Seed of the effort-noise generator', (0, 2 ** 31 - 1)),
+    'seed': (-1, 'Seed of every random draw (sensor noise, faults, random terrain); -1: the '
+             "scenario's seed, or 0", (-1, 2 ** 31 - 1)),
     'gravity': (9.81, 'Gravitational acceleration [m/s^2], toward -z', (0.0, 100.0)),
     'initial_joint_positions': ([0.0] * 18, 'Joint angles at start, head first [rad]', None),
     'base_pose': ([0.0, 0.0, 0.0], 'Head module at start: [x m, y m, yaw rad], on the ground',
@@ -104,8 +133,12 @@ SEA_DOC = {
     'motor_gain': ('Motor position-loop gain [1/s] (gain / physics_rate < 1)', (0.1, 1e4)),
     'motor_max_velocity': ('Motor speed limit [rad/s]', (0.01, 1e3)),
     'joint_limit': ('Commands are clipped to +-joint_limit [rad]', (0.01, 3.15)),
-    'effort_noise_std': ('Gaussian noise on the reported effort [N m]', (0.0, 100.0)),
+    'effort_noise_std': ('Fault: Gaussian noise on the reported effort [N m]', (0.0, 100.0)),
     'effort_bias': ('Offset on the reported effort [N m]', (-100.0, 100.0)),
+    'effort_spike_probability': ('Fault: probability per joint and tick of a spike on the '
+                                 'reported effort', (0.0, 1.0)),
+    'effort_spike_magnitude': ('Fault: size of an effort spike, random sign [N m]',
+                               (0.0, 1e3)),
 }
 
 SNAKE_DOC = {
@@ -116,6 +149,22 @@ SNAKE_DOC = {
     'friction_lateral': ('Anisotropic: nominal coefficient sideways', (0.0, 10.0)),
     'self_collision': ('Collide non-adjacent modules with each other', None),
 }
+
+FAULT_PARAMETERS: Dict[str, Tuple[Any, str, Optional[Tuple[float, float]]]] = {
+    'drop_probability': (0.0, 'Probability that a tick\'s joint state is not published (in '
+                         'lockstep the bridge then advances at once with the last command)',
+                         (0.0, 1.0)),
+    'delay_ticks': (0, 'Joint states reach the controller this many ticks late (stamped with '
+                    'their measurement time; /clock is not delayed)', (0, 10000)),
+    'stall_joint': ('', 'Name of a joint whose motor stops following commands from '
+                    'stall_start to stall_end; empty: none', None),
+    'stall_start': (0.0, 'Stall begins [s, sim time]', (0.0, 1e9)),
+    'stall_end': (0.0, 'Stall ends [s, sim time]; <= stall_start: never', (0.0, 1e9)),
+    'restart_at': (0.0, 'Reset the simulation once at this sim time [s] (time jumps back to '
+                   '0, the robot to its start pose); 0 = never', (0.0, 1e9)),
+}
+
+Simulator = Union[SnakeSimulator, HexapodSimulator]
 
 
 def _descriptor(text: str, default: Any, bounds) -> ParameterDescriptor:
@@ -131,6 +180,12 @@ def _descriptor(text: str, default: Any, bounds) -> ParameterDescriptor:
     return desc
 
 
+def _joint_names(cfg: Union[SimConfig, HexapodConfig]) -> List[str]:
+    if isinstance(cfg, HexapodConfig):
+        return hexapod_joint_names()
+    return snake_joint_names(cfg.snake.n_joints)
+
+
 def _stamp(ns: int) -> TimeMsg:
     return TimeMsg(sec=ns // 1_000_000_000, nanosec=ns % 1_000_000_000)
 
@@ -142,8 +197,9 @@ def _stamp_ns(stamp: TimeMsg) -> int:
 class SimBridgeNode(Node):
     """The bridge node.
 
-    :param stop: an object with ``set()``; called when ``duration`` is reached.
-    :raises ValueError: on an invalid parameter value.
+    :param stop: an object with ``set()``; called when the run is over (``duration``
+        reached, or the snake left the pegs with ``stop_when_out_of_pegs``).
+    :raises ValueError: on an invalid parameter value or scenario.
     """
 
     def __init__(self, stop=None) -> None:
@@ -158,14 +214,18 @@ class SimBridgeNode(Node):
         if self.mode not in ('realtime', 'lockstep'):
             raise ValueError(f"parameter 'mode': must be 'realtime' or 'lockstep', got "
                              f'{self.mode!r}')
-        self.sim = SnakeSimulator(self._sim_config(p))
+        self.scenario: Optional[Scenario] = None
+        config, self.faults, self.duration, stop_out = self._build_config(p)
+        self.sim: Simulator = (HexapodSimulator(config) if isinstance(config, HexapodConfig)
+                               else SnakeSimulator(config))
+        self.seed = int(config.seed)
         self.n = self.sim.n_joints
         self.names = list(self.sim.joint_names)
         self._index = {name: i for i, name in enumerate(self.names)}
         self._order_cache: Dict[Tuple[str, ...], Tuple[np.ndarray, np.ndarray]] = {}
         self._command = np.asarray(self.sim.sea.command)
 
-        rate = p['physics_rate']
+        rate = config.physics_rate
         self.substeps = max(1, int(round(rate / p['publish_rate'])))
         self.tick_rate = rate / self.substeps
         if abs(self.tick_rate - p['publish_rate']) > 1e-9 * rate:
@@ -173,7 +233,6 @@ class SimBridgeNode(Node):
                                    f'physics_rate {rate} Hz; publishing at {self.tick_rate} Hz')
         self.pose_every = 0 if p['pose_rate'] <= 0.0 else \
             max(1, int(round(self.tick_rate / p['pose_rate'])))
-        self.duration = p['duration']
         self.lockstep_timeout = p['lockstep_timeout']
         self.ticks = 0
         self.misses = 0
@@ -181,8 +240,26 @@ class SimBridgeNode(Node):
         self.rejected: Dict[str, int] = {}
         self.commands_received = 0
         self._held_stamp = -1
-        self._js_cache: Optional[Tuple[int, JointState]] = None
         self._done = False
+        # Faults: one generator of their own, so that switching one on moves no other draw.
+        self._fault_rng = np.random.default_rng([self.seed, FAULT_STREAM])
+        self._delayed: Deque[JointState] = deque()
+        self._epoch = 0  # counts simulation restarts
+        self.restarts = 0
+        self.dropped_states = 0
+        # Per tick: (epoch, steps) -> the joint state sent (None: dropped or still delayed).
+        self._tick_key: Optional[Tuple[int, int]] = None
+        self._tick_msg: Optional[JointState] = None
+        self._expected_stamp: Optional[int] = None
+        # Ground truth of the peg runs.
+        pegs = list(config.pegs)
+        hull = convex_hull([(q.x, q.y) for q in pegs]) if pegs else np.zeros((0, 2))
+        self._hull = hull if len(hull) >= 3 else None
+        self.stop_when_out_of_pegs = bool(stop_out)
+        self.left_pegs_at: Optional[float] = None
+        self.head_path = 0.0
+        self._head_prev: Optional[np.ndarray] = None
+        self._check_every = self.pose_every or max(1, int(round(self.tick_rate / METRICS_RATE)))
 
         qos = QoSProfile(depth=10, history=HistoryPolicy.KEEP_LAST,
                          reliability=ReliabilityPolicy.RELIABLE)
@@ -190,6 +267,11 @@ class SimBridgeNode(Node):
         self._clock_pub = self.create_publisher(ClockMsg, '/clock', qos)
         self._pose_pub = self.create_publisher(PoseArray, '/sim/body_poses', qos)
         self._force_pub = self.create_publisher(Float64MultiArray, '/sim/external_force', qos)
+        latched = QoSProfile(depth=1, history=HistoryPolicy.KEEP_LAST,
+                             reliability=ReliabilityPolicy.RELIABLE,
+                             durability=DurabilityPolicy.TRANSIENT_LOCAL)
+        self._left_pub = self.create_publisher(Bool, '/sim/left_pegs', latched) \
+            if self._hull is not None else None
         self.create_subscription(JointState, p['command_topic'], self._on_command, qos)
         # Wall-clock timers even when use_sim_time is set: this node is the one making /clock.
         steady = Clock(clock_type=ClockType.STEADY_TIME)
@@ -198,11 +280,16 @@ class SimBridgeNode(Node):
         else:
             self.create_timer(LOCKSTEP_IDLE_PERIOD, self._on_lockstep_timer, clock=steady)
         self._wait_for = p['wait_for_subscribers']
+        if self._left_pub is not None:
+            self._left_pub.publish(Bool(data=False))
         self._start_clock()
+        robot = 'hexapod' if isinstance(self.sim, HexapodSimulator) else 'snake'
+        where = f'scenario {self.scenario.name!r}, ' if self.scenario is not None else ''
+        faults = f', faults {self.faults}' if self.faults.any else ''
         self.get_logger().info(
-            f'{self.n}-joint SEA snake, {self.mode}, physics {rate:g} Hz, joint states '
-            f'{self.tick_rate:g} Hz ({self.substeps} steps/tick), commands on '
-            f'{p["command_topic"]}, duration {self.duration:g} s')
+            f'{where}{self.n}-joint SEA {robot}, {self.mode}, physics {rate:g} Hz, joint '
+            f'states {self.tick_rate:g} Hz ({self.substeps} steps/tick), commands on '
+            f'{p["command_topic"]}, duration {self.duration:g} s, seed {self.seed}{faults}')
 
     # ----------------------------------------------------------------------------- parameters
     def _declare_parameters(self) -> Dict[str, Any]:
@@ -220,12 +307,88 @@ class SimBridgeNode(Node):
                 name = f'{prefix}.{f.name}'
                 self.declare_parameter(name, default, _descriptor(text, default, bounds))
                 values[name] = self.get_parameter(name).value
+        for field_name, (default, text, bounds) in FAULT_PARAMETERS.items():
+            name = f'fault.{field_name}'
+            self.declare_parameter(name, default, _descriptor(text, default, bounds))
+            values[name] = self.get_parameter(name).value
         return values
+
+    @staticmethod
+    def _changed(p: Dict[str, Any], prefix: str) -> Dict[str, Any]:
+        """The ``prefix.*`` parameters that differ from their declared defaults."""
+        defaults = {'sea': SEAParams(), 'snake': SnakeParams()}[prefix]
+        out = {}
+        for key, value in p.items():
+            if key.startswith(prefix + '.'):
+                name = key.split('.', 1)[1]
+                if value != getattr(defaults, name):
+                    out[name] = value
+        return out
+
+    def _faults(self, p: Dict[str, Any], base: BridgeFaults) -> BridgeFaults:
+        kw = {}
+        for name in ('drop_probability', 'delay_ticks', 'restart_at'):
+            value = p[f'fault.{name}']
+            if value != FAULT_PARAMETERS[name][0]:
+                kw[name] = value
+        return replace(base, **kw)
+
+    def _stalls(self, p: Dict[str, Any], names: List[str]) -> List[Stall]:
+        joint = p['fault.stall_joint']
+        if not joint:
+            return []
+        if joint not in names:
+            raise ValueError(f"parameter 'fault.stall_joint': unknown joint {joint!r}")
+        start, end = p['fault.stall_start'], p['fault.stall_end']
+        return [Stall(names.index(joint), start, end if end > start else math.inf)]
+
+    def _build_config(self, p: Dict[str, Any]):
+        """(simulator config, bridge faults, duration, stop_when_out_of_pegs)."""
+        if not p['scenario']:
+            cfg = self._sim_config(p)
+            stalls = self._stalls(p, _joint_names(cfg))
+            cfg = replace(cfg, stalls=tuple(stalls))
+            return cfg, self._faults(p, BridgeFaults()), p['duration'], \
+                p['stop_when_out_of_pegs']
+        try:
+            sc = load_scenario(p['scenario'], seed=None if p['seed'] < 0 else p['seed'])
+        except FileNotFoundError as exc:
+            raise ValueError(f"parameter 'scenario': {exc}") from exc
+        self.scenario = sc
+        cfg = sc.config
+        ignored = [name for name in ('initial_joint_positions', 'base_pose', 'pushes', 'pegs')
+                   if p[name] != TOP_PARAMETERS[name][0]]
+        if ignored:
+            self.get_logger().warn(f'scenario {sc.name!r} given: ignoring {ignored}')
+        over: Dict[str, Any] = {}
+        sea = self._changed(p, 'sea')
+        if sea:
+            over['sea'] = replace(cfg.sea, **sea)
+        snake = self._changed(p, 'snake')
+        if snake:
+            if sc.robot != 'snake':
+                raise ValueError(f'snake.* parameters {sorted(snake)} for a {sc.robot}')
+            over['snake'] = replace(cfg.snake, **snake)
+        for name in ('physics_rate', 'gravity', 'solver_iterations', 'peg_friction'):
+            if p[name] != TOP_PARAMETERS[name][0]:
+                over[name] = p[name]
+        if p['gui']:
+            over['gui'] = True
+        stalls = self._stalls(p, _joint_names(cfg))
+        if stalls:
+            over['stalls'] = tuple(cfg.stalls) + tuple(stalls)
+        try:
+            cfg = replace(cfg, **over)
+        except TypeError as exc:
+            raise ValueError(str(exc)) from exc
+        duration = p['duration'] if p['duration'] > 0.0 else sc.duration
+        return cfg, self._faults(p, sc.faults), duration, \
+            p['stop_when_out_of_pegs'] or sc.stop_when_out_of_pegs
 
     def _sim_config(self, p: Dict[str, Any]) -> SimConfig:
         data: Dict[str, Any] = {'sea': {}, 'snake': {}}
         for key, value in p.items():
-            if '.' in key:
+            if key.startswith(('sea.', 'snake.')):
                 prefix, field_name = key.split('.', 1)
                 data[prefix][field_name] = value
         for key in ('pushes', 'pegs'):
@@ -240,7 +403,7 @@ class SimBridgeNode(Node):
             raise ValueError("parameter 'base_pose': needs [x, y, yaw]")
         radius = SnakeParams().module_radius
         data.update(physics_rate=p['physics_rate'], gravity=p['gravity'], gui=p['gui'],
-                    seed=p['seed'], peg_friction=p['peg_friction'],
+                    seed=max(0, p['seed']), peg_friction=p['peg_friction'],
                     solver_iterations=p['solver_iterations'],
                     initial_joint_positions=list(p['initial_joint_positions']),
                     base_position=(base[0], base[1], radius + 5e-4), base_yaw=base[2])
@@ -297,17 +460,18 @@ class SimBridgeNode(Node):
         if command is None or self._done:
             return
         self.commands_received += 1
-        stamp = _stamp_ns(msg.header.stamp)
         if self.mode == 'realtime':
             self._set_command(command)
             return
-        if stamp == self.sim.time_ns:
+        stamp = _stamp_ns(msg.header.stamp)
+        if stamp == self._expected_stamp:
             self._set_command(command)
             self._held_stamp = stamp
             self._advance()
-        elif stamp > self._held_stamp:
+        elif self._held_stamp < stamp <= self.sim.time_ns:
             # A late answer to an earlier tick is still the freshest intent for the fallback;
-            # a duplicate of an applied tick is not and is dropped.
+            # a duplicate of an applied tick is not and is dropped, and so is one from before
+            # a restart (stamped later than the restarted clock).
             self._set_command(command)
             self._held_stamp = stamp
 
@@ -323,6 +487,8 @@ class SimBridgeNode(Node):
         self._wall0 = time.monotonic()
         self._published_at = self._wall0
         self._publish()
+        if self.mode == 'lockstep' and self._expected_stamp is None:
+            self._advance()
 
     def _on_realtime_timer(self) -> None:
         if self._wait_for:
@@ -348,8 +514,11 @@ class SimBridgeNode(Node):
             self._start_clock()
         if self._done or self._wait_for:
             return
+        if self._expected_stamp is None:
+            self._advance()  # nothing was sent for this tick: nobody will answer it
+            return
         if self.commands_received == 0:
-            self._publish()  # the controller may not be up yet: say tick 0 again
+            self._publish()  # the controller may not be up yet: say the tick again
             return
         if time.monotonic() - self._published_at > self.lockstep_timeout:
             self.misses += 1
@@ -359,38 +528,95 @@ class SimBridgeNode(Node):
             self._advance()
 
     def _advance(self) -> None:
-        self._step_tick()
-        self._publish()
+        # In lockstep a tick whose joint state was dropped (or is still in the delay line)
+        # has no answer to wait for: go on with the last command at once.
+        while not self._done:
+            self._step_tick()
+            self._publish()
+            if self.mode != 'lockstep' or self._expected_stamp is not None:
+                break
 
     def _step_tick(self) -> bool:
-        """Advance one tick; False (and stop) once the duration is reached."""
+        """Advance one tick; False (and stop) once the run is over."""
         self.sim.step(self.substeps)
         self.ticks += 1
+        restart = self.faults.restart_at
+        if restart > 0.0 and not self.restarts and self.sim.time >= restart - 0.5 * self.sim.dt:
+            self._restart()
+        if self.ticks % self._check_every == 0:
+            self._check_metrics()
         if self.duration > 0.0 and self.sim.time >= self.duration - 0.5 * self.sim.dt:
-            self._done = True
-            if self._stop is not None:
-                self._stop.set()
-            return False
-        return True
+            self._finish()
+        return not self._done
+
+    def _restart(self) -> None:
+        self.get_logger().warn(f'fault injection: restarting the simulation at '
+                               f't = {self.sim.time:.3f} s; sim time jumps back to 0')
+        self.sim.reset()
+        self.restarts += 1
+        self._epoch += 1
+        self._delayed.clear()
+        self._held_stamp = -1
+        self._command = np.asarray(self.sim.sea.command)
+        self._head_prev = None
+
+    def _finish(self) -> None:
+        self._done = True
+        if self._stop is not None:
+            self._stop.set()
+
+    def _check_metrics(self, positions: Optional[np.ndarray] = None) -> None:
+        pos = self.sim.link_positions() if positions is None else positions
+        head = pos[0, :2]
+        if self._head_prev is not None:
+            self.head_path += float(np.linalg.norm(head - self._head_prev))
+        self._head_prev = head
+        if self._hull is None or self.left_pegs_at is not None:
+            return
+        if front_half_outside(pos, self._hull):
+            self.left_pegs_at = self.sim.time
+            self._left_pub.publish(Bool(data=True))
+            self.get_logger().info(f'the front half left the pegs at t = {self.sim.time:.3f} s '
+                                   f'(head path {self.head_path:.3f} m)')
+            if self.stop_when_out_of_pegs:
+                self._finish()
 
     # ----------------------------------------------------------------------------- output
+    def _tick_state(self) -> Optional[JointState]:
+        """The joint state to send for the current tick (built and faulted once per tick)."""
+        key = (self._epoch, self.sim.steps)
+        if key == self._tick_key:
+            return self._tick_msg
+        q, qd, effort = self.sim.joint_state()
+        js = JointState()
+        js.header.stamp = _stamp(self.sim.time_ns)
+        js.name = self.names
+        js.position = q.tolist()
+        js.velocity = qd.tolist()
+        js.effort = effort.tolist()
+        f = self.faults
+        if f.delay_ticks:
+            self._delayed.append(js)
+            js = self._delayed.popleft() if len(self._delayed) > f.delay_ticks else None
+        if f.drop_probability > 0.0 and self._fault_rng.random() < f.drop_probability:
+            if js is not None:
+                self.dropped_states += 1
+            js = None
+        self._tick_key, self._tick_msg = key, js
+        return js
+
     def _publish(self) -> None:
-        stamp = _stamp(self.sim.time_ns)
-        if self._js_cache is not None and self._js_cache[0] == self.sim.steps:
-            # Republishing a tick (lockstep, before the first command): send the very same
-            # state, so that sensor noise is drawn once per tick and a run does not depend on
-            # how long the controller took to start.
-            js = self._js_cache[1]
+        # The joint state first: the controller starts working while the rest goes out.
+        # Republishing a tick (lockstep, before the first command) sends the very same state,
+        # so that sensor noise is drawn once per tick and a run does not depend on how long
+        # the controller took to start.
+        js = self._tick_state()
+        if js is not None:
+            self._js_pub.publish(js)
+            self._expected_stamp = _stamp_ns(js.header.stamp)
         else:
-            q, qd, effort = self.sim.joint_state()
-            js = JointState()
-            js.header.stamp = stamp
-            js.name = self.names
-            js.position = q.tolist()
-            js.velocity = qd.tolist()
-            js.effort = effort.tolist()
-            self._js_cache = (self.sim.steps, js)
-        self._js_pub.publish(js)
+            self._expected_stamp = None
+        stamp = _stamp(self.sim.time_ns)
         self._clock_pub.publish(ClockMsg(clock=stamp))
         total, per_push = self.sim.external_force()
         self._force_pub.publish(Float64MultiArray(data=[total] + per_push.tolist()))
@@ -413,13 +639,21 @@ class SimBridgeNode(Node):
         return msg
 
     def summary(self) -> str:
-        """One line on how the run went (ticks, misses, drops, rejected commands).
+        """One line on how the run went (ticks, misses, drops, faults, rejected commands).
 
         :return: the line.
         """
+        extra = ''
+        if self.faults.any:
+            extra += (f', {self.dropped_states} joint states dropped, {self.restarts} '
+                      f'restarts')
+        if self._hull is not None:
+            left = 'never' if self.left_pegs_at is None else f't = {self.left_pegs_at:.3f} s'
+            extra += f', left the pegs: {left}'
         return (f'sim_bridge: {self.ticks} ticks, t = {self.sim.time:.3f} s, '
                 f'{self.commands_received} commands, {self.misses} lockstep misses, '
-                f'{self.dropped_ticks} dropped ticks, rejected {self.rejected}')
+                f'{self.dropped_ticks} dropped ticks, head path {self.head_path:.3f} m, '
+                f'rejected {self.rejected}{extra}')
 
     def destroy_node(self) -> None:
         """Close the simulator, then destroy the node."""
@@ -431,8 +665,7 @@ def main(args: Optional[Sequence[str]] = None) -> int:
     """Entry point of the ``sim_bridge`` console script.
 
     :param args: command line (default ``sys.argv``).
-    :return: exit code: 0 on SIGINT/SIGTERM or when ``duration`` is reached, 2 on bad
-        parameters.
+    :return: exit code: 0 on SIGINT/SIGTERM or when the run is over, 2 on bad parameters.
     """
     from shape_compliance.nodes.spin import run
 

@@ -44,6 +44,9 @@ class SEAParams:
     :param joint_limit: commands are clipped to ±joint_limit [rad].
     :param effort_noise_std: std of Gaussian noise added to the reported effort [N·m].
     :param effort_bias: constant offset added to the reported effort [N·m].
+    :param effort_spike_probability: fault injection: probability per joint and reading that
+        the reported effort carries a spike (an encoder glitch) [0..1].
+    :param effort_spike_magnitude: size of a spike, added with a random sign [N·m].
     """
 
     stiffness: float = 8.0
@@ -54,6 +57,8 @@ class SEAParams:
     joint_limit: float = math.pi / 2
     effort_noise_std: float = 0.0
     effort_bias: float = 0.0
+    effort_spike_probability: float = 0.0
+    effort_spike_magnitude: float = 0.0
 
     def __post_init__(self) -> None:
         """Reject values that make the model meaningless."""
@@ -63,12 +68,14 @@ class SEAParams:
             value = getattr(self, name)
             if not (math.isfinite(value) and value > 0.0):
                 raise ValueError(f'SEAParams.{name} must be finite and > 0, got {value!r}')
-        for name in ('damping', 'effort_noise_std'):
+        for name in ('damping', 'effort_noise_std', 'effort_spike_magnitude'):
             value = getattr(self, name)
             if not (math.isfinite(value) and value >= 0.0):
                 raise ValueError(f'SEAParams.{name} must be finite and >= 0, got {value!r}')
         if not math.isfinite(self.effort_bias):
             raise ValueError('SEAParams.effort_bias must be finite')
+        if not 0.0 <= self.effort_spike_probability <= 1.0:
+            raise ValueError('SEAParams.effort_spike_probability must be in [0, 1]')
 
 
 class SeriesElasticActuators:
@@ -98,6 +105,7 @@ class SeriesElasticActuators:
         self._theta_m = np.zeros(self.n)
         self._omega_m = np.zeros(self.n)
         self._command = np.zeros(self.n)
+        self._stalled: Optional[np.ndarray] = None
 
     def reset(self, motor_positions: Optional[np.ndarray] = None,
               seed: Optional[int] = None) -> None:
@@ -111,6 +119,28 @@ class SeriesElasticActuators:
         self._omega_m = np.zeros(self.n)
         self._command = np.clip(theta, -self.params.joint_limit, self.params.joint_limit)
         self._rng = np.random.default_rng(self._seed if seed is None else seed)
+        self._stalled = None
+
+    def set_stalled(self, mask: Optional[np.ndarray]) -> None:
+        """Fault injection: stalled motors stop where they are and ignore their commands.
+
+        The spring still acts (a stalled gearbox holds the motor side), so the joint keeps
+        reporting its deflection.
+
+        :param mask: booleans, one per joint (True: stalled); ``None`` or all False: none.
+        """
+        if mask is None or not np.any(mask):
+            self._stalled = None
+            return
+        mask = np.asarray(mask, dtype=bool).reshape(-1)
+        if mask.shape != (self.n,):
+            raise ValueError(f'expected {self.n} stall flags, got {mask.size}')
+        self._stalled = mask.copy()
+
+    @property
+    def stalled(self) -> np.ndarray:
+        """Which motors are stalled (a copy)."""
+        return np.zeros(self.n, bool) if self._stalled is None else self._stalled.copy()
 
     def set_command(self, positions: ArrayLike) -> None:
         """Set the commanded motor angles, clipped to the joint limit.
@@ -134,6 +164,9 @@ class SeriesElasticActuators:
         theta_new = np.clip(self._theta_m + omega * self.dt,
                             joint_positions - self._max_deflection,
                             joint_positions + self._max_deflection)
+        if self._stalled is not None:
+            # A stalled motor does not move at all, not even to spare the spring.
+            theta_new[self._stalled] = self._theta_m[self._stalled]
         # The rate the damper sees is the one the motor really achieved after the stall clip.
         self._omega_m = (theta_new - self._theta_m) / self.dt
         self._theta_m = theta_new
@@ -160,6 +193,10 @@ class SeriesElasticActuators:
             effort = effort + self.params.effort_bias
         if self.params.effort_noise_std > 0.0:
             effort = effort + self._rng.normal(0.0, self.params.effort_noise_std, self.n)
+        if self.params.effort_spike_probability > 0.0:
+            hit = self._rng.random(self.n) < self.params.effort_spike_probability
+            sign = np.where(self._rng.random(self.n) < 0.5, -1.0, 1.0)
+            effort = effort + hit * sign * self.params.effort_spike_magnitude
         return effort
 
     @property

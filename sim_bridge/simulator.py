@@ -13,9 +13,11 @@ import numpy as np
 import pybullet
 from pybullet_utils import bullet_client
 
+from .faults import Stall, stalls_from_config, StallSchedule
 from .sea import SEAParams, SeriesElasticActuators
 from .snake import build_snake, joint_axes, joint_names, SnakeParams
-from .terrain import build_ground, build_pegs, Peg, pegs_from_config
+from .terrain import (build_ground, build_obstacles, build_pegs, Obstacle, obstacles_from_config,
+                      Peg, pegs_from_config)
 
 PUSH_MODES = ('flatten', 'world')
 FLATTEN_LINES = ('head_tail', 'principal')
@@ -135,6 +137,8 @@ class SimConfig:
     :param pushes: scripted external forces.
     :param pegs: static cylinders on the ground.
     :param peg_friction: lateral friction of the pegs (multiplied with the snake's).
+    :param obstacles: static boxes and spheres (rocks, rock piles).
+    :param stalls: fault injection: motors that stop following commands for a while.
     :param initial_joint_positions: joint angles at reset [rad]; zeros when ``None``.
     :param base_position: head module centre at reset [m]; on the ground at the origin when
         ``None``.
@@ -152,6 +156,8 @@ class SimConfig:
     pushes: Tuple[Push, ...] = ()
     pegs: Tuple[Peg, ...] = ()
     peg_friction: float = 1.0
+    obstacles: Tuple[Obstacle, ...] = ()
+    stalls: Tuple[Stall, ...] = ()
     initial_joint_positions: Optional[Tuple[float, ...]] = None
     base_position: Optional[Tuple[float, float, float]] = None
     base_yaw: float = 0.0
@@ -166,6 +172,10 @@ class SimConfig:
             raise ValueError('physics_rate must be finite and > 0')
         object.__setattr__(self, 'pushes', tuple(self.pushes))
         object.__setattr__(self, 'pegs', tuple(self.pegs))
+        object.__setattr__(self, 'obstacles', tuple(self.obstacles))
+        object.__setattr__(self, 'stalls', tuple(self.stalls))
+        if any(s.joint >= self.snake.n_joints for s in self.stalls):
+            raise ValueError(f'stall joints must be in [0, {self.snake.n_joints - 1}]')
         if self.initial_joint_positions is not None:
             q = tuple(float(v) for v in self.initial_joint_positions)
             if len(q) != self.snake.n_joints or not all(math.isfinite(v) for v in q):
@@ -208,9 +218,11 @@ class SnakeSimulator:
         self._steps = 0
         self._push_magnitudes = np.zeros(len(config.pushes))
         self._init_push_rows(config.pushes)
+        self._stalls = StallSchedule(config.stalls, self.n_joints)
         self.body = -1
         self.ground = -1
         self.pegs: List[int] = []
+        self.obstacles: List[int] = []
         self.reset()
 
     # ----------------------------------------------------------------------------- setup
@@ -234,6 +246,7 @@ class SnakeSimulator:
         c.setGravity(0.0, 0.0, -cfg.gravity)
         self.ground = build_ground(c)
         self.pegs = build_pegs(c, cfg.pegs, cfg.peg_friction)
+        self.obstacles = build_obstacles(c, cfg.obstacles)
         q0 = initial_joint_positions
         if q0 is None:
             q0 = cfg.initial_joint_positions
@@ -251,6 +264,7 @@ class SnakeSimulator:
         for j, angle in enumerate(q0):
             c.resetJointState(self.body, j, float(angle), 0.0)
         self.sea.reset(q0)
+        self._stalls.reset()
         self._steps = 0
         self._push_magnitudes[:] = 0.0
 
@@ -291,7 +305,10 @@ class SnakeSimulator:
         :param n_substeps: number of physics steps.
         """
         body, idx, n = self.body, self._joint_idx, self.n_joints
+        stalls = self._stalls if self._stalls.stalls else None
         for _ in range(n_substeps):
+            if stalls is not None and stalls.changed(self._steps * self.dt):
+                self.sea.set_stalled(stalls.mask(self._steps * self.dt))
             states = self._get_joint_states(body, idx)
             q = np.fromiter((s[0] for s in states), float, n)
             qd = np.fromiter((s[1] for s in states), float, n)
@@ -494,8 +511,9 @@ def config_from_dict(data: Mapping[str, Any]) -> SimConfig:
     """Build a :class:`SimConfig` from plain nested data (e.g. a YAML file).
 
     Keys are the fields of :class:`SimConfig`; ``sea`` and ``snake`` are mappings of the
-    fields of :class:`SEAParams` and :class:`SnakeParams`; ``pushes`` and ``pegs`` are lists
-    as accepted by :func:`pushes_from_config` and :func:`pegs_from_config`.
+    fields of :class:`SEAParams` and :class:`SnakeParams`; ``pushes``, ``pegs``,
+    ``obstacles`` and ``stalls`` are lists as accepted by :func:`pushes_from_config`,
+    :func:`pegs_from_config`, :func:`obstacles_from_config` and :func:`stalls_from_config`.
 
     :param data: the mapping.
     :return: the configuration.
@@ -505,6 +523,9 @@ def config_from_dict(data: Mapping[str, Any]) -> SimConfig:
     kw = {}
     kw['pushes'] = pushes_from_config(data.pop('pushes', None) or [])
     kw['pegs'] = pegs_from_config(data.pop('pegs', None) or [])
+    kw['obstacles'] = obstacles_from_config(data.pop('obstacles', None) or [])
+    kw['stalls'] = stalls_from_config(data.pop('stalls', None) or [],
+                                      joint_names((data.get('snake') or {}).get('n_joints', 18)))
     try:
         kw['sea'] = replace(SEAParams(), **(data.pop('sea', None) or {}))
         kw['snake'] = replace(SnakeParams(), **(data.pop('snake', None) or {}))

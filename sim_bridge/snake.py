@@ -226,3 +226,65 @@ def straight_body_positions(params: SnakeParams, base_position: Sequence[float],
     heading = np.array([math.cos(yaw), math.sin(yaw), 0.0])
     base = np.asarray(base_position, dtype=float)
     return base + back[:, None] * heading, base + joints[:, None] * heading
+
+
+def planar_body_positions(params: SnakeParams, joint_positions: Sequence[float],
+                          base_xy: Sequence[float] = (0.0, 0.0),
+                          yaw: float = 0.0) -> np.ndarray:
+    """Centres of mass of all bodies in the ground plane for a pose with level pitch joints.
+
+    Planar forward kinematics of :func:`build_snake`'s chain: only the yaw (odd) joints bend
+    it; the pitch joints are taken as 0. Used to place a shaped snake before it is built.
+
+    :param params: snake parameters.
+    :param joint_positions: joint angles, head first [rad] (pitch entries are ignored).
+    :param base_xy: head module centre [m].
+    :param yaw: heading of the head module [rad].
+    :return: array (n_bodies, 2) [m], head first.
+    """
+    q = np.asarray(joint_positions, dtype=float).reshape(-1)
+    n, length = params.n_joints, params.module_length
+    if q.shape != (n,):
+        raise ValueError(f'expected {n} joint positions, got {q.size}')
+    out = np.zeros((n + 1, 2))
+    out[0] = base_xy
+    heading = float(yaw)
+    joint = out[0] - 0.5 * length * np.array([math.cos(heading), math.sin(heading)])
+    for j in range(n):
+        if j % 2 == 0:
+            heading += q[j]
+        back = -np.array([math.cos(heading), math.sin(heading)])
+        if j < n - 1:
+            out[j + 1] = joint + 0.5 * length * back
+            joint = joint + length * back
+        else:
+            out[j + 1] = joint + params.cap_radius * back
+    return out
+
+
+def centred_base_pose(params: SnakeParams, joint_positions: Sequence[float],
+                      center: Sequence[float] = (0.0, 0.0),
+                      heading: float = 0.0) -> Tuple[Tuple[float, float], float]:
+    """Head position and yaw that put a shaped snake's centroid at ``center``, facing ``heading``.
+
+    The body's mass-weighted principal axis is turned to ``heading``, the head on the
+    positive side, so that a wave lies along the direction of travel.
+
+    :param params: snake parameters.
+    :param joint_positions: the pose (see :func:`planar_body_positions`).
+    :param center: where the mass-weighted centroid goes [m].
+    :param heading: direction of the principal axis, head-ward [rad].
+    :return: ((x, y) of the head module centre, its yaw [rad]).
+    """
+    xy = planar_body_positions(params, joint_positions)
+    m = params.body_masses
+    c = m @ xy / m.sum()
+    d = xy - c
+    _, vecs = np.linalg.eigh((d * m[:, None]).T @ d)
+    u = vecs[:, -1]
+    if d[0] @ u < 0.0:
+        u = -u
+    turn = float(heading) - math.atan2(u[1], u[0])
+    rot = np.array([[math.cos(turn), -math.sin(turn)], [math.sin(turn), math.cos(turn)]])
+    head = rot @ d[0] + np.asarray(center, dtype=float)
+    return (float(head[0]), float(head[1])), turn

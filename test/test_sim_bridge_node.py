@@ -1,5 +1,6 @@
 """The bridge node as a separate process, seen from ROS: topics, commands, pacing, exit."""
 
+from dataclasses import fields
 import math
 import os
 from pathlib import Path
@@ -28,7 +29,7 @@ CONFIG = Path(__file__).resolve().parents[1] / 'config' / 'sim_snake.yaml'
 
 
 def test_default_config_file_matches_declared_defaults():
-    from sim_bridge.bridge_node import SEA_DOC, SNAKE_DOC, TOP_PARAMETERS
+    from sim_bridge.bridge_node import FAULT_PARAMETERS, SEA_DOC, SNAKE_DOC, TOP_PARAMETERS
     from sim_bridge.sea import SEAParams
     from sim_bridge.snake import SnakeParams
 
@@ -36,7 +37,9 @@ def test_default_config_file_matches_declared_defaults():
     expected = {name: spec[0] for name, spec in TOP_PARAMETERS.items()}
     expected['sea'] = {name: getattr(SEAParams(), name) for name in SEA_DOC}
     expected['snake'] = {name: getattr(SnakeParams(), name) for name in SNAKE_DOC}
+    expected['fault'] = {name: spec[0] for name, spec in FAULT_PARAMETERS.items()}
     assert params == expected
+    assert set(SEA_DOC) == {f.name for f in fields(SEAParams)}
 
 
 @pytest.fixture

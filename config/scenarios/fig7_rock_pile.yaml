@@ -1,0 +1,16 @@
+# Fig. 7: locomotion over an unknown rock pile with torsional compliance and a travelling wave
+# (config/fig7_torsional_rocks.yaml, omega = 1). A seeded heap of 60 boxes and spheres, 5 to
+# 15 cm, under a mound 12 cm high and 0.7 m in radius, centred 0.5 m ahead of the snake.
+name: fig7_rock_pile
+description: seeded rock pile of boxes and spheres ahead of the snake (Fig. 7)
+robot: snake
+seed: 0
+duration: 60.0
+snake: {friction_mode: isotropic, friction: 0.3}
+start:
+  controller_config: ../fig7_torsional_rocks.yaml
+  position: [-0.4, 0.0]
+  heading: 0.0
+terrain:
+  - {type: rock_pile, center: [0.5, 0.0], radius: 0.7, height: 0.12, count: 60,
+     size: [0.05, 0.15], shapes: [box, sphere], friction: 1.0}

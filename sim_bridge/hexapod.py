@@ -1,0 +1,699 @@
+"""The SEA hexapod (Section V, Figs. 8-9): a box body and six legs of three SEA modules each.
+
+Joint order is leg-major, as in ``config/fig9_hexapod.yaml``: ``leg1_yaw, leg1_pitch1,
+leg1_pitch2, leg2_yaw, ...``. Legs 1, 3, 5 are on the left (+y), 2, 4, 6 on the right; 1-2
+front, 3-4 middle, 5-6 rear::
+
+        +x (forward)
+     1 ─┐    ┌─ 2
+     3 ─┤body├─ 4
+     5 ─┘    └─ 6
+     +y ◀
+
+Each leg, in its own frame (x out of the body, z up, y = z × x): the proximal joint yaws
+about z at the hip, a coxa module (``coxa_length``) carries pitch joint 1, a femur
+(``femur_length``) carries pitch joint 2, and the tibia is mounted at a right angle, pointing
+straight down at zero angle, ``tibia_length`` from pitch joint 2 to the centre of a
+spherical foot. Pitch angles are positive counter-clockwise in the leg's x-z plane (they lift
+the toe), the convention of :mod:`shape_compliance.shapes.hexapod`; the joint axis is −y. So
+the nominal stance of Fig. 9, pitch 1 = −A and pitch 2 = +A (beta = (−1, +1)), turns the femur
+down by A and leaves the tibia vertical under the knee.
+
+Bodies (for poses and pushes): 0 = the body, then per leg coxa, femur, tibia:
+body 1 + 3 (leg − 1) + j for joint j = 0 (yaw), 1, 2; PyBullet link index = body − 1.
+
+The SEA modules are the snake's (:class:`sim_bridge.sea.SeriesElasticActuators`, same
+parameters). The platform of Fig. 9 is a box under the left feet whose top rises on a
+kinematic schedule (:class:`Platform`).
+"""
+
+from dataclasses import dataclass, field, replace
+import math
+from typing import Any, List, Mapping, Optional, Sequence, Tuple
+
+import numpy as np
+import pybullet
+from pybullet_utils import bullet_client
+
+from .faults import Stall, stalls_from_config, StallSchedule
+from .sea import SEAParams, SeriesElasticActuators
+from .simulator import _rotate, Push, pushes_from_config
+from .terrain import (build_ground, build_obstacles, build_pegs, Obstacle, obstacles_from_config,
+                      Peg, pegs_from_config, support_height)
+
+N_LEGS = 6
+LEFT_LEGS = (0, 2, 4)  # 0-based: legs 1, 3, 5
+# Fore-aft position of each leg's hip: +1 front, 0 middle, -1 rear.
+LEG_ROW = (1, 1, 0, 0, -1, -1)
+FOOT_CLEARANCE = 1e-3  # m between the lowest foot and its support at reset
+
+
+@dataclass(frozen=True)
+class HexapodParams:
+    """Geometry, masses and contact of the hexapod (estimates for the SEA hexapod, ~6 kg).
+
+    :param body_length: body box along x [m].
+    :param body_width: body box along y [m]; the hips sit on its long sides.
+    :param body_height: body box along z [m].
+    :param body_mass: body mass with electronics and battery [kg].
+    :param hip_spacing: x of the front hips (rear: −hip_spacing, middle: 0) [m].
+    :param coxa_length: hip yaw joint to pitch joint 1 (one module) [m].
+    :param femur_length: pitch joint 1 to pitch joint 2 [m].
+    :param tibia_length: pitch joint 2 to the centre of the foot [m].
+    :param link_radius: radius of the leg capsules [m].
+    :param foot_radius: radius of the spherical foot [m].
+    :param module_mass: mass of each leg link with its module [kg].
+    :param leg_splay: front legs turned forward and rear legs backward by this [rad].
+    :param foot_friction: friction of the tibia and foot (rubber), multiplied with the
+        ground's 1.0.
+    :param link_friction: friction of the body, coxa and femur.
+    """
+
+    body_length: float = 0.30
+    body_width: float = 0.20
+    body_height: float = 0.06
+    body_mass: float = 2.4
+    hip_spacing: float = 0.12
+    coxa_length: float = 0.064
+    femur_length: float = 0.10
+    tibia_length: float = 0.15
+    link_radius: float = 0.02
+    foot_radius: float = 0.02
+    module_mass: float = 0.2
+    leg_splay: float = 0.0
+    foot_friction: float = 1.0
+    link_friction: float = 0.5
+
+    def __post_init__(self) -> None:
+        """Reject impossible values."""
+        positive = ('body_length', 'body_width', 'body_height', 'body_mass', 'coxa_length',
+                    'femur_length', 'tibia_length', 'link_radius', 'foot_radius',
+                    'module_mass')
+        for name in positive:
+            value = getattr(self, name)
+            if not (math.isfinite(value) and value > 0.0):
+                raise ValueError(f'HexapodParams.{name} must be finite and > 0, got {value!r}')
+        for name in ('hip_spacing', 'foot_friction', 'link_friction'):
+            value = getattr(self, name)
+            if not (math.isfinite(value) and value >= 0.0):
+                raise ValueError(f'HexapodParams.{name} must be finite and >= 0')
+        if not math.isfinite(self.leg_splay) or abs(self.leg_splay) >= math.pi / 2:
+            raise ValueError('HexapodParams.leg_splay must be in (-pi/2, pi/2)')
+        if self.coxa_length < 2 * self.link_radius or self.femur_length < 2 * self.link_radius:
+            raise ValueError('coxa and femur must be at least 2 * link_radius long')
+
+    @property
+    def n_joints(self) -> int:
+        """18."""
+        return 3 * N_LEGS
+
+    @property
+    def n_bodies(self) -> int:
+        """19: the body and three links per leg."""
+        return 1 + 3 * N_LEGS
+
+    @property
+    def body_masses(self) -> np.ndarray:
+        """Mass of every body [kg], body first."""
+        return np.array([self.body_mass] + [self.module_mass] * (3 * N_LEGS))
+
+    @property
+    def total_mass(self) -> float:
+        """Whole robot [kg]."""
+        return float(self.body_masses.sum())
+
+    def hip(self, leg: int) -> Tuple[float, float, float]:
+        """Hip position of ``leg`` (0-based) in the body frame [m]."""
+        side = 1.0 if leg in LEFT_LEGS else -1.0
+        return (LEG_ROW[leg] * self.hip_spacing, side * self.body_width / 2.0, 0.0)
+
+    def leg_yaw(self, leg: int) -> float:
+        """Direction of ``leg``'s x axis in the body frame at zero yaw [rad]."""
+        side = 1.0 if leg in LEFT_LEGS else -1.0
+        return side * (math.pi / 2.0 - LEG_ROW[leg] * self.leg_splay)
+
+
+def joint_names() -> List[str]:
+    """``leg1_yaw, leg1_pitch1, leg1_pitch2, ..., leg6_pitch2`` (leg-major)."""
+    return [f'leg{i}_{j}' for i in range(1, N_LEGS + 1) for j in ('yaw', 'pitch1', 'pitch2')]
+
+
+def joint_axes() -> np.ndarray:
+    """Axis of each joint in its child link's frame: yaw +z, pitch −y (toe up is positive)."""
+    axes = np.zeros((3 * N_LEGS, 3))
+    axes[0::3, 2] = 1.0
+    axes[1::3, 1] = -1.0
+    axes[2::3, 1] = -1.0
+    return axes
+
+
+def leg_foot_position(params: HexapodParams, leg: int, q: Sequence[float],
+                      body_xyz: Sequence[float] = (0.0, 0.0, 0.0),
+                      body_yaw: float = 0.0) -> np.ndarray:
+    """Foot centre of ``leg`` for its three joint angles ``q``, level body (forward kinematics).
+
+    :param params: hexapod parameters.
+    :param leg: leg index, 0-based.
+    :param q: (yaw, pitch1, pitch2) [rad].
+    :param body_xyz: body centre [m].
+    :param body_yaw: body heading [rad].
+    :return: (3,) world position [m].
+    """
+    yaw, p1, p2 = (float(v) for v in q)
+    # In the leg's vertical plane (r outward, z up); the tibia hangs at -pi/2 from the femur.
+    r = params.coxa_length + params.femur_length * math.cos(p1) + \
+        params.tibia_length * math.cos(p1 + p2 - math.pi / 2)
+    z = params.femur_length * math.sin(p1) + params.tibia_length * math.sin(p1 + p2 - math.pi / 2)
+    heading = body_yaw + params.leg_yaw(leg) + yaw
+    hx, hy, hz = params.hip(leg)
+    c, s = math.cos(body_yaw), math.sin(body_yaw)
+    base = np.asarray(body_xyz, dtype=float) + np.array([c * hx - s * hy, s * hx + c * hy, hz])
+    return base + np.array([r * math.cos(heading), r * math.sin(heading), z])
+
+
+def build_hexapod(client, params: HexapodParams, base_position: Sequence[float],
+                  base_orientation: Sequence[float] = (0.0, 0.0, 0.0, 1.0),
+                  visual: bool = False) -> int:
+    """Create the hexapod in a PyBullet client (velocity motors off, ready for torques).
+
+    :param client: a ``BulletClient``.
+    :param params: geometry and masses.
+    :param base_position: body centre [m].
+    :param base_orientation: body orientation (x, y, z, w).
+    :param visual: also create visual shapes (GUI only).
+    :return: the body unique id.
+    """
+    p = params
+    r = p.link_radius
+    along_x = client.getQuaternionFromEuler([0.0, math.pi / 2, 0.0])
+    body_col = client.createCollisionShape(
+        pybullet.GEOM_BOX, halfExtents=[p.body_length / 2, p.body_width / 2, p.body_height / 2])
+
+    def capsule_x(length: float) -> int:
+        return client.createCollisionShape(pybullet.GEOM_CAPSULE, radius=r,
+                                           height=length - 2 * r,
+                                           collisionFramePosition=[length / 2, 0, 0],
+                                           collisionFrameOrientation=along_x)
+
+    coxa_col = capsule_x(p.coxa_length)
+    femur_col = capsule_x(p.femur_length)
+    shaft = max(p.tibia_length - p.foot_radius - r, 1e-4)
+    tibia_col = client.createCollisionShapeArray(
+        shapeTypes=[pybullet.GEOM_CAPSULE, pybullet.GEOM_SPHERE],
+        radii=[r, p.foot_radius], lengths=[shaft, 0.0],
+        collisionFramePositions=[[0, 0, -(r + shaft / 2)], [0, 0, -p.tibia_length]])
+    vis = [-1, -1, -1, -1]
+    if visual:
+        vis[0] = client.createVisualShape(
+            pybullet.GEOM_BOX, halfExtents=[p.body_length / 2, p.body_width / 2,
+                                            p.body_height / 2], rgbaColor=[0.9, 0.2, 0.1, 1])
+        for k, length in enumerate((p.coxa_length, p.femur_length)):
+            vis[k + 1] = client.createVisualShape(
+                pybullet.GEOM_CAPSULE, radius=r, length=length - 2 * r,
+                visualFramePosition=[length / 2, 0, 0], visualFrameOrientation=along_x,
+                rgbaColor=[0.2, 0.3, 0.8, 1])
+        vis[3] = client.createVisualShape(pybullet.GEOM_CAPSULE, radius=r,
+                                          length=p.tibia_length,
+                                          visualFramePosition=[0, 0, -p.tibia_length / 2],
+                                          rgbaColor=[0.3, 0.3, 0.3, 1])
+    masses, cols, visuals, positions, orientations, inertial, parents = [], [], [], [], [], [], []
+    for leg in range(N_LEGS):
+        first = 3 * leg
+        links = (
+            (coxa_col, vis[1], list(p.hip(leg)),
+             client.getQuaternionFromEuler([0, 0, p.leg_yaw(leg)]), [p.coxa_length / 2, 0, 0],
+             0),
+            (femur_col, vis[2], [p.coxa_length, 0, 0], [0, 0, 0, 1],
+             [p.femur_length / 2, 0, 0], first + 1),
+            (tibia_col, vis[3], [p.femur_length, 0, 0], [0, 0, 0, 1],
+             [0, 0, -p.tibia_length / 2], first + 2),
+        )
+        for col, v, pos, orn, com, parent in links:
+            masses.append(p.module_mass)
+            cols.append(col)
+            visuals.append(v)
+            positions.append(pos)
+            orientations.append(list(orn))
+            inertial.append(com)
+            parents.append(parent)
+    n = 3 * N_LEGS
+    body = client.createMultiBody(
+        baseMass=p.body_mass, baseCollisionShapeIndex=body_col, baseVisualShapeIndex=vis[0],
+        basePosition=list(base_position), baseOrientation=list(base_orientation),
+        linkMasses=masses, linkCollisionShapeIndices=cols, linkVisualShapeIndices=visuals,
+        linkPositions=positions, linkOrientations=orientations,
+        linkInertialFramePositions=inertial,
+        linkInertialFrameOrientations=[[0, 0, 0, 1]] * n,
+        linkParentIndices=parents, linkJointTypes=[pybullet.JOINT_REVOLUTE] * n,
+        linkJointAxis=joint_axes().tolist())
+    for link in range(-1, n):
+        friction = p.foot_friction if link >= 0 and link % 3 == 2 else p.link_friction
+        client.changeDynamics(body, link, lateralFriction=friction, restitution=0.0)
+    client.setJointMotorControlArray(body, list(range(n)), pybullet.VELOCITY_CONTROL,
+                                     forces=[0.0] * n)
+    return body
+
+
+@dataclass(frozen=True)
+class Platform:
+    """Fig. 9's platform: a box whose top rises from ``initial_height`` by ``height``.
+
+    The top moves linearly from ``start`` to ``end`` (sim time) and stays there. It is driven
+    kinematically (position and velocity set every step), so contacts see its real velocity.
+    The default sits under the default hexapod's left feet, its top flush with the ground.
+
+    :param center: (x, y) of the footprint's centre [m].
+    :param size: (x, y) footprint [m].
+    :param thickness: box height [m] (it reaches that far below its top; it does not collide
+        with the ground).
+    :param initial_height: top at t = 0 [m].
+    :param height: rise [m] (negative: it sinks).
+    :param start: rise begins [s].
+    :param end: rise ends [s].
+    :param friction: lateral friction (multiplied with the feet's).
+    """
+
+    center: Tuple[float, float] = (0.0, 0.2465)
+    size: Tuple[float, float] = (0.45, 0.14)
+    thickness: float = 0.2
+    initial_height: float = 0.0
+    height: float = 0.05
+    start: float = 2.0
+    end: float = 3.0
+    friction: float = 1.0
+
+    def __post_init__(self) -> None:
+        """Check and normalise the values."""
+        object.__setattr__(self, 'center', tuple(float(v) for v in self.center))
+        object.__setattr__(self, 'size', tuple(float(v) for v in self.size))
+        values = self.center + self.size + (self.thickness, self.initial_height, self.height,
+                                            self.start, self.end, self.friction)
+        if len(self.center) != 2 or len(self.size) != 2 or \
+                not all(math.isfinite(v) for v in values):
+            raise ValueError('Platform needs finite center (x, y), size (x, y) and values')
+        if min(self.size) <= 0.0 or self.thickness <= 0.0 or self.friction < 0.0:
+            raise ValueError('Platform size and thickness must be > 0, friction >= 0')
+        if self.end < self.start:
+            raise ValueError('Platform needs end >= start')
+
+    def top(self, t: float) -> float:
+        """Height of the top at sim time ``t`` [m]."""
+        if t <= self.start:
+            return self.initial_height
+        if t >= self.end or self.end == self.start:
+            return self.initial_height + self.height
+        return self.initial_height + self.height * (t - self.start) / (self.end - self.start)
+
+    def velocity(self, t: float) -> float:
+        """Vertical velocity of the top at ``t`` [m/s]."""
+        if self.start <= t < self.end and self.end > self.start:
+            return self.height / (self.end - self.start)
+        return 0.0
+
+    def covers(self, x: float, y: float) -> bool:
+        """Whether (x, y) is over the platform."""
+        return (abs(x - self.center[0]) <= self.size[0] / 2
+                and abs(y - self.center[1]) <= self.size[1] / 2)
+
+
+def build_platform(client, platform: Platform, ground: int) -> int:
+    """A fixed base with one prismatic link, the platform box, its frame at the top surface.
+
+    :param client: a ``BulletClient``.
+    :param platform: the platform.
+    :param ground: the ground's body id (collisions between the two are switched off).
+    :return: the body unique id.
+    """
+    half = [platform.size[0] / 2, platform.size[1] / 2, platform.thickness / 2]
+    col = client.createCollisionShape(pybullet.GEOM_BOX, halfExtents=half,
+                                      collisionFramePosition=[0, 0, -platform.thickness / 2])
+    body = client.createMultiBody(
+        baseMass=0.0, baseCollisionShapeIndex=-1,
+        basePosition=[platform.center[0], platform.center[1], 0.0],
+        linkMasses=[20.0], linkCollisionShapeIndices=[col], linkVisualShapeIndices=[-1],
+        linkPositions=[[0, 0, 0]], linkOrientations=[[0, 0, 0, 1]],
+        linkInertialFramePositions=[[0, 0, -platform.thickness / 2]],
+        linkInertialFrameOrientations=[[0, 0, 0, 1]], linkParentIndices=[0],
+        linkJointTypes=[pybullet.JOINT_PRISMATIC], linkJointAxis=[[0, 0, 1]])
+    client.changeDynamics(body, 0, lateralFriction=platform.friction, restitution=0.0)
+    client.setCollisionFilterPair(body, ground, 0, -1, 0)
+    client.resetJointState(body, 0, platform.initial_height, 0.0)
+    return body
+
+
+@dataclass(frozen=True)
+class HexapodConfig:
+    """Everything that defines a hexapod run (the hexapod's :class:`SimConfig`).
+
+    :param physics_rate: physics steps per simulated second [Hz] (>= 500).
+    :param gravity: [m/s²], toward −z.
+    :param sea: SEA module parameters (the snake's modules).
+    :param hexapod: geometry and masses.
+    :param platform: the rising platform of Fig. 9, or ``None``.
+    :param pushes: scripted forces; only mode 'world' (``links`` are body indices: 0 the
+        body, 1 + 3 (leg − 1) + j the links of leg ``leg``).
+    :param pegs: static cylinders.
+    :param peg_friction: their friction.
+    :param obstacles: static boxes and spheres.
+    :param stalls: fault injection: motors that stop following commands for a while.
+    :param initial_joint_positions: joint angles at reset [rad]; zeros when ``None``.
+    :param base_position: body centre (x, y) at reset, or (x, y, z); without z the body is
+        lowered until the lowest foot is 1 mm above its support.
+    :param base_yaw: body heading at reset [rad].
+    :param gui: open the PyBullet GUI.
+    :param seed: seed of the sensor-noise generator.
+    :param solver_iterations: PyBullet solver iterations.
+    """
+
+    physics_rate: float = 1000.0
+    gravity: float = 9.81
+    sea: SEAParams = field(default_factory=SEAParams)
+    hexapod: HexapodParams = field(default_factory=HexapodParams)
+    platform: Optional[Platform] = None
+    pushes: Tuple[Push, ...] = ()
+    pegs: Tuple[Peg, ...] = ()
+    peg_friction: float = 1.0
+    obstacles: Tuple[Obstacle, ...] = ()
+    stalls: Tuple[Stall, ...] = ()
+    initial_joint_positions: Optional[Tuple[float, ...]] = None
+    base_position: Optional[Tuple[float, ...]] = None
+    base_yaw: float = 0.0
+    gui: bool = False
+    seed: int = 0
+    solver_iterations: int = 50
+
+    def __post_init__(self) -> None:
+        """Normalise sequences and check the values."""
+        if not (math.isfinite(self.physics_rate) and self.physics_rate > 0.0):
+            raise ValueError('physics_rate must be finite and > 0')
+        for name in ('pushes', 'pegs', 'obstacles', 'stalls'):
+            object.__setattr__(self, name, tuple(getattr(self, name)))
+        n = self.hexapod.n_joints
+        if self.initial_joint_positions is not None:
+            q = tuple(float(v) for v in self.initial_joint_positions)
+            if len(q) != n or not all(math.isfinite(v) for v in q):
+                raise ValueError(f'initial_joint_positions needs {n} finite values')
+            object.__setattr__(self, 'initial_joint_positions', q)
+        if self.base_position is not None:
+            pos = tuple(float(v) for v in self.base_position)
+            if len(pos) not in (2, 3) or not all(math.isfinite(v) for v in pos):
+                raise ValueError('base_position needs (x, y) or (x, y, z)')
+            object.__setattr__(self, 'base_position', pos)
+        for push in self.pushes:
+            if push.mode != 'world':
+                raise ValueError("the hexapod takes only 'world' pushes")
+            if any(not 0 <= i < self.hexapod.n_bodies for i in push.links):
+                raise ValueError(f'push links must be body indices in '
+                                 f'[0, {self.hexapod.n_bodies - 1}]')
+        if any(s.joint >= n for s in self.stalls):
+            raise ValueError(f'stall joints must be in [0, {n - 1}]')
+
+    @property
+    def robot(self) -> str:
+        """'hexapod'."""
+        return 'hexapod'
+
+
+class HexapodSimulator:
+    """The SEA hexapod in PyBullet; the API of :class:`sim_bridge.simulator.SnakeSimulator`.
+
+    :param config: the run's configuration.
+    """
+
+    def __init__(self, config: HexapodConfig = HexapodConfig()) -> None:
+        self.config = config
+        self.dt = 1.0 / config.physics_rate
+        self.params = config.hexapod
+        self.n_joints = self.params.n_joints
+        self.n_bodies = self.params.n_bodies
+        self.joint_names = joint_names()
+        self.masses = self.params.body_masses
+        mode = pybullet.GUI if config.gui else pybullet.DIRECT
+        self._client = bullet_client.BulletClient(connection_mode=mode)
+        self.sea = SeriesElasticActuators(self.n_joints, config.sea, self.dt, config.seed)
+        c = self._client
+        self._get_joint_states = c.getJointStates
+        self._set_joint_array = c.setJointMotorControlArray
+        self._get_link_states = c.getLinkStates
+        self._get_base = c.getBasePositionAndOrientation
+        self._apply_force = c.applyExternalForce
+        self._step_sim = c.stepSimulation
+        self._joint_idx = list(range(self.n_joints))
+        self._link_idx = list(range(self.n_bodies - 1))
+        self._steps = 0
+        self._push_magnitudes = np.zeros(len(config.pushes))
+        self._stalls = StallSchedule(config.stalls, self.n_joints)
+        self.body = -1
+        self.ground = -1
+        self.platform = -1
+        self.pegs: List[int] = []
+        self.obstacles: List[int] = []
+        self.reset()
+
+    # ----------------------------------------------------------------------------- setup
+    def reset(self, initial_joint_positions: Optional[Sequence[float]] = None,
+              base_position: Optional[Sequence[float]] = None,
+              base_yaw: Optional[float] = None) -> None:
+        """Rebuild the world and put the hexapod at rest on its feet; time restarts at 0.
+
+        :param initial_joint_positions: joint angles [rad]; the config's when ``None``.
+        :param base_position: body (x, y) or (x, y, z) [m]; the config's when ``None``.
+        :param base_yaw: body heading [rad]; the config's when ``None``.
+        """
+        cfg = self.config
+        c = self._client
+        c.resetSimulation()
+        c.setPhysicsEngineParameter(fixedTimeStep=self.dt,
+                                    numSolverIterations=cfg.solver_iterations,
+                                    deterministicOverlappingPairs=1)
+        c.setGravity(0.0, 0.0, -cfg.gravity)
+        self.ground = build_ground(c)
+        self.pegs = build_pegs(c, cfg.pegs, cfg.peg_friction)
+        self.obstacles = build_obstacles(c, cfg.obstacles)
+        self.platform = -1 if cfg.platform is None else build_platform(c, cfg.platform,
+                                                                       self.ground)
+        q0 = initial_joint_positions
+        if q0 is None:
+            q0 = cfg.initial_joint_positions
+        q0 = np.zeros(self.n_joints) if q0 is None else np.asarray(q0, dtype=float)
+        if q0.shape != (self.n_joints,) or not np.all(np.isfinite(q0)):
+            raise ValueError(f'initial_joint_positions needs {self.n_joints} finite values')
+        pos = base_position if base_position is not None else cfg.base_position
+        pos = (0.0, 0.0) if pos is None else tuple(float(v) for v in pos)
+        yaw = cfg.base_yaw if base_yaw is None else float(base_yaw)
+        if len(pos) == 2:
+            pos = (pos[0], pos[1], self.standing_height(q0, pos, yaw))
+        orn = c.getQuaternionFromEuler([0.0, 0.0, yaw])
+        self.body = build_hexapod(c, self.params, pos, orn, visual=cfg.gui)
+        for j, angle in enumerate(q0):
+            c.resetJointState(self.body, j, float(angle), 0.0)
+        self.sea.reset(q0)
+        self._stalls.reset()
+        self._steps = 0
+        self._push_magnitudes[:] = 0.0
+
+    def standing_height(self, q: Sequence[float], xy: Sequence[float], yaw: float) -> float:
+        """Body height that puts the lowest foot ``FOOT_CLEARANCE`` above its support.
+
+        :param q: joint angles [rad].
+        :param xy: body (x, y) [m].
+        :param yaw: body heading [rad].
+        :return: z of the body centre [m].
+        """
+        q = np.asarray(q, dtype=float)
+        gaps = []
+        for leg in range(N_LEGS):
+            foot = leg_foot_position(self.params, leg, q[3 * leg:3 * leg + 3],
+                                     (xy[0], xy[1], 0.0), yaw)
+            support = support_height(self.config.obstacles, foot[0], foot[1])
+            plat = self.config.platform
+            if plat is not None and plat.covers(foot[0], foot[1]):
+                support = max(support, plat.top(0.0))
+            gaps.append(foot[2] - self.params.foot_radius - support)
+        return FOOT_CLEARANCE - min(gaps)
+
+    def close(self) -> None:
+        """Disconnect from PyBullet."""
+        if self._client is not None:
+            try:
+                self._client.disconnect()
+            except pybullet.error:
+                pass
+            self._client = None
+
+    def __enter__(self) -> 'HexapodSimulator':
+        """Use as a context manager that closes the client."""
+        return self
+
+    def __exit__(self, *exc) -> None:
+        """Close the client."""
+        self.close()
+
+    @property
+    def client(self) -> bullet_client.BulletClient:
+        """The PyBullet client."""
+        return self._client
+
+    # ----------------------------------------------------------------------------- stepping
+    def set_command(self, positions: Sequence[float]) -> None:
+        """Set the commanded joint angles, leg-major (held until the next call).
+
+        :param positions: one angle per joint [rad]; clipped to the joint limit.
+        :raises ValueError: on a wrong length or a non-finite value.
+        """
+        self.sea.set_command(positions)
+
+    def step(self, n_substeps: int = 1) -> None:
+        """Advance the physics by ``n_substeps`` fixed steps.
+
+        :param n_substeps: number of physics steps.
+        """
+        body, idx, n = self.body, self._joint_idx, self.n_joints
+        stalls = self._stalls if self._stalls.stalls else None
+        plat = self.config.platform
+        for _ in range(n_substeps):
+            t = self._steps * self.dt
+            if stalls is not None and stalls.changed(t):
+                self.sea.set_stalled(stalls.mask(t))
+            states = self._get_joint_states(body, idx)
+            q = np.fromiter((s[0] for s in states), float, n)
+            qd = np.fromiter((s[1] for s in states), float, n)
+            tau = self.sea.update(q, qd)
+            self._set_joint_array(body, idx, pybullet.TORQUE_CONTROL, forces=tau.tolist())
+            if plat is not None:
+                self._drive_platform(plat, t)
+            if self.config.pushes:
+                self._apply_pushes(t)
+            self._step_sim()
+            self._steps += 1
+
+    def _drive_platform(self, plat: Platform, t: float) -> None:
+        # The top over the coming step: its position now and the velocity it keeps.
+        c = self._client
+        v = plat.velocity(t)
+        c.resetJointState(self.platform, 0, plat.top(t), v)
+        c.setJointMotorControl2(self.platform, 0, pybullet.VELOCITY_CONTROL, targetVelocity=v,
+                                force=1e6)
+
+    def _apply_pushes(self, t: float) -> None:
+        self._push_magnitudes[:] = 0.0
+        com = None
+        for k, push in enumerate(self.config.pushes):
+            scale = push.scale(t)
+            if scale <= 0.0:
+                continue
+            if com is None:
+                com = self.link_positions()
+            d = np.asarray(push.direction)
+            force = (push.force * scale / np.linalg.norm(d)) * d
+            for b in push.links:
+                self._apply_force(self.body, b - 1, force.tolist(), com[b].tolist(),
+                                  pybullet.WORLD_FRAME)
+            self._push_magnitudes[k] = push.force * scale * len(push.links)
+
+    # ----------------------------------------------------------------------------- reading
+    @property
+    def time(self) -> float:
+        """Simulated time [s]."""
+        return self._steps * self.dt
+
+    @property
+    def time_ns(self) -> int:
+        """Simulated time [ns], exact for rates that divide 1e9."""
+        return int(round(self._steps * 1e9 / self.config.physics_rate))
+
+    @property
+    def steps(self) -> int:
+        """Physics steps taken since the last reset."""
+        return self._steps
+
+    def joint_state(self) -> Tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Joint angles [rad], velocities [rad/s] and reported efforts [N·m], leg-major.
+
+        :return: three arrays of length 18 (effort = k·(θ_m − θ_j) + bias + noise).
+        """
+        states = self._get_joint_states(self.body, self._joint_idx)
+        q = np.fromiter((s[0] for s in states), float, self.n_joints)
+        qd = np.fromiter((s[1] for s in states), float, self.n_joints)
+        return q, qd, self.sea.measured_effort(q)
+
+    def body_poses(self) -> Tuple[np.ndarray, np.ndarray]:
+        """COM positions and orientations of all bodies, the body first.
+
+        :return: positions (19, 3) [m] and quaternions (19, 4) (x, y, z, w).
+        """
+        base_pos, base_orn = self._get_base(self.body)
+        links = self._get_link_states(self.body, self._link_idx, computeForwardKinematics=1)
+        pos = np.array([base_pos] + [s[0] for s in links])
+        orn = np.array([base_orn] + [s[1] for s in links])
+        return pos, orn
+
+    def link_positions(self) -> np.ndarray:
+        """COM positions of all bodies (19, 3) [m], the body first."""
+        return self.body_poses()[0]
+
+    def joint_frames(self) -> Tuple[np.ndarray, np.ndarray]:
+        """World positions and unit axes of the joints (18, 3) each."""
+        links = self._get_link_states(self.body, self._link_idx, computeForwardKinematics=1)
+        pos = np.array([s[4] for s in links])
+        quat = np.array([s[5] for s in links])
+        return pos, _rotate(quat, joint_axes())
+
+    def foot_positions(self) -> np.ndarray:
+        """World centres of the six feet (6, 3) [m]."""
+        links = self._get_link_states(self.body, list(range(2, self.n_joints, 3)),
+                                      computeForwardKinematics=1)
+        pos = np.array([s[4] for s in links])
+        quat = np.array([s[5] for s in links])
+        down = np.tile([0.0, 0.0, -self.params.tibia_length], (N_LEGS, 1))
+        return pos + _rotate(quat, down)
+
+    def base_pose(self) -> Tuple[np.ndarray, np.ndarray]:
+        """Pose of the body: position (3,) [m] and quaternion (4,) (x, y, z, w)."""
+        pos, orn = self._get_base(self.body)
+        return np.array(pos), np.array(orn)
+
+    def body_roll_pitch(self) -> Tuple[float, float]:
+        """Roll and pitch of the body [rad] (positive roll: the left side up)."""
+        _, orn = self._get_base(self.body)
+        roll, pitch, _ = self._client.getEulerFromQuaternion(orn)
+        return float(roll), float(pitch)
+
+    def platform_height(self) -> Optional[float]:
+        """Current top of the platform [m], ``None`` without one."""
+        if self.platform < 0:
+            return None
+        return float(self._client.getJointState(self.platform, 0)[0])
+
+    def external_force(self) -> Tuple[float, np.ndarray]:
+        """Magnitude of the scripted forces of the last step: total [N] and per push [N]."""
+        return float(self._push_magnitudes.sum()), self._push_magnitudes.copy()
+
+
+def hexapod_config_from_dict(data: Mapping[str, Any]) -> HexapodConfig:
+    """Build a :class:`HexapodConfig` from plain nested data (e.g. YAML).
+
+    Keys are its fields; ``sea`` and ``hexapod`` are mappings of the fields of
+    :class:`SEAParams` and :class:`HexapodParams`; ``platform`` a mapping of
+    :class:`Platform`'s (or null); ``pushes``, ``pegs``, ``obstacles``, ``stalls`` lists.
+
+    :param data: the mapping.
+    :return: the configuration.
+    :raises ValueError: on unknown keys or bad values.
+    """
+    data = dict(data)
+    kw: dict = {}
+    kw['pushes'] = pushes_from_config(data.pop('pushes', None) or [])
+    kw['pegs'] = pegs_from_config(data.pop('pegs', None) or [])
+    kw['obstacles'] = obstacles_from_config(data.pop('obstacles', None) or [])
+    kw['stalls'] = stalls_from_config(data.pop('stalls', None) or [], joint_names())
+    try:
+        plat = data.pop('platform', None)
+        if plat is not None and not isinstance(plat, Platform):
+            plat = Platform(**plat)
+        kw['platform'] = plat
+        kw['sea'] = replace(SEAParams(), **(data.pop('sea', None) or {}))
+        kw['hexapod'] = replace(HexapodParams(), **(data.pop('hexapod', None) or {}))
+        return HexapodConfig(**kw, **data)
+    except TypeError as exc:
+        raise ValueError(str(exc)) from exc

@@ -1,0 +1,130 @@
+"""Ground-truth metrics of the peg experiments (Section VI, Fig. 10). Pure numpy.
+
+* the trial ends when the front half of the snake (head to middle) has left the convex hull
+  of the pegs: :func:`convex_hull`, :func:`front_half_outside`;
+* the distance travelled is the integral of arc length of the head's path:
+  :func:`arc_length_travelled`;
+* the score is cycles per metre, cycles being how often the nominal wave passed from head to
+  tail: :func:`wave_cycles`, :func:`cycles_per_metre`.
+"""
+
+import math
+from typing import Iterable, Sequence
+
+import numpy as np
+
+HULL_EPS = 1e-12
+
+
+def _cross(o: np.ndarray, a: np.ndarray, b: np.ndarray) -> float:
+    return float((a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0]))
+
+
+def convex_hull(points2d: Iterable[Sequence[float]]) -> np.ndarray:
+    """Convex hull of points in the plane (Andrew's monotone chain).
+
+    :param points2d: array-like (n, 2) (extra columns are ignored).
+    :return: hull vertices (k, 2), counter-clockwise, no repeated first vertex and no
+        collinear vertices; fewer than 3 rows when all points are collinear.
+    """
+    pts = np.asarray(points2d, dtype=float).reshape(-1, np.shape(points2d)[-1])[:, :2]
+    if pts.size == 0:
+        return np.zeros((0, 2))
+    if not np.all(np.isfinite(pts)):
+        raise ValueError('points must be finite')
+    pts = np.unique(pts, axis=0)  # sorted by x, then y
+    if len(pts) <= 2:
+        return pts
+    lower: list = []
+    for p in pts:
+        while len(lower) >= 2 and _cross(lower[-2], lower[-1], p) <= 0.0:
+            lower.pop()
+        lower.append(p)
+    upper: list = []
+    for p in pts[::-1]:
+        while len(upper) >= 2 and _cross(upper[-2], upper[-1], p) <= 0.0:
+            upper.pop()
+        upper.append(p)
+    return np.array(lower[:-1] + upper[:-1])
+
+
+def points_in_hull(points: np.ndarray, hull: np.ndarray, tol: float = 1e-9) -> np.ndarray:
+    """Which points lie inside a convex polygon or on its boundary.
+
+    :param points: array (n, >=2); only x and y are used.
+    :param hull: counter-clockwise vertices from :func:`convex_hull`; with fewer than three
+        (collinear input) a point must lie on that segment or point.
+    :param tol: distance tolerance [m].
+    :return: booleans (n,).
+    """
+    p = np.asarray(points, dtype=float).reshape(-1, np.shape(points)[-1])[:, :2]
+    h = np.asarray(hull, dtype=float).reshape(-1, 2)
+    if len(h) == 0:
+        return np.zeros(len(p), dtype=bool)
+    if len(h) < 3:
+        a, b = h[0], h[-1]
+        ab = b - a
+        denom = float(ab @ ab)
+        t = np.zeros(len(p)) if denom < HULL_EPS else np.clip((p - a) @ ab / denom, 0.0, 1.0)
+        foot = a + t[:, None] * ab
+        return np.linalg.norm(p - foot, axis=1) <= tol
+    edges = np.roll(h, -1, axis=0) - h
+    rel = p[:, None, :] - h[None, :, :]
+    cross = edges[None, :, 0] * rel[:, :, 1] - edges[None, :, 1] * rel[:, :, 0]
+    # cross / |edge| is the signed distance to each edge's line, positive inside.
+    dist = cross / np.linalg.norm(edges, axis=1)[None, :]
+    return np.all(dist >= -tol, axis=1)
+
+
+def front_half(link_positions: np.ndarray) -> np.ndarray:
+    """The bodies of the front half, head to middle: the first ceil(n / 2) rows.
+
+    :param link_positions: body positions (n, >=2), head first.
+    :return: those rows.
+    """
+    pos = np.asarray(link_positions, dtype=float)
+    return pos[:int(math.ceil(len(pos) / 2.0))]
+
+
+def front_half_outside(link_positions: np.ndarray, hull: np.ndarray) -> bool:
+    """Fig. 10's stopping rule: every module of the front half is outside the pegs' hull.
+
+    :param link_positions: body positions (n, >=2), head first (e.g.
+        ``SnakeSimulator.link_positions()``).
+    :param hull: the pegs' convex hull (:func:`convex_hull` of the peg centres).
+    :return: True when no body of the front half is inside the hull or on its boundary.
+    """
+    return not bool(np.any(points_in_hull(front_half(link_positions), hull)))
+
+
+def arc_length_travelled(head_positions: np.ndarray) -> float:
+    """Length of a sampled path: the sum of the distances between consecutive samples.
+
+    :param head_positions: array (n, d) of positions in time order [m] (pass ``[:, :2]`` for
+        the length in the ground plane).
+    :return: the path length [m]; 0 for fewer than two samples.
+    """
+    pos = np.asarray(head_positions, dtype=float)
+    if pos.ndim != 2 or len(pos) < 2:
+        return 0.0
+    return float(np.sum(np.linalg.norm(np.diff(pos, axis=0), axis=1)))
+
+
+def wave_cycles(temporal_frequency: float, duration: float) -> float:
+    """How many times the nominal wave passed from head to tail: omega t / (2 pi).
+
+    :param temporal_frequency: omega [rad/s].
+    :param duration: trial length [s].
+    :return: cycles.
+    """
+    return abs(float(temporal_frequency)) * float(duration) / (2.0 * math.pi)
+
+
+def cycles_per_metre(cycles: float, distance: float) -> float:
+    """Fig. 10's metric: cycles per metre of arc length travelled (lower is better).
+
+    :param cycles: wave cycles of the trial.
+    :param distance: arc length travelled [m].
+    :return: cycles / distance; ``inf`` when the robot did not move.
+    """
+    return float(cycles) / distance if distance > 0.0 else math.inf
