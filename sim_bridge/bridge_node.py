@@ -161,7 +161,8 @@ FAULT_PARAMETERS: Dict[str, Tuple[Any, str, Optional[Tuple[float, float]]]] = {
     'stall_start': (0.0, 'Stall begins [s, sim time]', (0.0, 1e9)),
     'stall_end': (0.0, 'Stall ends [s, sim time]; <= stall_start: never', (0.0, 1e9)),
     'restart_at': (0.0, 'Reset the simulation once at this sim time [s] (time jumps back to '
-                   '0, the robot to its start pose); 0 = never', (0.0, 1e9)),
+                   '0, the robot to its start pose; duration then counts from the restart); '
+                   '0 = never', (0.0, 1e9)),
 }
 
 Simulator = Union[SnakeSimulator, HexapodSimulator]
@@ -541,11 +542,15 @@ class SimBridgeNode(Node):
         self.sim.step(self.substeps)
         self.ticks += 1
         restart = self.faults.restart_at
-        if restart > 0.0 and not self.restarts and self.sim.time >= restart - 0.5 * self.sim.dt:
+        pending = restart > 0.0 and not self.restarts
+        if pending and self.sim.time >= restart - 0.5 * self.sim.dt:
             self._restart()
+            pending = False
         if self.ticks % self._check_every == 0:
             self._check_metrics()
-        if self.duration > 0.0 and self.sim.time >= self.duration - 0.5 * self.sim.dt:
+        # With a restart to come, the duration counts from the restart.
+        if not pending and self.duration > 0.0 and \
+                self.sim.time >= self.duration - 0.5 * self.sim.dt:
             self._finish()
         return not self._done
 

@@ -133,7 +133,8 @@ class BridgeFaults:
         their measurement time; /clock is not delayed). Lockstep waits for the answer to the
         delayed state.
     :param restart_at: sim time [s] at which the bridge resets the simulation once (time
-        jumps back to 0 and the robot to its start pose); <= 0: never.
+        jumps back to 0 and the robot to its start pose; the run's duration then counts from
+        the restart); <= 0: never.
     """
 
     drop_probability: float = 0.0

@@ -361,7 +361,7 @@ class HexapodConfig:
         lowered until the lowest foot is 1 mm above its support.
     :param base_yaw: body heading at reset [rad].
     :param gui: open the PyBullet GUI.
-    :param seed: seed of the sensor-noise generator.
+    :param seed: seed of the sensor-noise generator (negative: 0, like the bridge's -1).
     :param solver_iterations: PyBullet solver iterations.
     """
 
@@ -386,6 +386,7 @@ class HexapodConfig:
         """Normalise sequences and check the values."""
         if not (math.isfinite(self.physics_rate) and self.physics_rate > 0.0):
             raise ValueError('physics_rate must be finite and > 0')
+        object.__setattr__(self, 'seed', max(0, int(self.seed)))
         for name in ('pushes', 'pegs', 'obstacles', 'stalls'):
             object.__setattr__(self, name, tuple(getattr(self, name)))
         n = self.hexapod.n_joints

@@ -145,7 +145,7 @@ class SimConfig:
     :param base_yaw: heading of the head module at reset [rad].
     :param fixed_base: weld the head module to the world.
     :param gui: open the PyBullet GUI instead of DIRECT mode.
-    :param seed: seed of the sensor-noise generator.
+    :param seed: seed of the sensor-noise generator (negative: 0, like the bridge's -1).
     :param solver_iterations: PyBullet constraint solver iterations.
     """
 
@@ -170,6 +170,7 @@ class SimConfig:
         """Normalise sequences to tuples and check the rates."""
         if not (math.isfinite(self.physics_rate) and self.physics_rate > 0.0):
             raise ValueError('physics_rate must be finite and > 0')
+        object.__setattr__(self, 'seed', max(0, int(self.seed)))
         object.__setattr__(self, 'pushes', tuple(self.pushes))
         object.__setattr__(self, 'pegs', tuple(self.pegs))
         object.__setattr__(self, 'obstacles', tuple(self.obstacles))

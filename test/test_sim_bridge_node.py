@@ -195,3 +195,56 @@ def test_lockstep_times_out_and_advances_with_the_last_command(ros):
     finally:
         out = stop(proc)
     assert '5 ticks' in out and '4 lockstep misses' in out, out
+
+
+def test_scenario_left_pegs_topic_and_stop_when_out_of_pegs(ros, tmp_path):
+    from rclpy.qos import DurabilityPolicy
+    from std_msgs.msg import Bool
+
+    node, executor = ros
+    # Pegs ahead of the snake only: its front half is outside their hull from the start.
+    scenario = tmp_path / 'ahead.yaml'
+    scenario.write_text(yaml.safe_dump({
+        'robot': 'snake', 'duration': 30.0, 'stop_when_out_of_pegs': True,
+        'terrain': [{'type': 'peg_grid', 'origin': [1.0, -0.3], 'spacing': 0.3,
+                     'counts': [3, 3], 'radius': 0.02}]}))
+    left = []
+    latched = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
+                         durability=DurabilityPolicy.TRANSIENT_LOCAL)
+    node.create_subscription(Bool, '/sim/left_pegs', lambda m: left.append(m.data), latched)
+    node.create_subscription(JointState, '/joint_states', lambda m: None, 10)
+    proc = start_bridge(f'scenario:={scenario}', 'wait_for_subscribers:=1')
+    try:
+        assert spin_until(executor, lambda: proc.poll() is not None, 20.0), stop(proc)
+        spin_until(executor, lambda: True in left, 2.0)
+        assert proc.returncode == 0
+    finally:
+        out = stop(proc)
+    assert 'the front half left the pegs at t = 0.020 s' in out, out
+    assert 'left the pegs: t = 0.020 s' in out and left[-1] is True
+
+
+def test_hexapod_scenario_through_the_bridge(ros):
+    node, executor = ros
+    states = []
+    qos = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
+    node.create_subscription(JointState, '/joint_states', states.append, qos)
+    pub = node.create_publisher(JointState, CMD_TOPIC, qos)
+    proc = start_bridge('scenario:=fig9_platform', 'duration:=0.3', 'mode:=lockstep',
+                        'publish_rate:=100.0')
+    names = [f'leg{i}_{j}' for i in range(1, 7) for j in ('yaw', 'pitch1', 'pitch2')]
+    nominal = [0.0, -0.6, 0.6] * 6
+
+    def answer():
+        if states:
+            pub.publish(command(nominal, names=names, stamp=states[-1].header.stamp))
+        return proc.poll() is not None
+
+    try:
+        assert spin_until(executor, answer, 20.0), stop(proc)
+        assert proc.returncode == 0
+    finally:
+        out = stop(proc)
+    assert "scenario 'fig9_platform', 18-joint SEA hexapod" in out, out
+    assert list(states[-1].name) == names
+    assert states[-1].position == pytest.approx(nominal, abs=0.1)
