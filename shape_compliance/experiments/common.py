@@ -13,6 +13,7 @@ Lockstep, as the bridge and the controller node do it: at tick k the simulator's
 period and starts from the measured joint positions.
 """
 
+import contextlib
 from dataclasses import dataclass, field
 import math
 import os
@@ -425,23 +426,49 @@ def make_simulator(spec: Mapping[str, Any]):
     :return: a simulator (close it when done).
     """
     kind = spec.get('sim', 'snake')
-    if kind == 'scenario':
-        from sim_bridge.scenarios import load_scenario
-        return load_scenario(spec['scenario'], int(spec.get('seed', 0))).make_simulator()
-    if kind != 'snake':
-        raise ValueError(f'unknown simulator kind {kind!r}')
-    from sim_bridge.simulator import SnakeSimulator
-    return SnakeSimulator(sim_config_from_bridge(spec['bridge']))
+    with quiet_stdout():    # PyBullet prints its build time and argv on every connect
+        if kind == 'scenario':
+            from sim_bridge.scenarios import load_scenario
+            return load_scenario(spec['scenario'], int(spec.get('seed', 0))).make_simulator()
+        if kind != 'snake':
+            raise ValueError(f'unknown simulator kind {kind!r}')
+        from sim_bridge.simulator import SnakeSimulator
+        return SnakeSimulator(sim_config_from_bridge(spec['bridge']))
+
+
+@contextlib.contextmanager
+def quiet_stdout():
+    """Send what C code writes to file descriptor 1 to /dev/null for a while."""
+    sys.stdout.flush()
+    try:
+        saved = os.dup(1)
+    except OSError:
+        yield
+        return
+    try:
+        with open(os.devnull, 'wb') as null:
+            os.dup2(null.fileno(), 1)
+        yield
+    finally:
+        os.dup2(saved, 1)
+        os.close(saved)
 
 
 def run_fast(spec: Mapping[str, Any], progress=None) -> Trace:
     """Run one spec in this process (fast mode) and return its trace.
 
-    :param spec: run spec (controller, sim, bridge/scenario, duration, rates, stop, seed).
+    :param spec: run spec (controller, sim, bridge/scenario, duration, rates, stop, seed;
+        ``open_loop``: play the nominal gait, measuring but not applying the shape force).
     :param progress: optional object with ``advance(simulated seconds)``.
     :return: the trace, with the spec's name, variant and seed in its meta.
     """
     controller = build_controller(spec['controller'])
+    if spec.get('open_loop'):
+        # The nominal gait played open loop: F_sigma = 0, while J^T tau_ext is still measured
+        # and reported (F_offset calibration in free locomotion).
+        from shape_compliance.forcing import ShapeForcing
+        n = controller.shape.n_params
+        controller.forcing = ShapeForcing(n, compliant=np.zeros(n, dtype=bool))
     sim = make_simulator(spec)
     started = time.monotonic()
     try:
@@ -455,8 +482,14 @@ def run_fast(spec: Mapping[str, Any], progress=None) -> Trace:
     trace.meta['wall'] = time.monotonic() - started
     trace.meta['mode'] = 'fast'
     if spec.get('trace_path'):
-        Path(spec['trace_path']).parent.mkdir(parents=True, exist_ok=True)
+        folder = Path(spec['trace_path']).parent
+        folder.mkdir(parents=True, exist_ok=True)
         trace.save(Path(spec['trace_path']))
+        # The parameter files the nodes would get: the run can be repeated through them.
+        write_controller_yaml(folder / 'controller.yaml', spec['controller'])
+        if 'bridge' in spec:
+            write_bridge_yaml(folder / 'sim_bridge.yaml', dict(spec['bridge'],
+                                                               duration=spec['duration']))
     return trace
 
 

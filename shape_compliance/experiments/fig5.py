@@ -14,7 +14,8 @@ from typing import Any, Dict, List, Mapping, Sequence, Tuple
 import numpy as np
 import yaml
 
-from shape_compliance.experiments.common import (controller_dict, pyplot, save_figure, Trace)
+from shape_compliance.experiments.common import (controller_dict, pyplot, quiet_stdout,
+                                                 save_figure, Trace)
 
 
 @dataclass
@@ -53,7 +54,7 @@ def bridge_params(cfg: Mapping[str, Any], initial: Sequence[float], seed: int) -
     :return: /sim_bridge parameters.
     """
     from sim_bridge.simulator import SimConfig, SnakeSimulator
-    with SnakeSimulator(SimConfig(initial_joint_positions=tuple(initial))) as sim:
+    with quiet_stdout(), SnakeSimulator(SimConfig(initial_joint_positions=tuple(initial))) as sim:
         xy = sim.link_positions()[:, :2]
         masses = sim.masses
     centre = masses @ xy / masses.sum()

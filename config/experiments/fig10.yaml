@@ -1,0 +1,33 @@
+# Fig. 10 (Section VI): six controllers through a randomised peg array, cycles per metre.
+# The protocol is described in shape_compliance/experiments/fig10.py and
+# docs/results/fig10_notes.md. Controller constants: config/fig10_*.yaml, fixed for all trials.
+controllers:                       # left to right as in the paper's chart
+  - {label: Single Amplitude, config: fig10_single_amplitude}
+  - {label: Three Windows, config: fig10_three_windows}
+  - {label: Six Windows, config: fig10_six_windows}
+  - {label: Nine Windows, config: fig10_nine_windows}
+  - {label: CPG, config: fig10_cpg}
+  - {label: CPG with force, config: fig10_cpg_force}
+trials: 5                          # per controller; trial i uses seed + i for layout and pose
+duration: 120.0                    # s, or until the front half leaves the pegs' convex hull
+control_rate: 200.0                # Hz
+physics_rate: 500.0                # Hz (see fig10_notes.md: 1 kHz is 2x slower)
+solver_iterations: 20
+friction: 0.1                      # isotropic snake-floor Coulomb coefficient (the sleeve)
+peg_friction: 1.0                  # multiplies the snake's: snake-peg coefficient 0.1
+pegs:
+  density: 30.0                    # pegs per m^2 (target of the random sequential addition)
+  radius: 0.02                     # m
+  min_gap: 0.08                    # m, least surface-to-surface distance between pegs
+  keep_out_gap: 0.01               # m, least distance from a peg to the body at the start
+  region: {back: 0.7, front: 3.0, half_width: 0.9}   # m, peg centres, start frame
+  max_tries: 2000                  # consecutive rejections before the array is left as it is
+start:
+  yaw_jitter: 0.2                  # rad, uniform +-, about the body's principal axis
+  shift: 0.05                      # m, uniform +- in x and y
+calibrate_offset: true             # F_offset per controller from a free run (no pegs)
+calibration:
+  periods: 3                       # whole wave periods averaged ...
+  skip_periods: 1                  # ... after this many (the start from rest)
+compliance_scale: 1.0              # investigation knob: M, B, K of every force-driven
+                                   # controller divided by this (1: the configs as they are)

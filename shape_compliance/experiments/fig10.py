@@ -1,0 +1,465 @@
+"""Fig. 10 (Section VI): six controllers traversing a randomised peg array, cycles per metre.
+
+Protocol (every number in config/experiments/fig10.yaml; see docs/results/fig10_notes.md):
+
+* **Robot and floor.** The 18-module SEA snake on an isotropic low-friction floor (the
+  paper's braided sleeve), so that the pegs are its only propulsion; the pegs have the same
+  low friction against the body.
+* **Start pose.** The controller's nominal shape at phase 0, placed with
+  :func:`sim_bridge.snake.centred_base_pose`: the body's principal axis along a heading drawn
+  uniformly within +-``yaw_jitter`` of +x, head in front, the centroid uniformly within
+  +-``shift`` of the origin in x and y; from the trial seed.
+* **Peg array.** Vertical cylinders of radius ``radius`` with centres drawn uniformly in
+  the rectangle ``x in [-back, front]``, ``y in [-half_width, half_width]`` (centroid at the
+  origin, principal axis along +x before the per-trial rotation) by random sequential
+  addition (:func:`sim_bridge.scenarios.random_peg_array`): a candidate is kept when its
+  surface is at least ``min_gap`` from every kept peg's and at least ``keep_out_gap`` from
+  the body's surface in the start pose; candidates are drawn until ``density`` x area pegs
+  are kept or ``max_tries`` candidates in a row were rejected. The layout comes from the
+  trial seed.
+* **Trial.** Lockstep control at ``control_rate`` with physics at ``physics_rate``; a trial
+  ends after ``duration`` or at the first pose sample (50 Hz) at which the front half of the
+  robot (the centroid of modules 1-9, see :func:`front_half_outside`) lies outside the convex
+  hull of the peg centres.
+* **Trials.** ``trials`` per controller; trial i of every controller uses seed
+  ``seed + i`` for layout and start pose, so the controllers meet the same five arrays.
+* **Controllers.** config/fig10_*.yaml, constants fixed across trials. F_offset is
+  calibrated once per controller, not per trial: a free-locomotion run (same floor, no pegs,
+  the nominal gait played open loop) records J^T tau_ext, whose mean over whole wave periods
+  after the first (:class:`shape_compliance.forcing.OffsetEstimator`) becomes
+  ``friction_offset``. The plain CPG has no force input and needs none.
+* **Metric.** cycles per metre = N / D. N = omega T / (2 pi), the number of periods of the
+  nominal wave in the trial's duration T: each period one nominal wavelength passes every
+  point of the body from head to tail (a single crest needs eta = 1.5 periods to travel the
+  whole body; that definition would divide every value by 1.5). D = the length of the path
+  of the head module's centre after a moving average over one wave period (2 pi / omega),
+  which removes the head's side-to-side swing and keeps its progress, so that thrashing in
+  place scores high and smooth travel low, as the paper intends. The raw arc length of the
+  head and the net displacement are reported alongside.
+"""
+
+from dataclasses import dataclass
+import math
+from pathlib import Path
+from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple
+
+import numpy as np
+import yaml
+
+from shape_compliance.experiments.common import controller_dict, pyplot, save_figure, Trace
+from sim_bridge.metrics import (arc_length_travelled, convex_hull, cycles_per_metre,
+                                points_in_hull, wave_cycles)
+from sim_bridge.scenarios import random_peg_array
+
+#: Modules 1-9: the front half of the 18-module robot (body indices 0-8).
+FRONT_BODIES = 9
+
+
+# ------------------------------------------------------------------------------ geometry
+def front_half_outside(positions: np.ndarray, hull: np.ndarray,
+                       front_bodies: int = FRONT_BODIES) -> bool:
+    """True when the robot's front half has left the peg hull: its centroid lies outside.
+
+    The centroid of modules 1-9, not every one of them (``sim_bridge.metrics.
+    front_half_outside``): in free space beyond the pegs the front half has no propulsion
+    (isotropic friction), and the head sweeps in and out of the hull while the rear, still in
+    the pegs, pushes slowly; "every module outside" ends most simulated trials on a stall at
+    the exit edge and so measures the exit, not the traversal (fig10_notes.md).
+
+    :param positions: (bodies, >= 2) body positions, head first.
+    :param hull: (m, 2) counter-clockwise hull of the peg centres.
+    :param front_bodies: how many bodies, from the head, make the front half.
+    :return: the trial-end condition.
+    """
+    centroid = np.asarray(positions, dtype=float)[:front_bodies, :2].mean(axis=0)
+    return not bool(points_in_hull(centroid[None, :], hull)[0])
+
+
+def body_discs(positions: np.ndarray, radius: float, per_segment: int = 4) -> np.ndarray:
+    """Discs covering the body's capsules (the keep-out of the peg array at the start).
+
+    :param positions: (bodies, >= 2) body centres, head first.
+    :param radius: capsule radius [m].
+    :param per_segment: discs per gap between consecutive centres.
+    :return: (k, 3) discs (x, y, r).
+    """
+    xy = np.asarray(positions, dtype=float)[:, :2]
+    frac = np.linspace(0.0, 1.0, per_segment, endpoint=False)
+    pts = [xy[i] + f * (xy[i + 1] - xy[i]) for i in range(len(xy) - 1) for f in frac]
+    pts.append(xy[-1])
+    pts = np.asarray(pts)
+    return np.hstack([pts, np.full((len(pts), 1), radius)])
+
+
+# ------------------------------------------------------------------------------ metric
+def moving_average(values: np.ndarray, window: int) -> np.ndarray:
+    """Centred moving average over `window` samples, only where the window fits.
+
+    :param values: (n, d).
+    :param window: samples (>= 1).
+    :return: (n - window + 1, d); empty when n < window.
+    """
+    values = np.asarray(values, dtype=float)
+    if window <= 1:
+        return values
+    if len(values) < window:
+        return values[:0]
+    csum = np.cumsum(np.vstack([np.zeros((1, values.shape[1])), values]), axis=0)
+    return (csum[window:] - csum[:-window]) / window
+
+
+@dataclass
+class TrialMetric:
+    """The Fig. 10 metric of one trial and what it is made of."""
+
+    duration: float        # T [s]
+    cycles: float          # N = omega T / (2 pi)
+    distance: float        # D: path length of the period-averaged head [m]
+    head_arc: float        # raw arc length of the head [m]
+    displacement: float    # |head(T) - head(0)|, period-averaged ends [m]
+    exited: bool           # ended by leaving the hull (else by the time limit)
+
+    @property
+    def cycles_per_metre(self) -> float:
+        """N / D (inf when the head made no progress)."""
+        return cycles_per_metre(self.cycles, self.distance)
+
+
+def trial_metric(pose_t: np.ndarray, head_xy: np.ndarray, omega: float, duration: float,
+                 exited: bool = False) -> TrialMetric:
+    """Cycles per metre of one trial from the head's sampled positions.
+
+    D is the length of the head's path after a centred moving average over one wave period
+    P = 2 pi / omega. That smoothed path spans T - P of the trial, so its length is scaled by
+    T / (T - P): steady travel at speed v scores D = v T whatever the trial's length. A trial
+    shorter than 1.5 periods has no usable average; its D is the net displacement of the
+    head (start to end).
+
+    :param pose_t: sample times [s], evenly spaced.
+    :param head_xy: (n, 2) head positions [m].
+    :param omega: nominal temporal frequency [rad/s].
+    :param duration: trial duration T [s].
+    :param exited: whether the trial ended by leaving the hull.
+    :return: the metric.
+    """
+    pose_t = np.asarray(pose_t, dtype=float)
+    head_xy = np.asarray(head_xy, dtype=float)[:, :2]
+    cycles = wave_cycles(omega, duration)
+    dt = float(np.median(np.diff(pose_t))) if len(pose_t) > 1 else 1.0
+    period = 2.0 * math.pi / abs(omega) if omega else 0.0
+    window = max(1, int(round(period / dt))) if omega else 1
+    span = (len(head_xy) - window) * dt
+    if len(head_xy) > 1 and span >= 0.5 * period:
+        smooth = moving_average(head_xy, window)
+        distance = arc_length_travelled(smooth) * (len(head_xy) - 1) / \
+            max(len(head_xy) - window, 1)
+        disp = float(np.hypot(*(smooth[-1] - smooth[0])))
+    else:
+        disp = float(np.hypot(*(head_xy[-1] - head_xy[0]))) if len(head_xy) > 1 else 0.0
+        distance = disp
+    return TrialMetric(duration, cycles, distance, arc_length_travelled(head_xy), disp, exited)
+
+
+# ------------------------------------------------------------------------------ specs
+def _controllers(cfg: Mapping[str, Any]) -> List[Dict[str, str]]:
+    only = cfg.get('only')
+    items = [dict(c) for c in cfg['controllers']]
+    if only:
+        wanted = [only] if isinstance(only, str) else list(only)
+        items = [c for c in items if c['config'] in wanted or c['label'] in wanted]
+    return items
+
+
+def start_pose(params: Mapping[str, Any], rng: np.random.Generator,
+               cfg: Mapping[str, Any]) -> Tuple[List[float], List[float], np.ndarray,
+                                                np.ndarray, float]:
+    """Initial joints, base pose and body positions of a trial's start.
+
+    :param params: controller factory keys.
+    :param rng: the trial's generator.
+    :param cfg: the experiment config (start: yaw_jitter, shift).
+    :return: (initial joint positions, base_pose [x, y, yaw] of the head module, planar body
+        positions (bodies, 2), centroid (2,), heading of the principal axis).
+    """
+    from shape_compliance.factory import build_controller
+    from sim_bridge.snake import centred_base_pose, planar_body_positions, SnakeParams
+    q0 = [float(v) for v in build_controller(dict(params)).nominal_command()]
+    start = cfg.get('start', {})
+    heading = rng.uniform(-1, 1) * float(start.get('yaw_jitter', 0.0))
+    centre = rng.uniform(-1, 1, 2) * float(start.get('shift', 0.0))
+    snake = SnakeParams()
+    head, yaw = centred_base_pose(snake, q0, centre, heading)
+    body = planar_body_positions(snake, q0, head, yaw)
+    return q0, [float(head[0]), float(head[1]), float(yaw)], body, centre, heading
+
+
+def trial_spec(entry: Mapping[str, Any], params: Mapping[str, Any], cfg: Mapping[str, Any],
+               seed: int, index: int, clear_of: Optional[Sequence[Sequence[float]]] = None
+               ) -> Dict[str, Any]:
+    """One trial: start pose and peg array from `seed`, the controller with its F_offset.
+
+    :param entry: the controller's entry in the config (label, config).
+    :param params: controller factory keys (friction_offset set).
+    :param cfg: the experiment config.
+    :param seed: trial seed (layout and start pose).
+    :param index: trial number (for the label).
+    :param clear_of: start shapes (joint vectors) the pegs must keep clear of, each placed
+        with the trial's centre and heading; default the controller's own. Giving every
+        controller's shape makes one seed give every controller the same array.
+    :return: the run spec.
+    """
+    from sim_bridge.snake import centred_base_pose, planar_body_positions, SnakeParams
+    rng = np.random.default_rng(seed)
+    q0, base, body, centre, heading = start_pose(params, rng, cfg)
+    snake = SnakeParams()
+    pc = cfg['pegs']
+    radius = snake.module_radius + float(pc['keep_out_gap'])
+    discs = [body_discs(body, radius)]
+    for q in clear_of or []:
+        head, yaw = centred_base_pose(snake, q, centre, heading)
+        discs.append(body_discs(planar_body_positions(snake, q, head, yaw), radius))
+    keep_out = np.vstack(discs)
+    region = pc['region']
+    box = (-float(region['back']), -float(region['half_width']), float(region['front']),
+           float(region['half_width']))
+    pegs = random_peg_array(rng, box, float(pc['density']), float(pc['radius']),
+                            float(pc['min_gap']), keep_out.tolist(),
+                            max_tries=int(pc.get('max_tries', 2000)))
+    hull = convex_hull([(p.x, p.y) for p in pegs])
+    peg_list = [[round(p.x, 5), round(p.y, 5), p.radius] for p in pegs]
+    bridge = {'physics_rate': float(cfg['physics_rate']),
+              'solver_iterations': int(cfg['solver_iterations']),
+              'duration': float(cfg['duration']), 'seed': int(seed),
+              'initial_joint_positions': q0, 'base_pose': base,
+              'pegs': yaml.safe_dump(peg_list, default_flow_style=True, width=100000).strip(),
+              'peg_friction': float(cfg['peg_friction']),
+              'snake': {'friction_mode': 'isotropic', 'friction': float(cfg['friction'])}}
+    return {'name': 'fig10', 'variant': entry['label'], 'controller': dict(params),
+            'controller_name': entry['config'], 'sim': 'snake', 'bridge': bridge,
+            'duration': float(cfg['duration']), 'control_rate': float(cfg['control_rate']),
+            'pose_rate': 50.0, 'seed': int(seed),
+            'label': f"{entry['config']}-trial{index}",
+            'stop': {'kind': 'hull', 'hull': hull.tolist(), 'front_bodies': FRONT_BODIES}}
+
+
+def calibration_spec(entry: Mapping[str, Any], params: Mapping[str, Any],
+                     cfg: Mapping[str, Any]) -> Dict[str, Any]:
+    """The free-locomotion run that measures a controller's F_offset (no pegs, open loop).
+
+    :param entry: the controller's entry (label, config).
+    :param params: controller factory keys (without friction_offset).
+    :param cfg: the experiment config (calibration: periods, skip_periods).
+    :return: the run spec.
+    """
+    cal = cfg.get('calibration', {})
+    omega = float(params.get('temporal_frequency', 1.0))
+    periods = int(cal.get('periods', 3)) + int(cal.get('skip_periods', 1))
+    duration = periods * 2.0 * math.pi / omega
+    rng = np.random.default_rng(int(cal.get('seed', 0)))
+    q0, base, _, _, _ = start_pose(params, rng, {'start': {}})
+    bridge = {'physics_rate': float(cfg['physics_rate']),
+              'solver_iterations': int(cfg['solver_iterations']), 'duration': duration,
+              'initial_joint_positions': q0, 'base_pose': base, 'seed': 0,
+              'snake': {'friction_mode': 'isotropic', 'friction': float(cfg['friction'])}}
+    return {'name': 'fig10', 'variant': entry['label'], 'controller': dict(params),
+            'controller_name': entry['config'], 'sim': 'snake', 'bridge': bridge,
+            'duration': duration, 'control_rate': float(cfg['control_rate']),
+            'pose_rate': 10.0, 'seed': 0, 'open_loop': True,
+            'label': f"{entry['config']}-calibration"}
+
+
+def offset_from_trace(trace: Trace, omega: float, skip_periods: int) -> np.ndarray:
+    """F_offset: mean measured shape force over the whole periods after `skip_periods`.
+
+    :param trace: the calibration run.
+    :param omega: temporal frequency [rad/s].
+    :param skip_periods: periods left out at the start (transient from rest).
+    :return: one value per shape parameter.
+    """
+    from shape_compliance.forcing import OffsetEstimator
+    period = 2.0 * math.pi / omega
+    start = skip_periods * period
+    whole = math.floor((trace.t[-1] + 1e-9 - start) / period)
+    keep = (trace.t >= start) & (trace.t < start + whole * period)
+    estimator = OffsetEstimator(trace.external.shape[1])
+    for row in trace.external[keep]:
+        estimator.add(row)
+    return estimator.offset
+
+
+# ------------------------------------------------------------------------------ the run
+def run(cfg: Dict[str, Any], seed: int, trials: int, execute, out: Path, mode: str) -> list:
+    """The whole protocol: calibrate F_offset per controller, run the trials, report.
+
+    Calibration always runs in fast mode (it is a property of the controller and the floor,
+    measured once); the trials run in `mode`.
+
+    :param cfg: config/experiments/fig10.yaml (with overrides).
+    :param seed: base seed; trial i uses seed + i.
+    :param trials: trials per controller.
+    :param execute: the runner's executor (runs specs in parallel).
+    :param out: results directory.
+    :param mode: 'fast' or 'nodes'.
+    :return: results rows, one per controller.
+    """
+    entries = _controllers(cfg)
+    base = {e['config']: scaled_compliance(controller_dict(e['config']),
+                                           float(cfg.get('compliance_scale', 1.0)))
+            for e in entries}
+    offsets: Dict[str, List[float]] = {}
+    to_calibrate = [e for e in entries if _needs_offset(base[e['config']], cfg)]
+    if to_calibrate:
+        cal_exec = type(execute)('fast', execute.jobs, execute.run_root, execute.label)
+        cal_runs = cal_exec([calibration_spec(e, base[e['config']], cfg) for e in to_calibrate],
+                            'F_offset calibration')
+        skip = int(cfg.get('calibration', {}).get('skip_periods', 1))
+        for spec, trace in cal_runs:
+            omega = float(spec['controller'].get('temporal_frequency', 1.0))
+            offsets[spec['controller_name']] = \
+                [float(v) for v in offset_from_trace(trace, omega, skip)]
+        execute.failures.extend(cal_exec.failures)
+    from shape_compliance.factory import build_controller
+    shapes = [build_controller(p).nominal_command().tolist() for p in base.values()]
+    specs = []
+    for e in entries:
+        params = dict(base[e['config']])
+        if e['config'] in offsets:
+            params['friction_offset'] = offsets[e['config']]
+        for i in range(trials):
+            specs.append(trial_spec(e, params, cfg, seed + i, i, shapes))
+    runs = execute(specs, 'trials')
+    return report(cfg, runs, out, mode, offsets, entries)
+
+
+def scaled_compliance(params: Dict[str, Any], scale: float) -> Dict[str, Any]:
+    """A controller made `scale` times more compliant: M, B and K all divided by `scale`.
+
+    The same as multiplying F_sigma by `scale` (same natural frequency and damping ratio).
+    An investigation knob of the experiment config (``compliance_scale``), applied to every
+    controller alike; the plain CPG has no force input and is unchanged.
+
+    :param params: controller factory keys.
+    :param scale: > 0; 1 leaves the controller as it is.
+    :return: the new keys.
+    """
+    if scale == 1.0 or params.get('shape_family') == 'cpg':
+        return params
+    out = dict(params)
+    for key in ('mass', 'damping', 'stiffness'):
+        if key in out:
+            out[key] = [float(v) / scale for v in out[key]]
+    return out
+
+
+def _needs_offset(params: Mapping[str, Any], cfg: Mapping[str, Any]) -> bool:
+    if not cfg.get('calibrate_offset', True) or params.get('shape_family') == 'cpg':
+        return False
+    return not len(params.get('friction_offset', []))
+
+
+def metrics(runs: Sequence[Tuple[Mapping[str, Any], Trace]]) -> Dict[str, List[TrialMetric]]:
+    """Per-controller trial metrics.
+
+    :param runs: [(spec, trace)].
+    :return: variant label -> metrics in trial order.
+    """
+    out: Dict[str, List[Tuple[int, TrialMetric]]] = {}
+    for spec, trace in runs:
+        omega = float(spec['controller'].get('temporal_frequency', 1.0))
+        duration = float(trace.meta.get('duration', trace.t[-1] if trace.t.size else 0.0))
+        m = trial_metric(trace.pose_t, trace.positions[:, 0, :2], omega, duration,
+                         bool(trace.meta.get('stopped_early', False)))
+        out.setdefault(spec['variant'], []).append((int(spec['seed']), m))
+    return {k: [m for _, m in sorted(v, key=lambda x: x[0])] for k, v in out.items()}
+
+
+def report(cfg: Mapping[str, Any], runs: list, out: Path, mode: str,
+           offsets: Optional[Mapping[str, Sequence[float]]] = None,
+           entries: Optional[List[Dict[str, str]]] = None) -> list:
+    """Bar chart like Fig. 10, per-trial CSV, and one results row per controller.
+
+    :param cfg: the experiment config.
+    :param runs: [(spec, trace)] of the trials.
+    :param out: results directory.
+    :param mode: 'fast' or 'nodes'.
+    :param offsets: controller config -> F_offset used.
+    :param entries: controllers in display order.
+    :return: results rows.
+    """
+    entries = entries or _controllers(cfg)
+    per = metrics(runs)
+    out = Path(out)
+    lines = ['controller,seed,duration_s,exited,cycles,distance_m,head_arc_m,displacement_m,'
+             'cycles_per_metre']
+    seeds: Dict[str, List[int]] = {}
+    for spec, _ in runs:
+        seeds.setdefault(spec['variant'], []).append(int(spec['seed']))
+    for label, values in per.items():
+        for s, m in zip(sorted(seeds[label]), values):
+            lines.append(f'{label},{s},{m.duration:.2f},{int(m.exited)},{m.cycles:.3f},'
+                         f'{m.distance:.4f},{m.head_arc:.4f},{m.displacement:.4f},'
+                         f'{m.cycles_per_metre:.4f}')
+    (out / f'fig10_trials_{mode}.csv').write_text('\n'.join(lines) + '\n')
+    plot(per, [e['label'] for e in entries if e['label'] in per], out / f'fig10_{mode}.png',
+         cfg)
+    rows = []
+    for e in entries:
+        values = per.get(e['label'])
+        if not values:
+            continue
+        cpm = np.array([m.cycles_per_metre for m in values])
+        finite = cpm[np.isfinite(cpm)]
+        mean = float(np.mean(finite)) if finite.size else math.inf
+        sd = float(np.std(finite, ddof=1)) if finite.size > 1 else 0.0
+        offset = (offsets or {}).get(e['config'])
+        details = (f'per trial {", ".join(f"{v:.2f}" for v in cpm)}; '
+                   f'exited hull {sum(m.exited for m in values)}/{len(values)}; '
+                   f'mean T {np.mean([m.duration for m in values]):.0f} s, '
+                   f'D {np.mean([m.distance for m in values]):.2f} m, '
+                   f'raw head arc {np.mean([m.head_arc for m in values]):.2f} m')
+        if offset is not None:
+            details += f'; F_offset [{", ".join(f"{v:.2f}" for v in offset)}]'
+        rows.append({'experiment': 'fig10', 'mode': mode, 'variant': e['label'],
+                     'trials': len(values), 'metric': 'cycles per metre (mean +- sd)',
+                     'value': f'{mean:.2f} +- {sd:.2f}', 'check': '', 'details': details})
+    return rows
+
+
+def plot(per: Mapping[str, List[TrialMetric]], order: Sequence[str], path: Path,
+         cfg: Optional[Mapping[str, Any]] = None) -> Path:
+    """Fig. 10's chart: each trial a black bar, the mean a red bar, +-1 sd error bars.
+
+    :param per: variant -> trial metrics.
+    :param order: variants left to right.
+    :param path: PNG to write.
+    :param cfg: the experiment config (for the caption).
+    :return: `path`.
+    """
+    plt = pyplot()
+    fig, ax = plt.subplots(figsize=(8, 4.5))
+    for i, label in enumerate(order):
+        cpm = np.array([m.cycles_per_metre for m in per[label]])
+        finite = cpm[np.isfinite(cpm)]
+        for v in finite:
+            ax.hlines(v, i - 0.3, i + 0.3, colors='k', lw=1.5)
+        if finite.size:
+            mean = float(np.mean(finite))
+            sd = float(np.std(finite, ddof=1)) if finite.size > 1 else 0.0
+            ax.hlines(mean, i - 0.38, i + 0.38, colors='r', lw=3)
+            ax.errorbar(i, mean, yerr=sd, color='r', capsize=6, lw=1.5)
+        if finite.size < cpm.size:
+            ax.annotate(f'{cpm.size - finite.size} x no progress', (i, 0), ha='center',
+                        fontsize=7, xytext=(0, 4), textcoords='offset points')
+    ax.set_xticks(range(len(order)))
+    ax.set_xticklabels([label.replace(' ', '\n', 1) for label in order], fontsize=9)
+    ax.set_ylabel('cycles per metre (lower is better)')
+    ax.set_ylim(bottom=0)
+    ax.grid(True, axis='y', alpha=0.3)
+    text = 'Randomised peg array (paper Fig. 10): black = trials, red = mean +- sd'
+    if cfg is not None:
+        pc = cfg['pegs']
+        text += (f"\n{pc['density']} pegs/m², r = {pc['radius']} m, friction "
+                 f"{cfg['friction']}, eta = 1.5, A0 = 1, omega = 1")
+    ax.set_title(text, fontsize=9)
+    fig.tight_layout()
+    return save_figure(fig, path)
