@@ -19,6 +19,8 @@ BENCH = Path(__file__).resolve().parent
 QUICK_ARGS = {
     'bench_loop_1khz.py': ['--seconds', '5'],
     'bench_sim.py': ['--seconds', '2'],
+    'bench_lockstep.py': ['--seconds', '3'],
+    'bench_fig10.py': ['--trials', '1'],
 }
 
 

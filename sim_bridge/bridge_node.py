@@ -281,6 +281,9 @@ class SimBridgeNode(Node):
         else:
             self.create_timer(LOCKSTEP_IDLE_PERIOD, self._on_lockstep_timer, clock=steady)
         self._wait_for = p['wait_for_subscribers']
+        # Wall-clock span of the run, for the summary's real-time factor.
+        self._run_started: Optional[float] = None
+        self._run_ended: Optional[float] = None
         if self._left_pub is not None:
             self._left_pub.publish(Bool(data=False))
         self._start_clock()
@@ -485,7 +488,7 @@ class SimBridgeNode(Node):
         if self._wait_for and self._js_pub.get_subscription_count() < self._wait_for:
             return
         self._wait_for = 0
-        self._wall0 = time.monotonic()
+        self._wall0 = self._run_started = time.monotonic()
         self._published_at = self._wall0
         self._publish()
         if self.mode == 'lockstep' and self._expected_stamp is None:
@@ -567,6 +570,7 @@ class SimBridgeNode(Node):
 
     def _finish(self) -> None:
         self._done = True
+        self._run_ended = time.monotonic()
         if self._stop is not None:
             self._stop.set()
 
@@ -655,6 +659,10 @@ class SimBridgeNode(Node):
         if self._hull is not None:
             left = 'never' if self.left_pegs_at is None else f't = {self.left_pegs_at:.3f} s'
             extra += f', left the pegs: {left}'
+        if self._run_started is not None:
+            wall = (self._run_ended or time.monotonic()) - self._run_started
+            sim_s = self.ticks * self.substeps * self.sim.dt
+            extra += f', wall {wall:.3f} s, real-time factor {sim_s / max(wall, 1e-9):.3f}'
         return (f'sim_bridge: {self.ticks} ticks, t = {self.sim.time:.3f} s, '
                 f'{self.commands_received} commands, {self.misses} lockstep misses, '
                 f'{self.dropped_ticks} dropped ticks, head path {self.head_path:.3f} m, '

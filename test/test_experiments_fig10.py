@@ -8,7 +8,7 @@ import pytest
 from shape_compliance.experiments import fig10
 from shape_compliance.experiments.common import experiment_config
 from shape_compliance.factory import build_controller
-from sim_bridge.metrics import convex_hull
+from sim_bridge.metrics import convex_hull, front_half_outside
 from sim_bridge.scenarios import random_peg_array
 
 OMEGA = 1.0
@@ -61,9 +61,9 @@ def test_front_half_rule():
     assert len(hull) == 4
     # A 19-body robot along x: its front half leaves once the centroid of bodies 0-8 does.
     body = np.stack([np.linspace(0, -1.152, 19), np.full(19, 0.5), np.zeros(19)], axis=1)
-    assert not fig10.front_half_outside(body + [1.0, 0, 0], hull)
-    assert not fig10.front_half_outside(body + [2.2, 0, 0], hull)   # head out, centroid in
-    assert fig10.front_half_outside(body + [2.5, 0, 0], hull)
+    assert not front_half_outside(body + [1.0, 0, 0], hull)
+    assert not front_half_outside(body + [2.2, 0, 0], hull)   # head out, centroid in
+    assert front_half_outside(body + [2.5, 0, 0], hull)
 
 
 def test_peg_array_of_the_protocol_keeps_its_spacing_rules_and_density():

@@ -183,9 +183,9 @@ def test_hull_contains_its_points(points):
 def test_front_half_rule_and_arc_length():
     hull = convex_hull([(0, -1), (2, -1), (2, 1), (0, 1)])
     body = np.zeros((19, 3))
-    body[:, 0] = 2.5 - 0.06 * np.arange(19)  # head at x = 2.5, middle body 9 at 1.96
+    body[:, 0] = 2.2 - 0.06 * np.arange(19)  # head out, centroid of bodies 0-8 at 1.96
     assert not front_half_outside(body, hull)
-    body[:, 0] += 0.1  # body 9 at 2.06: all of bodies 0..9 outside
+    body[:, 0] += 0.1  # centroid at 2.06
     assert front_half_outside(body, hull)
     t = np.linspace(0.0, 2 * np.pi, 2001)
     circle = np.column_stack([np.cos(t), np.sin(t), np.zeros_like(t)])

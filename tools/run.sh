@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # One entry point for a fresh machine: set everything up, then run the demo or the tests.
 #
-#   tools/run.sh demo [demo options]    the Fig. 2 experiment through the real nodes
+#   tools/run.sh demo [demo options]    the snake crossing a peg array through the real nodes
 #   tools/run.sh test [pytest options]  flake8 and the whole test suite
 #   tools/run.sh bench [--quick]        every benchmark under bench/, with a summary table
 set -euo pipefail

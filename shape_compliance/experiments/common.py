@@ -25,14 +25,37 @@ from typing import Any, Callable, Dict, List, Mapping, Optional, Sequence
 import numpy as np
 import yaml
 
-from shape_compliance.experiments.demo import config_dir, controller_parameters
 from shape_compliance.factory import build_controller, DEFAULTS
+
+#: config/ of the source tree; an installed package uses its share directory instead.
+REPO_CONFIG = Path(__file__).resolve().parents[2] / 'config'
 
 #: Largest PNG the experiments keep (docs/results holds them).
 MAX_PNG_BYTES = 200_000
 
 
 # ------------------------------------------------------------------------------ configs
+def config_dir() -> Path:
+    """The package's config directory: the source tree's, else the installed share.
+
+    :return: the directory.
+    """
+    if REPO_CONFIG.is_dir():
+        return REPO_CONFIG
+    from ament_index_python.packages import get_package_share_directory
+    return Path(get_package_share_directory('shape_compliance')) / 'config'
+
+
+def controller_parameters(path: Path) -> Dict[str, Any]:
+    """The ``/shape_controller`` parameters of a config file.
+
+    :param path: the YAML file.
+    :return: its ``ros__parameters``.
+    """
+    with open(path, encoding='utf-8') as handle:
+        return yaml.safe_load(handle)['/shape_controller']['ros__parameters']
+
+
 def experiment_config(name: str) -> Dict[str, Any]:
     """The experiment definition ``config/experiments/<name>.yaml``.
 
@@ -505,7 +528,7 @@ def make_stop(stop: Optional[Mapping[str, Any]]):
     if not stop:
         return None
     if stop.get('kind') == 'hull':
-        from shape_compliance.experiments.fig10 import front_half_outside
+        from sim_bridge.metrics import front_half_outside
         hull = np.asarray(stop['hull'], dtype=float)
         front = int(stop['front_bodies'])
         return lambda t, pos: front_half_outside(pos, hull, front)

@@ -1,163 +1,168 @@
-"""The README's main job: the paper's Fig. 2 run through the real nodes.
+"""The README's main job: the snake crossing a randomised peg array, through the real nodes.
 
-Starts the PyBullet bridge (series-elastic snake), the shape controller and the recorder as
-separate processes on a private ROS domain; the bridge holds a static serpenoid (omega = 0)
-and from t = 1 s to 3.5 s pushes the crests of the wave toward the body's axis, flattening
-it, as the paper's experimenter does. Whole-body amplitude compliance lowers A_d while the
-push is on and restores it afterwards. At the end the bag and a PNG plot like Fig. 2 are
-written and their paths printed.
+One trial of the Fig. 10 protocol (config/experiments/fig10.yaml): the SEA snake on an
+isotropic low-friction floor, so that the pegs are its only propulsion, under windowed shape
+compliance (default: nine travelling activation windows, ``config/fig10_nine_windows.yaml``).
+First the controller's friction offset F_offset is measured in a short free run without pegs
+(in this process, as the protocol does once per controller); then recorder, controller and
+PyBullet bridge run as separate processes on a private ROS domain in lockstep, and the bag is
+read back for the plot: the peg array seen from above with the body every few seconds and
+the head's path, and the window amplitudes sigma_d against their nominal values.
 """
 
 import argparse
 from datetime import datetime
-import os
 from pathlib import Path
 import sys
-import time
+from typing import Any, Mapping, Optional, Sequence
 
 import numpy as np
 import yaml
 
-from shape_compliance.experiments import fig2
-from shape_compliance.experiments.launch import (executable, private_ros_env, ProcessGroup,
-                                                 wait_for)
-from shape_compliance.factory import build_controller, with_defaults
+from shape_compliance.experiments import fig10
+from shape_compliance.experiments.common import (controller_dict, experiment_config, pyplot,
+                                                 run_fast, save_figure, Trace)
+from shape_compliance.experiments.nodes import default_domain, run_spec
+from shape_compliance.factory import DEFAULTS
+from shape_compliance.recording.bag_reader import read_bag
 
-REPO_CONFIG = Path(__file__).resolve().parents[2] / 'config'
-
-
-def config_dir() -> Path:
-    """The package's config directory: the source tree's, else the installed share."""
-    if REPO_CONFIG.is_dir():
-        return REPO_CONFIG
-    from ament_index_python.packages import get_package_share_directory
-    return Path(get_package_share_directory('shape_compliance')) / 'config'
+CONTROLLER = 'fig10_nine_windows'
+COMMANDS = '/shape_controller/joint_commands'
 
 
-def controller_parameters(path: Path) -> dict:
-    """The /shape_controller parameters of a config file."""
-    with open(path, encoding='utf-8') as handle:
-        return yaml.safe_load(handle)['/shape_controller']['ros__parameters']
+def calibrated_controller(name: str, cfg: Mapping[str, Any]) -> dict:
+    """The controller's factory keys with F_offset measured in free locomotion.
+
+    :param name: controller config stem (one of the Fig. 10 controllers or any config).
+    :param cfg: the Fig. 10 experiment config (floor, rates, calibration periods).
+    :return: the keys, ``friction_offset`` set where the controller takes a force.
+    """
+    params = controller_dict(name)
+    if params.get('shape_family') == 'cpg' or len(params.get('friction_offset', [])):
+        return params
+    entry = {'label': name, 'config': name}
+    trace = run_fast(fig10.calibration_spec(entry, params, cfg))
+    omega = float(params.get('temporal_frequency', 1.0))
+    skip = int(cfg.get('calibration', {}).get('skip_periods', 1))
+    return dict(params, friction_offset=[
+        float(v) for v in fig10.offset_from_trace(trace, omega, skip)])
 
 
-def nominal_joint_positions(params: dict) -> list:
-    """theta_0 = h(sigma_0) at phase 0 for a controller configuration."""
-    keys = with_defaults({})
-    ctl = build_controller({k: v for k, v in params.items() if k in keys})
-    return [float(v) for v in ctl.nominal_command()]
+def bad_commands(bag: Path, limit: float) -> int:
+    """Commands in the bag with a non-finite value or beyond the joint position limit.
+
+    :param bag: the bag directory.
+    :param limit: joint position limit [rad].
+    :return: how many.
+    """
+    bad = 0
+    for _, msg, _ in read_bag(bag, [COMMANDS]):
+        q = np.asarray(msg.position, dtype=float)
+        bad += int(not np.all(np.isfinite(q)) or np.any(np.abs(q) > limit + 1e-9))
+    return bad
 
 
-def write_bridge_params(path: Path, args, initial: list) -> Path:
-    """Bridge parameters for the Fig. 2 scenario."""
-    # Crests of sin(1.5 s) on the in-plane joints lie near modules 4, 10 and 16. Balanced
-    # pushes (no net force or yaw moment, like two hands) flatten the wave without
-    # sliding the whole snake across the floor.
-    pushes = [{'links': [3, 4, 5], 'start': args.push_start, 'end': args.push_end,
-               'force': args.force, 'mode': 'flatten', 'ramp': 0.2, 'balance': True,
-               'line': 'principal'},
-              {'links': [9, 10, 11], 'start': args.push_start, 'end': args.push_end,
-               'force': args.force, 'mode': 'flatten', 'ramp': 0.2, 'balance': True,
-               'line': 'principal'},
-              {'links': [15, 16, 17], 'start': args.push_start, 'end': args.push_end,
-               'force': args.force, 'mode': 'flatten', 'ramp': 0.2, 'balance': True,
-               'line': 'principal'}]
-    # A generous lockstep timeout: on a loaded 2-core machine a late answer is not a fault.
-    params = {'mode': 'realtime' if args.realtime else 'lockstep', 'lockstep_timeout': 5.0,
-              'physics_rate': 1000.0, 'publish_rate': args.rate, 'duration': args.duration,
-              'initial_joint_positions': initial, 'pushes': yaml.safe_dump(pushes),
-              'gui': bool(args.gui), 'seed': args.seed,
-              'snake': {'friction_mode': 'isotropic', 'friction': args.friction}}
-    path.write_text(yaml.safe_dump({'/sim_bridge': {'ros__parameters': params}}))
-    return path
+def plot(trace: Trace, spec: Mapping[str, Any], path: Path,
+         snapshots: Sequence[float] = ()) -> Path:
+    """Top view of the crossing and the window amplitudes.
+
+    :param trace: the run (read from its bag).
+    :param spec: the trial spec (pegs, hull).
+    :param path: PNG to write.
+    :param snapshots: times [s] at which to draw the body (default every 10 s).
+    :return: `path`.
+    """
+    plt = pyplot()
+    fig, (ax, ax_a) = plt.subplots(2, 1, figsize=(8, 8), gridspec_kw={'height_ratios': [3, 2]})
+    pegs = np.asarray(yaml.safe_load(spec['bridge']['pegs']), dtype=float)
+    for x, y, r in pegs:
+        ax.add_patch(plt.Circle((x, y), r, color='0.55', lw=0))
+    hull = np.asarray(spec['stop']['hull'])
+    ax.plot(*np.vstack([hull, hull[:1]]).T, color='0.7', ls='--', lw=1, label='peg hull')
+    end = float(trace.pose_t[-1])
+    times = snapshots or np.arange(0.0, end + 1e-9, 10.0)
+    colours = plt.cm.viridis(np.linspace(0, 1, len(times)))
+    for t, colour in zip(times, colours):
+        k = int(np.searchsorted(trace.pose_t, t).clip(0, len(trace.pose_t) - 1))
+        body = trace.positions[k]
+        ax.plot(body[:, 0], body[:, 1], '-o', color=colour, ms=3, lw=2,
+                label=f't = {trace.pose_t[k]:.0f} s')
+        ax.plot(body[0, 0], body[0, 1], 'o', color=colour, ms=6)
+    ax.plot(trace.positions[:, 0, 0], trace.positions[:, 0, 1], color='C3', lw=0.8,
+            label='head path')
+    ax.set_aspect('equal')
+    ax.set_xlabel('x [m]')
+    ax.set_ylabel('y [m]')
+    ax.legend(loc='upper left', fontsize=7, ncol=2)
+    ax.set_title(f"{spec['variant']} crossing a randomised peg array (seed {spec['seed']}), "
+                 'recorded through the nodes', fontsize=10)
+    for i, name in enumerate(trace.names):
+        ax_a.plot(trace.t, trace.desired[:, i], lw=1, label=name)
+    ax_a.plot(trace.t, trace.nominal[:, 0], 'k--', lw=1, label='nominal')
+    ax_a.set_xlabel('time [s]')
+    ax_a.set_ylabel(r'window amplitudes $\sigma_d$ [rad]')
+    ax_a.grid(True, alpha=0.3)
+    ax_a.legend(loc='lower left', fontsize=7, ncol=5)
+    fig.tight_layout()
+    return save_figure(fig, path)
 
 
-def _wait_subscribed(group: ProcessGroup, topics: list, timeout: float = 20.0) -> None:
-    lines = [f'subscribed to {t}' for t in topics]
-    if not wait_for(lambda: all(line in group.log('recorder') for line in lines), timeout):
-        print(f'warning: the recorder has not subscribed to all of {topics}', file=sys.stderr)
+def main(argv: Optional[Sequence[str]] = None) -> int:
+    """Run the showcase.
 
-
-def main(argv=None) -> int:
-    """Run the demo; exit code 0 when the run shows Fig. 2's behaviour."""
-    parser = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
-    parser.add_argument('--output', type=Path, help='run directory (default runs/fig2-<time>)')
-    parser.add_argument('--config', type=Path, help='controller YAML (default fig2_whole_body)')
-    parser.add_argument('--realtime', action='store_true',
-                        help='pace the bridge by the wall clock instead of lockstep')
-    parser.add_argument('--duration', type=float, default=7.0, help='simulated seconds')
-    parser.add_argument('--push-start', type=float, default=1.0)
-    parser.add_argument('--push-end', type=float, default=3.5)
-    parser.add_argument('--force', type=float, default=8.0, help='push per module [N]')
-    parser.add_argument('--friction', type=float, default=0.05,
-                        help='isotropic ground friction (a smooth floor)')
-    parser.add_argument('--rate', type=float, default=200.0, help='control rate [Hz]')
-    parser.add_argument('--seed', type=int, default=0)
-    parser.add_argument('--gui', action='store_true', help='open the PyBullet GUI')
+    :param argv: command line (default sys.argv[1:]).
+    :return: 0 when every process exited cleanly, the snake made progress through the pegs
+        and no recorded command was non-finite or beyond its limit; 1 otherwise, 2 on bad use.
+    """
+    parser = argparse.ArgumentParser(prog='demo', description=__doc__.split('\n\n')[0])
+    parser.add_argument('--output', type=Path, help='run directory (default runs/demo-<time>)')
+    parser.add_argument('--controller', default=CONTROLLER,
+                        help=f'controller config in config/ (default {CONTROLLER})')
+    parser.add_argument('--seed', type=int, default=0, help='peg layout and start pose')
+    parser.add_argument('--duration', type=float, default=40.0,
+                        help='simulated seconds (the trial may end earlier, at the hull)')
     parser.add_argument('--domain-id', type=int, default=None)
     args = parser.parse_args(argv)
+    if not 1.0 <= args.duration <= 600.0:
+        parser.error('--duration must be within [1, 600] s')
 
-    out = args.output or Path('runs') / f'fig2-{datetime.now():%Y%m%d-%H%M%S}'
-    out = out.resolve()
+    out = (args.output or Path('runs') / f'demo-{datetime.now():%Y%m%d-%H%M%S}').resolve()
     if out.exists() and any(out.iterdir()):
         print(f'error: {out} exists and is not empty', file=sys.stderr)
         return 2
     out.mkdir(parents=True, exist_ok=True)
-    config = args.config or config_dir() / 'fig2_whole_body.yaml'
-    params = controller_parameters(config)
-    bridge_yaml = write_bridge_params(out / 'sim_bridge.yaml', args,
-                                      nominal_joint_positions(params))
-    domain = args.domain_id if args.domain_id is not None else 30 + os.getpid() % 60
-    bag = out / 'bag'
-    topics = ['/joint_states', '/clock', '/shape_controller/shape_state',
-              '/shape_controller/joint_commands', '/sim/body_poses', '/sim/external_force']
-    sim_time = ['-p', 'use_sim_time:=true']
-    trigger = 'timer' if args.realtime else 'joint_states'
-    started = time.monotonic()
-    with ProcessGroup(private_ros_env(domain), out / 'logs') as group:
-        group.start('recorder', [executable('recorder'), '--ros-args', *sim_time,
-                                 '-p', f'output:={bag}', '-p', f'topics:={topics}'])
-        if not wait_for(lambda: bag.exists() or group.procs['recorder'].poll() is not None, 20):
-            print('error: the recorder did not start', file=sys.stderr)
-        if group.procs['recorder'].poll() is not None:
-            print(group.log('recorder'), file=sys.stderr)
-            return 1
-        # The recorder takes the controller's topics before the bridge starts; the bridge
-        # then waits for both to subscribe to /joint_states, so the bag starts at tick 0.
-        group.start('controller', [executable('controller'), '--ros-args',
-                                   '--params-file', str(config), *sim_time,
-                                   '-p', f'trigger:={trigger}', '-p', f'rate:={args.rate}'])
-        _wait_subscribed(group, [t for t in topics if t.startswith('/shape_controller')])
-        group.start('sim_bridge', [executable('sim_bridge'), '--ros-args',
-                                   '--params-file', str(bridge_yaml),
-                                   '-p', 'wait_for_subscribers:=2'])
-        print(f'running Fig. 2 on ROS domain {domain} '
-              f"({'real time' if args.realtime else 'lockstep'}), {args.duration:.1f} s ...",
-              flush=True)
-        code = group.wait('sim_bridge', timeout=max(120.0, 20 * args.duration))
-        codes = group.stop(['controller', 'recorder'])
-        if code is None:
-            group.stop(['sim_bridge'])
-            print('error: the bridge did not finish in time; logs in ' + str(out / 'logs'),
-                  file=sys.stderr)
-            return 1
-    wall = time.monotonic() - started
-    failed = {n: c for n, c in {**codes, 'sim_bridge': code}.items() if c != 0}
-    if failed:
-        print(f'warning: exit codes {failed}; logs in {out / "logs"}', file=sys.stderr)
-    result = fig2.analyse(bag, args.push_start, args.push_end)
-    png = fig2.plot(result, out / 'fig2_amplitude.png')
-    recovery = 'never' if result.recovered_at is None else \
-        f'{result.recovered_at - result.push_end:.2f} s after release'
-    print(f'A_0 = {np.median(result.nominal):.3f} rad, lowest A_d during the push = '
-          f'{result.min_during_push:.3f} rad ({100 * result.drop:.1f} % below nominal), '
-          f'back within 5 %: {recovery}')
-    print(f'messages: {sum(result.messages.values())} on {len(result.messages)} topics, '
-          f'non-finite: {sum(result.non_finite.values())}; wall time {wall:.1f} s')
+    cfg = experiment_config('fig10')
+    cfg['duration'] = float(args.duration)
+    print(f'measuring F_offset of {args.controller} in free locomotion (no pegs) ...',
+          flush=True)
+    params = calibrated_controller(args.controller, cfg)
+    entry = {'label': args.controller.replace('fig10_', '').replace('_', ' '),
+             'config': args.controller}
+    spec = fig10.trial_spec(entry, params, cfg, args.seed, 0)
+    domain = args.domain_id if args.domain_id is not None else default_domain()
+    pegs = len(yaml.safe_load(spec['bridge']['pegs']))
+    print(f'running {args.duration:g} s through recorder, controller and sim_bridge on ROS '
+          f'domain {domain} (lockstep), {pegs} pegs ...', flush=True)
+    trace = run_spec(spec, out, domain)
+    codes = trace.meta['codes']
+    metric = fig10.trial_metric(trace.pose_t, trace.positions[:, 0, :2],
+                                float(params.get('temporal_frequency', 1.0)),
+                                float(trace.meta['duration']),
+                                bool(trace.meta.get('stopped_early', False)))
+    bag = Path(trace.meta['bag'])
+    bad = bad_commands(bag, float(params.get('joint_position_limit',
+                                             DEFAULTS['joint_position_limit'])))
+    png = plot(trace, spec, out / 'demo_crossing.png')
+    ended = 'left the pegs\' hull' if metric.exited else 'time limit'
+    print(f'{metric.duration:.1f} s simulated ({ended}) in {trace.meta["wall"]:.1f} s wall; '
+          f'head travelled {metric.distance:.2f} m (net {metric.displacement:.2f} m): '
+          f'{metric.cycles_per_metre:.2f} cycles per metre')
+    print(f'commands non-finite or beyond the limit: {bad}; exit codes {codes}')
     print(f'bag:  {bag}')
     print(f'plot: {png}')
-    ok = result.passed()
-    print('Fig. 2 behaviour reproduced' if ok else 'Fig. 2 behaviour NOT reproduced')
-    return 0 if ok and not failed else 1
+    ok = all(c == 0 for c in codes.values()) and bad == 0 and metric.displacement > 0.1
+    print('crossing done' if ok else 'crossing FAILED')
+    return 0 if ok else 1
 
 
 if __name__ == '__main__':

@@ -19,7 +19,8 @@ Protocol (every number in config/experiments/fig10.yaml; see docs/results/fig10_
   trial seed.
 * **Trial.** Lockstep control at ``control_rate`` with physics at ``physics_rate``; a trial
   ends after ``duration`` or at the first pose sample (50 Hz) at which the front half of the
-  robot (the centroid of modules 1-9, see :func:`front_half_outside`) lies outside the convex
+  robot (the centroid of modules 1-9, see
+  :func:`sim_bridge.metrics.front_half_outside`) lies outside the convex
   hull of the peg centres.
 * **Trials.** ``trials`` per controller; trial i of every controller uses seed
   ``seed + i`` for layout and start pose, so the controllers meet the same five arrays.
@@ -48,33 +49,11 @@ import yaml
 
 from shape_compliance.experiments.common import controller_dict, pyplot, save_figure, Trace
 from sim_bridge.metrics import (arc_length_travelled, convex_hull, cycles_per_metre,
-                                points_in_hull, wave_cycles)
+                                FRONT_BODIES, wave_cycles)
 from sim_bridge.scenarios import random_peg_array
-
-#: Modules 1-9: the front half of the 18-module robot (body indices 0-8).
-FRONT_BODIES = 9
 
 
 # ------------------------------------------------------------------------------ geometry
-def front_half_outside(positions: np.ndarray, hull: np.ndarray,
-                       front_bodies: int = FRONT_BODIES) -> bool:
-    """True when the robot's front half has left the peg hull: its centroid lies outside.
-
-    The centroid of modules 1-9, not every one of them (``sim_bridge.metrics.
-    front_half_outside``): in free space beyond the pegs the front half has no propulsion
-    (isotropic friction), and the head sweeps in and out of the hull while the rear, still in
-    the pegs, pushes slowly; "every module outside" ends most simulated trials on a stall at
-    the exit edge and so measures the exit, not the traversal (fig10_notes.md).
-
-    :param positions: (bodies, >= 2) body positions, head first.
-    :param hull: (m, 2) counter-clockwise hull of the peg centres.
-    :param front_bodies: how many bodies, from the head, make the front half.
-    :return: the trial-end condition.
-    """
-    centroid = np.asarray(positions, dtype=float)[:front_bodies, :2].mean(axis=0)
-    return not bool(points_in_hull(centroid[None, :], hull)[0])
-
-
 def body_discs(positions: np.ndarray, radius: float, per_segment: int = 4) -> np.ndarray:
     """Discs covering the body's capsules (the keep-out of the peg array at the start).
 

@@ -8,9 +8,10 @@ A_d = |(A1, A2)| and the amplitude force is tau'_ext projected on the amplitude 
 from dataclasses import dataclass
 import math
 from pathlib import Path
-from typing import Dict, Optional
+from typing import Any, Dict, Mapping, Optional, Sequence
 
 import numpy as np
+import yaml
 
 from shape_compliance.recording.bag_reader import read_bag
 
@@ -174,37 +175,47 @@ def plot(result: Fig2Result, path: Path) -> Path:
 
 
 # ------------------------------------------------------------------------------ runner hooks
-def specs(cfg, seed: int, trials: int) -> list:
-    """The run of Fig. 2 for the experiment runner: the demo's scenario (one run).
+def bridge_params(cfg: Mapping[str, Any], initial: Sequence[float], seed: int
+                  ) -> Dict[str, Any]:
+    """The /sim_bridge parameters of Fig. 2: a static wave on a smooth floor, pushed flat.
 
-    The bridge parameters are the demo's own (``demo.write_bridge_params``), so the runner,
-    in either mode, runs exactly what ``demo`` runs.
+    Crests of sin(1.5 s) on the in-plane joints lie near modules 4, 10 and 16: from
+    ``push_start`` to ``push_end`` hands push those three modules of each crest toward the
+    body's principal axis, flattening the wave. The pushes are balanced (no net force or yaw
+    moment, like two hands), so they bend the body without sliding it across the floor.
+
+    :param cfg: config/experiments/fig2.yaml.
+    :param initial: initial joint positions (the nominal shape).
+    :param seed: the bridge's noise seed.
+    :return: the parameters.
+    """
+    pushes = [{'links': [c - 1, c, c + 1], 'start': float(cfg['push_start']),
+               'end': float(cfg['push_end']), 'force': float(cfg['force']),
+               'mode': 'flatten', 'ramp': 0.2, 'balance': True, 'line': 'principal'}
+              for c in (4, 10, 16)]
+    # A generous lockstep timeout: on a loaded 2-core machine a late answer is not a fault.
+    return {'mode': 'lockstep', 'lockstep_timeout': 5.0,
+            'physics_rate': float(cfg.get('physics_rate', 1000.0)),
+            'publish_rate': float(cfg['control_rate']), 'duration': float(cfg['duration']),
+            'initial_joint_positions': [float(v) for v in initial],
+            'pushes': yaml.safe_dump(pushes), 'seed': int(seed),
+            'snake': {'friction_mode': 'isotropic', 'friction': float(cfg['friction'])}}
+
+
+def specs(cfg: Mapping[str, Any], seed: int, trials: int) -> list:
+    """The run of Fig. 2 for the experiment runner (one deterministic run).
 
     :param cfg: config/experiments/fig2.yaml.
     :param seed: run seed (the bridge's noise seed).
-    :param trials: ignored (one deterministic run).
+    :param trials: ignored.
     :return: one run spec.
     """
-    from argparse import Namespace
-    import tempfile
-
-    import yaml
-
-    from shape_compliance.experiments import demo
-    from shape_compliance.experiments.common import controller_config_path, controller_dict
-    path = controller_config_path(cfg['controller'])
-    initial = demo.nominal_joint_positions(demo.controller_parameters(path))
-    args = Namespace(push_start=float(cfg['push_start']), push_end=float(cfg['push_end']),
-                     force=float(cfg['force']), friction=float(cfg['friction']),
-                     rate=float(cfg['control_rate']), duration=float(cfg['duration']),
-                     seed=int(seed), gui=False, realtime=False)
-    with tempfile.TemporaryDirectory() as tmp:
-        written = demo.write_bridge_params(Path(tmp) / 'sim_bridge.yaml', args, initial)
-        bridge = yaml.safe_load(written.read_text())['/sim_bridge']['ros__parameters']
-    bridge['physics_rate'] = float(cfg.get('physics_rate', bridge['physics_rate']))
+    from shape_compliance.experiments.common import build, controller_dict
+    params = controller_dict(cfg['controller'])
+    initial = build(params).nominal_command()
     return [{'name': 'fig2', 'variant': 'whole-body serpenoid', 'sim': 'snake',
-             'controller': controller_dict(cfg['controller']),
-             'controller_name': cfg['controller'], 'bridge': bridge,
+             'controller': params, 'controller_name': cfg['controller'],
+             'bridge': bridge_params(cfg, initial, seed),
              'duration': float(cfg['duration']), 'control_rate': float(cfg['control_rate']),
              'pose_rate': 50.0, 'seed': int(seed)}]
 

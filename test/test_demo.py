@@ -1,0 +1,45 @@
+"""The README's main job end to end: the peg-array crossing through the real nodes, recorded."""
+
+import subprocess
+
+import numpy as np
+import pytest
+
+from shape_compliance.experiments.launch import executable
+from shape_compliance.experiments.nodes import trace_from_bag
+from shape_compliance.recording.bag_reader import read_bag
+
+
+@pytest.mark.ros
+@pytest.mark.slow
+def test_demo_crosses_pegs_and_leaves_a_complete_bag(ros_env, tmp_path):
+    out = tmp_path / 'run'
+    proc = subprocess.run([executable('demo'), '--output', str(out), '--duration', '8',
+                           '--domain-id', ros_env['ROS_DOMAIN_ID']],
+                          env=ros_env, capture_output=True, text=True, timeout=240)
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    assert 'crossing done' in proc.stdout and 'commands non-finite or beyond the limit: 0' \
+        in proc.stdout
+    assert (out / 'demo_crossing.png').stat().st_size > 20_000
+    assert (out / 'bag' / 'metadata.yaml').is_file()
+
+    counts = {}
+    for topic, _, _ in read_bag(out / 'bag'):
+        counts[topic] = counts.get(topic, 0) + 1
+    # Lockstep at 200 Hz for 8 s, the bridge starting once controller and recorder listen:
+    # every tick is in the bag, with one command for each joint state.
+    assert counts['/shape_controller/joint_commands'] >= 8.0 * 200
+    assert 0 <= counts['/joint_states'] - counts['/shape_controller/joint_commands'] <= 2
+    assert counts['/sim/body_poses'] >= 8.0 * 50 - 2
+    first = next(msg for _, msg, _ in read_bag(out / 'bag', ['/joint_states']))
+    assert len(first.name) == 18 and len(first.effort) == 18
+
+    # From the bag alone: nine window amplitudes, the calibrated F_offset keeps them near
+    # nominal, the pegs bend them (shape force), and the head moves forward through the pegs.
+    trace = trace_from_bag(out / 'bag')
+    assert trace.names == [f'A{i}' for i in range(1, 10)]
+    assert np.all(np.isfinite(trace.desired))
+    assert np.all(np.abs(trace.desired - trace.nominal) < 0.5)
+    assert np.ptp(trace.desired[trace.t > 1.0], axis=0).max() > 0.01
+    head = trace.positions[:, 0, :2]
+    assert head[-1, 0] - head[0, 0] > 0.1
