@@ -60,3 +60,29 @@ def test_rerun_replaces_its_row_and_cli_rejects_unknown_names(tmp_path, capsys):
     with pytest.raises(SystemExit):
         main(['fig3'])
     assert 'invalid choice' in capsys.readouterr().err
+
+
+@pytest.mark.slow
+def test_fig9_fast_anti_compliance_lowers_the_raised_side(tmp_path):
+    overrides = {'duration': 4.0, 'settle_after': 3.0,
+                 'variants': [{'label': 'anti-compliant'},
+                              {'label': 'no compliance', 'open_loop': True}]}
+    rows = run_experiment('fig9', 'fast', output=tmp_path, jobs=1, overrides=overrides,
+                          log=lambda _: None)
+    assert [r['variant'] for r in rows] == ['anti-compliant', 'no compliance']
+    assert rows[0]['check'] in ('PASS', 'FAIL') and 'F_g calibrated' in rows[0]['details']
+    runs = tmp_path / 'runs' / 'fig9-fast'
+    comp = Trace.load(runs / 'fig9-v0' / 'trace.npz')
+    rigid = Trace.load(runs / 'fig9-v1' / 'trace.npz')
+    before, after = comp.t < 1.9, comp.t > 3.0
+    # F_g cancels the stance load: no shape force before the platform moves.
+    assert np.all(np.abs(comp.shape_force[before & (comp.t > 1.0)]) < 0.02)
+    # Raised left feet (legs 1, 3, 5) unload the left legs: anti-compliance lowers the left
+    # amplitudes and raises the right ones, the sense that levels the body.
+    force = comp.shape_force[after].mean(axis=0)
+    assert np.all(force[0::2] < 0) and np.all(force[1::2] > 0)
+    sigma = comp.desired[after].mean(axis=0)
+    assert np.all(sigma[0::2] < sigma[1::2])
+    # The open-loop stance holds the nominal shape.
+    assert np.allclose(rigid.desired, rigid.nominal)
+    assert (tmp_path / 'fig9_fast.png').stat().st_size > 10_000
