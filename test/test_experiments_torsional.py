@@ -72,3 +72,4 @@ def test_fig7_fast_twists_travel_down_the_body_and_progress_is_measured(tmp_path
         moved = fig7.progress(trace)
         assert np.isfinite(moved['com']) and abs(moved['com']) < 0.3
         assert moved['z_max'] > 0.05    # the body is on the pile, not beside it
+        assert moved['on_pile_until'] > 2.0

@@ -39,7 +39,9 @@ def specs(cfg: Mapping[str, Any], seed: int, trials: int) -> List[Dict[str, Any]
         open_loop).
     :param seed: scenario seed.
     :param trials: ignored (the scenario is deterministic).
-    :return: one run spec per variant.
+    :return: one run spec per variant. ``bridge`` holds the ``/sim_bridge`` parameters of
+        the same run (the bridge node's ``scenario`` and ``seed``): fast mode writes them
+        next to the trace, so a run can be repeated through the nodes.
     """
     out = []
     for i, v in enumerate(cfg['variants']):
@@ -47,6 +49,7 @@ def specs(cfg: Mapping[str, Any], seed: int, trials: int) -> List[Dict[str, Any]
         out.append({'name': 'fig6', 'variant': v['label'], 'controller': params,
                     'controller_name': cfg['controller'], 'sim': 'scenario',
                     'scenario': cfg['scenario'], 'seed': int(seed),
+                    'bridge': {'scenario': cfg['scenario'], 'seed': int(seed)},
                     'duration': float(cfg['duration']),
                     'control_rate': float(cfg.get('control_rate', 200.0)),
                     'pose_rate': float(cfg.get('pose_rate', 50.0)),

@@ -30,7 +30,8 @@ def specs(cfg: Mapping[str, Any], seed: int, trials: int) -> List[Dict[str, Any]
     :param cfg: config/experiments/fig7.yaml.
     :param seed: base seed; trial i uses pile seed + i.
     :param trials: trials per variant.
-    :return: one run spec per (trial, variant).
+    :return: one run spec per (trial, variant); ``bridge``: the bridge node's parameters
+        for the same run (``scenario``, ``seed``), as in :func:`fig6.specs`.
     """
     out = []
     for trial in range(int(trials)):
@@ -40,6 +41,7 @@ def specs(cfg: Mapping[str, Any], seed: int, trials: int) -> List[Dict[str, Any]
                         'controller': params, 'controller_name': cfg['controller'],
                         'sim': 'scenario', 'scenario': cfg['scenario'],
                         'seed': int(seed) + trial, 'duration': float(cfg['duration']),
+                        'bridge': {'scenario': cfg['scenario'], 'seed': int(seed) + trial},
                         'control_rate': float(cfg.get('control_rate', 200.0)),
                         'pose_rate': float(cfg.get('pose_rate', 20.0)),
                         'open_loop': bool(v.get('open_loop', False)),
@@ -59,19 +61,24 @@ def heading(positions: np.ndarray) -> np.ndarray:
     return axis if d[0] @ axis >= 0.0 else -axis
 
 
-def progress(trace: Trace) -> Dict[str, Any]:
+def progress(trace: Trace, radius: float = 0.025, lift: float = 0.01) -> Dict[str, Any]:
     """Forward progress of the centre of mass and the head along the initial heading.
 
     :param trace: one run.
+    :param radius: module radius [m] (a module on the ground has its centre this high).
+    :param lift: a module more than this above the ground is on a stone [m].
     :return: 'com' and 'head' [m] at the end, 'com_t' (pose samples,) [m] over time,
-        'z_max' the highest module centre reached [m].
+        'z_max' the highest module centre reached [m], 'on_pile_until' the last pose time
+        with some module on a stone [s] (0 if never).
     """
     pos = trace.positions
     u = heading(pos[0])
     com = pos.mean(axis=1)[:, :2]
     along = (com - com[0]) @ u
+    lifted = trace.pose_t[pos[:, :, 2].max(axis=1) > radius + lift]
     return {'com': float(along[-1]), 'head': float((pos[-1, 0, :2] - pos[0, 0, :2]) @ u),
-            'com_t': along, 'z_max': float(pos[:, :, 2].max())}
+            'com_t': along, 'z_max': float(pos[:, :, 2].max()),
+            'on_pile_until': float(lifted[-1]) if lifted.size else 0.0}
 
 
 def report(cfg: Mapping[str, Any], runs: list, out: Path, mode: str) -> list:
@@ -83,11 +90,13 @@ def report(cfg: Mapping[str, Any], runs: list, out: Path, mode: str) -> list:
     :param mode: 'fast' or 'nodes'.
     :return: results rows (value: mean COM progress over the trials).
     """
+    from sim_bridge.scenarios import load_scenario
     order = [v['label'] for v in cfg['variants']]
     table: Dict[str, Dict[int, Dict[str, Any]]] = {name: {} for name in order}
     traces: Dict[str, Dict[int, Trace]] = {name: {} for name in order}
+    radius = load_scenario(cfg['scenario']).config.snake.module_radius
     for spec, trace in runs:
-        table[spec['variant']][int(spec['trial'])] = progress(trace)
+        table[spec['variant']][int(spec['trial'])] = progress(trace, radius)
         traces[spec['variant']][int(spec['trial'])] = trace
     order = [name for name in order if table[name]]
     plot(traces, table, order, Path(out) / f'fig7_{mode}.png')
@@ -99,11 +108,13 @@ def report(cfg: Mapping[str, Any], runs: list, out: Path, mode: str) -> list:
         head = np.array([table[name][k]['head'] for k in trials])
         rms = np.array([np.sqrt(np.mean(traces[name][k].desired ** 2)) for k in trials])
         seeds = [int(traces[name][k].meta.get('seed', k)) for k in trials]
+        until = ', '.join(f"{table[name][k]['on_pile_until']:.1f}" for k in trials)
         details = (f'per trial (pile seeds {seeds}): COM '
                    f'[{", ".join(f"{100 * v:+.1f}" for v in com)}] cm, head '
                    f'[{", ".join(f"{100 * v:+.1f}" for v in head)}] cm; rms phi '
                    f'{np.mean(rms):.3f} rad; highest module '
-                   f'{100 * max(table[name][k]["z_max"] for k in trials):.1f} cm')
+                   f'{100 * max(table[name][k]["z_max"] for k in trials):.1f} cm; some '
+                   f'module on a stone until t = [{until}] s')
         if name != rigid and table.get(rigid):
             both = [k for k in trials if k in table[rigid]]
             diff = np.array([table[name][k]['com'] - table[rigid][k]['com'] for k in both])
@@ -114,8 +125,8 @@ def report(cfg: Mapping[str, Any], runs: list, out: Path, mode: str) -> list:
             details += '; net motion is backward, away from the pile'
         rows.append({'experiment': 'fig7', 'mode': mode, 'variant': name,
                      'trials': len(trials),
-                     'metric': f"COM progress along the initial heading in "
-                               f"{float(cfg['duration']):g} s",
+                     'metric': 'COM progress along the initial heading in '
+                               f'{float(cfg["duration"]):g} s',
                      'value': f'{100 * np.mean(com):+.1f} ± {100 * np.std(com):.1f} cm',
                      'details': details})
     return rows
