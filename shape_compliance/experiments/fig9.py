@@ -52,6 +52,7 @@ def specs(cfg: Mapping[str, Any], seed: int, trials: int) -> List[Dict[str, Any]
         out.append({'name': 'fig9', 'variant': v['label'], 'controller': params,
                     'controller_name': cfg['controller'], 'sim': 'scenario',
                     'scenario': cfg['scenario'], 'seed': int(seed),
+                    'bridge': {'scenario': cfg['scenario'], 'seed': int(seed)},
                     'duration': float(cfg['duration']),
                     'control_rate': float(cfg['control_rate']), 'pose_rate': 100.0,
                     'open_loop': bool(v.get('open_loop', False)), 'label': f'fig9-v{i}'})
