@@ -391,7 +391,10 @@ def report(cfg: Mapping[str, Any], runs: list, out: Path, mode: str,
         mean = float(np.mean(finite)) if finite.size else math.inf
         sd = float(np.std(finite, ddof=1)) if finite.size > 1 else 0.0
         offset = (offsets or {}).get(e['config'])
-        details = (f'per trial {", ".join(f"{v:.2f}" for v in cpm)}; '
+        # The median too: one stalled trial (D -> 0, cycles per metre -> inf) dominates a
+        # mean of five.
+        median = float(np.median(cpm)) if cpm.size else math.inf
+        details = (f'median {median:.2f}; per trial {", ".join(f"{v:.2f}" for v in cpm)}; '
                    f'exited hull {sum(m.exited for m in values)}/{len(values)}; '
                    f'mean T {np.mean([m.duration for m in values]):.0f} s, '
                    f'D {np.mean([m.distance for m in values]):.2f} m, '
@@ -425,16 +428,23 @@ def plot(per: Mapping[str, List[TrialMetric]], order: Sequence[str], path: Path,
             mean = float(np.mean(finite))
             sd = float(np.std(finite, ddof=1)) if finite.size > 1 else 0.0
             ax.hlines(mean, i - 0.38, i + 0.38, colors='r', lw=3)
-            ax.errorbar(i, mean, yerr=sd, color='r', capsize=6, lw=1.5)
+            # +-1 sd, clipped at the smallest trial: the axis is logarithmic.
+            ax.errorbar(i, mean, yerr=[[min(sd, mean - 0.9 * finite.min())], [sd]],
+                        color='r', capsize=6, lw=1.5)
+            ax.hlines(float(np.median(finite)), i - 0.38, i + 0.38, colors='C0', lw=2,
+                      linestyles=':')
         if finite.size < cpm.size:
             ax.annotate(f'{cpm.size - finite.size} x no progress', (i, 0), ha='center',
-                        fontsize=7, xytext=(0, 4), textcoords='offset points')
+                        xycoords=('data', 'axes fraction'), fontsize=7, xytext=(0, 4),
+                        textcoords='offset points')
     ax.set_xticks(range(len(order)))
     ax.set_xticklabels([label.replace(' ', '\n', 1) for label in order], fontsize=9)
     ax.set_ylabel('cycles per metre (lower is better)')
-    ax.set_ylim(bottom=0)
+    # Trials span two decades (a stalled trial has D -> 0): a log axis shows them all.
+    ax.set_yscale('log')
     ax.grid(True, axis='y', alpha=0.3)
-    text = 'Randomised peg array (paper Fig. 10): black = trials, red = mean +- sd'
+    text = ('Randomised peg array (paper Fig. 10): black = trials, red = mean +- sd, '
+            'blue dotted = median')
     if cfg is not None:
         pc = cfg['pegs']
         text += (f"\n{pc['density']} pegs/m², r = {pc['radius']} m, friction "
