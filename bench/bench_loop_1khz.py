@@ -8,8 +8,8 @@ that tick. Figures:
 - ticks on time: share of controller ticks that start within half a period of when due
   (the controller's own /diagnostics, `late_share`);
 - period jitter p99: |period - 1 ms| (diagnostics);
-- tick to published command p99: timer callback start to the command and ShapeState being
-  handed to rmw (diagnostics, `compute_p99_us`);
+- tick to published command p99: timer callback start to the command being handed to rmw
+  (diagnostics, `compute_p99_us`; Float64MultiArray and ShapeState follow it);
 - loop delay p99: a JointState leaving the source to the source receiving the first tick
   computed from it;
 - CPU share of the controller process (user + system time / wall time).

@@ -262,8 +262,8 @@ def build_cpg_controller(cfg: Mapping[str, Any]) -> CPGController:
     :raises ConfigError: naming the first parameter that is wrong.
     """
     from shape_compliance.factory import (
-        _optional_vector, _per_item, active_joint_indices, ConfigError,
-        effort_sign_from_config, limits_from_config, nominal_gait_from_config)
+        _per_item, active_joint_indices, ConfigError, effort_sign_from_config,
+        forcing_from_config, limits_from_config, nominal_gait_from_config)
     from shape_compliance.shapes.base import body_arc_length
 
     family = cfg['shape_family']
@@ -282,18 +282,7 @@ def build_cpg_controller(cfg: Mapping[str, Any]) -> CPGController:
         except ValueError as exc:
             raise ConfigError('mass', str(exc)) from exc
         names = [f'r{i + 1}' for i in range(n)]
-        compliant = None
-        if len(cfg['compliant_parameters']):
-            unknown = set(cfg['compliant_parameters']) - set(names)
-            if unknown:
-                raise ConfigError('compliant_parameters', f'{sorted(unknown)} are not CPG '
-                                                          f'amplitudes ({", ".join(names)})')
-            compliant = np.array([x in cfg['compliant_parameters'] for x in names])
-        if cfg['compliance_sign'] not in (1.0, -1.0, 1, -1):
-            raise ConfigError('compliance_sign', 'must be 1 or -1')
-        forcing = ShapeForcing(n, float(cfg['compliance_sign']),
-                               _optional_vector(cfg, 'friction_offset', n),
-                               _optional_vector(cfg, 'gravity_feedforward', n), compliant)
+        forcing = forcing_from_config(cfg, names, 'the CPG (amplitudes)')
     else:
         a = float(cfg['cpg_amplitude_rate'])
         if not a > 0.0:

@@ -5,7 +5,7 @@ copies parameters into a dict and every misconfiguration is reported here, with 
 the offending parameter, before anything runs.
 """
 
-from typing import Any, Callable, Dict, Mapping
+from typing import Any, Callable, Dict, Mapping, Sequence
 
 import numpy as np
 
@@ -38,6 +38,7 @@ DEFAULTS: Dict[str, Any] = {
     'damping': [10.0],
     'stiffness': [20.0],
     'compliant_parameters': [],        # names; empty: all parameters are compliant
+    'compliance_enabled': True,        # False: F_sigma = 0, the nominal shape held (rigid)
     'compliance_sign': 1.0,            # -1: anti-compliance
     'friction_offset': [],             # F_offset per shape parameter; empty: zero
     'gravity_feedforward': [],         # F_g per shape parameter; empty: zero
@@ -261,23 +262,40 @@ def build_controller(config: Mapping[str, Any]) -> ShapeController:
             raise ConfigError(key, 'mass must be > 0, damping and stiffness >= 0')
     dynamics = ShapeSpaceDMP(gains) if kind == 'dmp' else ShapeSpaceAdmittance(gains)
 
-    compliant = None
-    if len(cfg['compliant_parameters']):
-        unknown = set(cfg['compliant_parameters']) - set(shape.names)
-        if unknown:
-            raise ConfigError('compliant_parameters',
-                              f'{sorted(unknown)} are not parameters of {family} '
-                              f'({", ".join(shape.names)})')
-        compliant = np.array([n in cfg['compliant_parameters'] for n in shape.names])
-    if cfg['compliance_sign'] not in (1.0, -1.0, 1, -1):
-        raise ConfigError('compliance_sign', 'must be 1 or -1')
-    forcing = ShapeForcing(p, float(cfg['compliance_sign']),
-                           _optional_vector(cfg, 'friction_offset', p),
-                           _optional_vector(cfg, 'gravity_feedforward', p), compliant)
+    forcing = forcing_from_config(cfg, shape.names, family)
 
     return ShapeController(shape, dynamics, forcing, nominal_gait_from_config(cfg, p),
                            len(names), active, None, limits_from_config(cfg, p),
                            effort_sign_from_config(cfg))
+
+
+def forcing_from_config(cfg: Mapping[str, Any], names: Sequence[str], family: str
+                        ) -> ShapeForcing:
+    """The terms of F_sigma, checked: compliance sign and mask, friction offset, F_g.
+
+    :param cfg: the complete configuration.
+    :param names: the shape parameters' names.
+    :param family: the family's name (for messages).
+    :return: the forcing.
+    :raises ConfigError: naming the bad parameter.
+    """
+    p = len(names)
+    compliant = None
+    if not cfg['compliance_enabled']:
+        # Rigid: the nominal shape is held while J^T tau_ext is still measured and reported.
+        compliant = np.zeros(p, dtype=bool)
+    elif len(cfg['compliant_parameters']):
+        unknown = set(cfg['compliant_parameters']) - set(names)
+        if unknown:
+            raise ConfigError('compliant_parameters',
+                              f'{sorted(unknown)} are not parameters of {family} '
+                              f'({", ".join(names)})')
+        compliant = np.array([n in cfg['compliant_parameters'] for n in names])
+    if cfg['compliance_sign'] not in (1.0, -1.0, 1, -1):
+        raise ConfigError('compliance_sign', 'must be 1 or -1')
+    return ShapeForcing(p, float(cfg['compliance_sign']),
+                        _optional_vector(cfg, 'friction_offset', p),
+                        _optional_vector(cfg, 'gravity_feedforward', p), compliant)
 
 
 def nominal_gait_from_config(cfg: Mapping[str, Any], n_params: int) -> NominalGait:

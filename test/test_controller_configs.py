@@ -66,3 +66,20 @@ def test_fig10_dmp_gains_match_the_cpg_amplitude_dynamics():
         (nine['mass'], nine['damping'], nine['stiffness'])
     assert nine['damping'][0] == pytest.approx(a, rel=0.01)
     assert nine['stiffness'][0] == pytest.approx(a * a / 4, rel=0.01)
+
+
+@pytest.mark.parametrize('name', ['fig9_hexapod.yaml', 'fig10_nine_windows.yaml',
+                                  'fig10_cpg_force.yaml'])
+def test_compliance_disabled_holds_the_nominal_shape_and_still_measures(name):
+    params = dict(_parameters(name), compliance_enabled=False)
+    rigid, compliant = build_controller(params), build_controller(_parameters(name))
+    tau = np.linspace(-1.0, 1.0, 18)
+    for _ in range(200):
+        out = rigid.step(0.01, tau)
+        moved = compliant.step(0.01, tau)
+    # F_sigma = 0 (F_g and F_offset included), so sigma_d = sigma_0; J^T tau is reported.
+    assert np.allclose(out.shape_force, 0.0)
+    assert np.allclose(out.desired, out.nominal)
+    assert np.allclose(out.external_force, moved.external_force)
+    assert np.abs(out.external_force).max() > 0.01
+    assert not np.allclose(moved.desired, moved.nominal)

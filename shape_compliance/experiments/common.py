@@ -477,6 +477,21 @@ def quiet_stdout():
         os.close(saved)
 
 
+def controller_params(spec: Mapping[str, Any]) -> Dict[str, Any]:
+    """The controller keys of a run spec; ``open_loop`` turns compliance off.
+
+    Open loop, the nominal gait is played with F_sigma = 0 while J^T tau_ext is still
+    measured and reported (a rigid baseline; F_offset calibration in free locomotion).
+
+    :param spec: the run spec.
+    :return: factory keys (the node's parameters).
+    """
+    params = dict(spec['controller'])
+    if spec.get('open_loop'):
+        params['compliance_enabled'] = False
+    return params
+
+
 def run_fast(spec: Mapping[str, Any], progress=None) -> Trace:
     """Run one spec in this process (fast mode) and return its trace.
 
@@ -485,13 +500,7 @@ def run_fast(spec: Mapping[str, Any], progress=None) -> Trace:
     :param progress: optional object with ``advance(simulated seconds)``.
     :return: the trace, with the spec's name, variant and seed in its meta.
     """
-    controller = build_controller(spec['controller'])
-    if spec.get('open_loop'):
-        # The nominal gait played open loop: F_sigma = 0, while J^T tau_ext is still measured
-        # and reported (F_offset calibration in free locomotion).
-        from shape_compliance.forcing import ShapeForcing
-        n = controller.shape.n_params
-        controller.forcing = ShapeForcing(n, compliant=np.zeros(n, dtype=bool))
+    controller = build_controller(controller_params(spec))
     sim = make_simulator(spec)
     started = time.monotonic()
     try:
@@ -509,7 +518,7 @@ def run_fast(spec: Mapping[str, Any], progress=None) -> Trace:
         folder.mkdir(parents=True, exist_ok=True)
         trace.save(Path(spec['trace_path']))
         # The parameter files the nodes would get: the run can be repeated through them.
-        write_controller_yaml(folder / 'controller.yaml', spec['controller'])
+        write_controller_yaml(folder / 'controller.yaml', controller_params(spec))
         if 'bridge' in spec:
             write_bridge_yaml(folder / 'sim_bridge.yaml', dict(spec['bridge'],
                                                                duration=spec['duration']))

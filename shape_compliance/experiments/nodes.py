@@ -150,25 +150,20 @@ def run_spec(spec: Mapping[str, Any], run_dir: Path, domain: Optional[int] = Non
     the same trial because nothing after that moment affects what came before.
 
     :param spec: the run spec (as for fast mode, with ``bridge`` parameters: the snake's, or
-        a ``scenario`` and ``seed``; not ``open_loop``).
+        a ``scenario`` and ``seed``).
     :param run_dir: directory for the bag, logs and parameter files.
     :param domain: ROS domain id.
     :return: the trace (meta: exit codes, wall time, bag path).
     :raises NotImplementedError: for a spec the nodes cannot run (see above).
     """
-    from shape_compliance.experiments.common import make_stop, truncate, \
+    from shape_compliance.experiments.common import controller_params, make_stop, truncate, \
         write_controller_yaml
-    if spec.get('open_loop'):
-        # The controller node has no "measure but do not comply" setting (F_sigma = 0 with
-        # J^T tau_ext still reported); fast mode has.
-        raise NotImplementedError(f"{spec.get('label', spec.get('variant'))}: open-loop "
-                                  'variants run in fast mode only')
     if spec.get('sim', 'snake') not in ('snake', 'scenario') or 'bridge' not in spec:
         raise NotImplementedError(f"nodes mode needs bridge parameters for sim "
                                   f"{spec.get('sim')!r}")
     run_dir = Path(run_dir)
     run_dir.mkdir(parents=True, exist_ok=True)
-    controller_yaml = write_controller_yaml(run_dir / 'controller.yaml', spec['controller'])
+    controller_yaml = write_controller_yaml(run_dir / 'controller.yaml', controller_params(spec))
     bridge = dict(spec['bridge'])
     bridge['duration'] = float(spec['duration'])
     bridge['pose_rate'] = float(spec.get('pose_rate', 50.0))

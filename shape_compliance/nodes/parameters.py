@@ -26,6 +26,8 @@ SPECS: Dict[str, Tuple[str, Optional[Tuple[float, float]], bool]] = {
     'damping': ('B per shape parameter or per joint [N m s]', None, False),
     'stiffness': ('K per shape parameter or per joint [N m]', None, False),
     'compliant_parameters': ('Names of the compliant shape parameters (empty: all)', None, True),
+    'compliance_enabled': ('False: F_sigma = 0, the nominal shape is held (a rigid baseline); '
+                           'J^T tau_ext is still measured and reported', None, True),
     'compliance_sign': ('+1 compliant, -1 anti-compliant (F = F_g - J^T tau)', (-1.0, 1.0),
                         True),
     'friction_offset': ('F_offset per shape parameter, subtracted from the shape force [N m]',
