@@ -21,11 +21,14 @@
     stiffness: [10.0]
     # Anti-compliance, F = F_g - J^T tau_ext (Section V).
     compliance_sign: -1.0
-    # F_g = J^T tau_g at the nominal stance (gravity_feedforward_from_stance): model values
-    # for a 6 kg robot on six toes (9.8 N each), distal segments 0.10 m and 0.15 m, stance
-    # amplitude 0.6 rad: tau_g = (2.28, 1.47) N m on (pitch 1, pitch 2), so
-    # F_g = -2.28 + 1.47 = -0.81 per leg. Recompute from a stance sample on the robot.
-    gravity_feedforward: [-0.81, -0.81, -0.81, -0.81, -0.81, -0.81]
+    # F_g = J^T tau_g at the nominal stance (gravity_feedforward_from_stance), per leg: a 6 kg
+    # robot on six toes (9.8 N each), femur 0.10 m, tibia 0.15 m hanging vertically under the
+    # knee at amplitude 0.6 rad (sim_bridge/hexapod.py). The toe load has a lever of
+    # 0.10 cos 0.6 = 0.083 m on pitch 1 and none on pitch 2 (-0.81 along beta); the femur's and
+    # tibia's own weight (0.2 kg each, +0.24) and the ground's inward push on the splayed toes
+    # (~1.6 N, +0.09) take part of it back: F_g = -0.48 (the simulated flat stance measures
+    # -0.49, test_shapes_hexapod.py). Recompute from a stance sample on the robot.
+    gravity_feedforward: [-0.49, -0.49, -0.49, -0.49, -0.49, -0.49]
     # Nominal leg amplitude 0.6 rad: pitch 1 at -0.6 rad (down), pitch 2 at +0.6 rad.
     amplitude: 0.6
     temporal_frequency: 0.0

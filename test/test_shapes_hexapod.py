@@ -105,3 +105,33 @@ def test_config_errors():
     with pytest.raises(ConfigError) as info:
         build_controller(dict(BASE, leg_joint_arc_length=[0.5, 0.5]))
     assert info.value.parameter == 'leg_sigmoid_midpoint'
+
+
+def test_larger_amplitude_raises_the_body_over_its_toe():
+    """Fig. 8 legs in the simulator's geometry: sigma up lowers the toe under the hip."""
+    from sim_bridge.hexapod import HexapodParams, leg_foot_position
+    params = HexapodParams()
+    heights = [-leg_foot_position(params, 0, (0.0, -s, s))[2] for s in (0.3, 0.6, 0.9)]
+    assert heights[0] < heights[1] < heights[2]
+    # d(height)/d(sigma) = femur cos(sigma): the tibia stays vertical under the knee.
+    assert heights[2] - heights[0] == pytest.approx(
+        params.femur_length * (np.sin(0.9) - np.sin(0.3)), rel=1e-9)
+
+
+def test_config_gravity_feedforward_is_the_simulated_stance_load():
+    """F_g of config/fig9_hexapod.yaml cancels the load of a flat open-loop stance."""
+    from pathlib import Path
+    import yaml
+    from sim_bridge.scenarios import load_scenario
+    from shape_compliance.experiments.common import run_lockstep
+    path = Path(__file__).resolve().parents[1] / 'config' / 'fig9_hexapod.yaml'
+    params = yaml.safe_load(path.read_text())['/shape_controller']['ros__parameters']
+    ctl = build_controller(dict(params, compliance_enabled=False))
+    # The Fig. 9 scenario is flat ground until the platform starts rising at 2 s.
+    with load_scenario('fig9_platform', 0).make_simulator() as sim:
+        trace = run_lockstep(ctl, sim, 1.9, 200.0, 0.0)
+    measured = trace.external[trace.t > 1.0].mean(axis=0)
+    # The weight pushes every leg toward smaller sigma (the body down) ...
+    assert np.all(measured < -0.3)
+    # ... and the configured F_g = J^T tau_g is that load.
+    assert np.allclose(params['gravity_feedforward'], measured, atol=0.05)
