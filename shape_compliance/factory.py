@@ -5,10 +5,12 @@ copies parameters into a dict and every misconfiguration is reported here, with 
 the offending parameter, before anything runs.
 """
 
-from typing import Any, Callable, Dict, Mapping, Sequence
+import math
+from typing import Any, Callable, Dict, Mapping, Optional, Sequence
 
 import numpy as np
 
+from shape_compliance.adaptation import MIN_TIME_CONSTANT, NominalAdaptation
 from shape_compliance.controller import CommandLimits, ShapeController
 from shape_compliance.dynamics import ShapeGains, ShapeSpaceAdmittance, ShapeSpaceDMP
 from shape_compliance.forcing import ShapeForcing
@@ -39,6 +41,8 @@ DEFAULTS: Dict[str, Any] = {
     'stiffness': [20.0],
     'compliant_parameters': [],        # names; empty: all parameters are compliant
     'compliance_enabled': True,        # False: F_sigma = 0, the nominal shape held (rigid)
+    'adaptation_time_constant': 0.0,   # s; 0: off, else >= 10 (slow adaptation of sigma_0)
+    'adaptation_max_deviation': 0.2,   # bound on the adapted change of sigma_0
     'compliance_sign': 1.0,            # -1: anti-compliance
     'friction_offset': [],             # F_offset per shape parameter; empty: zero
     'gravity_feedforward': [],         # F_g per shape parameter; empty: zero
@@ -264,9 +268,37 @@ def build_controller(config: Mapping[str, Any]) -> ShapeController:
 
     forcing = forcing_from_config(cfg, shape.names, family)
 
-    return ShapeController(shape, dynamics, forcing, nominal_gait_from_config(cfg, p),
-                           len(names), active, None, limits_from_config(cfg, p),
-                           effort_sign_from_config(cfg))
+    controller = ShapeController(shape, dynamics, forcing, nominal_gait_from_config(cfg, p),
+                                 len(names), active, None, limits_from_config(cfg, p),
+                                 effort_sign_from_config(cfg))
+    controller.adaptation = adaptation_from_config(cfg, dynamics)
+    return controller
+
+
+def adaptation_from_config(cfg: Mapping[str, Any], dynamics) -> Optional[NominalAdaptation]:
+    """The optional slow adaptation of sigma_0, checked (None when it is off).
+
+    :param cfg: the complete configuration.
+    :param dynamics: the controller's shape dynamics (its stiffness converts force to shape).
+    :return: the adaptation or None.
+    :raises ConfigError: naming the bad parameter.
+    """
+    time_constant = float(cfg['adaptation_time_constant'])
+    if time_constant == 0.0:
+        return None
+    if not isinstance(dynamics, ShapeSpaceDMP):
+        raise ConfigError('adaptation_time_constant',
+                          "adaptation needs stiffness per shape parameter: dynamics 'dmp'")
+    if not time_constant >= MIN_TIME_CONSTANT:
+        raise ConfigError('adaptation_time_constant',
+                          f'0 (off) or >= {MIN_TIME_CONSTANT:g} s, got {time_constant:g}')
+    bound = float(cfg['adaptation_max_deviation'])
+    if not 0.0 <= bound < math.inf:
+        raise ConfigError('adaptation_max_deviation', f'must be >= 0, got {bound:g}')
+    try:
+        return NominalAdaptation.for_dynamics(dynamics, time_constant, bound)
+    except ValueError as exc:
+        raise ConfigError('stiffness', f'adaptation: {exc}') from exc
 
 
 def forcing_from_config(cfg: Mapping[str, Any], names: Sequence[str], family: str

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from shape_compliance.adaptation import NominalAdaptation
-from shape_compliance.factory import build_controller
+from shape_compliance.factory import build_controller, ConfigError
 from shape_compliance.shapes import body_arc_length
 from shape_compliance.shapes.learned import fit_learned_basis
 
@@ -211,3 +211,19 @@ def test_live_swap_of_dynamics_forcing_and_limits(family):
         out = ctl.step(0.005, effort)
     hard = out.desired - out.nominal
     assert np.allclose(hard, np.minimum(soft / 2.0, 0.25 * soft.max()), atol=1e-6)
+
+
+def test_adaptation_from_parameters():
+    cfg = {'shape_family': 'windows', 'window_centers': [math.pi / 3, math.pi, 5 * math.pi / 3],
+           'amplitude': 1.0, 'mass': [1.0], 'damping': [6.3], 'stiffness': [10.0],
+           'adaptation_time_constant': 20.0, 'adaptation_max_deviation': 0.05}
+    ctl = build_controller(cfg)
+    assert ctl.adaptation.time_constant == 20.0
+    assert np.allclose(ctl.adaptation.max_deviation, 0.05)
+    for bad, key in (({'adaptation_time_constant': 5.0}, 'adaptation_time_constant'),
+                     ({'adaptation_max_deviation': -1.0}, 'adaptation_max_deviation'),
+                     ({'dynamics': 'admittance', 'mass': [0.1], 'damping': [1.0],
+                       'stiffness': [1.0]}, 'adaptation_time_constant')):
+        with pytest.raises(ConfigError) as err:
+            build_controller(dict(cfg, **bad))
+        assert err.value.parameter == key

@@ -28,6 +28,10 @@ SPECS: Dict[str, Tuple[str, Optional[Tuple[float, float]], bool]] = {
     'compliant_parameters': ('Names of the compliant shape parameters (empty: all)', None, True),
     'compliance_enabled': ('False: F_sigma = 0, the nominal shape is held (a rigid baseline); '
                            'J^T tau_ext is still measured and reported', None, True),
+    'adaptation_time_constant': ('Slow adaptation of sigma_0 from the persistent shape force: '
+                                 'time constant [s], 0 = off, else >= 10', (0.0, 3600.0), True),
+    'adaptation_max_deviation': ('Bound on the adapted change of sigma_0 [parameter units]',
+                                 (0.0, 1.57), True),
     'compliance_sign': ('+1 compliant, -1 anti-compliant (F = F_g - J^T tau)', (-1.0, 1.0),
                         True),
     'friction_offset': ('F_offset per shape parameter, subtracted from the shape force [N m]',
