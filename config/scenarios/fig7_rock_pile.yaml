@@ -6,7 +6,10 @@ description: seeded rock pile of boxes and spheres ahead of the snake (Fig. 7)
 robot: snake
 seed: 0
 duration: 60.0
-snake: {friction_mode: isotropic, friction: 0.3}
+# Anisotropic (wheel-like) floor friction: the rock-pile runs of Section IV-C were without the
+# braided sleeve of the peg experiments (Section VI). On an isotropic floor the serpenoid
+# drifts backward and both variants slide off the pile's edge (docs/results/README.md).
+snake: {friction_mode: anisotropic}
 start:
   controller_config: ../fig7_torsional_rocks.yaml
   position: [-0.4, 0.0]
