@@ -37,7 +37,7 @@ from pybullet_utils import bullet_client
 
 from .faults import Stall, stalls_from_config, StallSchedule
 from .sea import SEAParams, SeriesElasticActuators
-from .simulator import _rotate, Push, pushes_from_config
+from .simulator import _rotate, Push, pushes_from_config, SEARobotSimulator
 from .terrain import (build_ground, build_obstacles, build_pegs, Obstacle, obstacles_from_config,
                       Peg, pegs_from_config, support_height)
 
@@ -415,7 +415,7 @@ class HexapodConfig:
         return 'hexapod'
 
 
-class HexapodSimulator:
+class HexapodSimulator(SEARobotSimulator):
     """The SEA hexapod in PyBullet; the API of :class:`sim_bridge.simulator.SnakeSimulator`.
 
     :param config: the run's configuration.
@@ -513,37 +513,7 @@ class HexapodSimulator:
             gaps.append(foot[2] - self.params.foot_radius - support)
         return FOOT_CLEARANCE - min(gaps)
 
-    def close(self) -> None:
-        """Disconnect from PyBullet."""
-        if self._client is not None:
-            try:
-                self._client.disconnect()
-            except pybullet.error:
-                pass
-            self._client = None
-
-    def __enter__(self) -> 'HexapodSimulator':
-        """Use as a context manager that closes the client."""
-        return self
-
-    def __exit__(self, *exc) -> None:
-        """Close the client."""
-        self.close()
-
-    @property
-    def client(self) -> bullet_client.BulletClient:
-        """The PyBullet client."""
-        return self._client
-
     # ----------------------------------------------------------------------------- stepping
-    def set_command(self, positions: Sequence[float]) -> None:
-        """Set the commanded joint angles, leg-major (held until the next call).
-
-        :param positions: one angle per joint [rad]; clipped to the joint limit.
-        :raises ValueError: on a wrong length or a non-finite value.
-        """
-        self.sea.set_command(positions)
-
     def step(self, n_substeps: int = 1) -> None:
         """Advance the physics by ``n_substeps`` fixed steps.
 
@@ -593,46 +563,6 @@ class HexapodSimulator:
             self._push_magnitudes[k] = push.force * scale * len(push.links)
 
     # ----------------------------------------------------------------------------- reading
-    @property
-    def time(self) -> float:
-        """Simulated time [s]."""
-        return self._steps * self.dt
-
-    @property
-    def time_ns(self) -> int:
-        """Simulated time [ns], exact for rates that divide 1e9."""
-        return int(round(self._steps * 1e9 / self.config.physics_rate))
-
-    @property
-    def steps(self) -> int:
-        """Physics steps taken since the last reset."""
-        return self._steps
-
-    def joint_state(self) -> Tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Joint angles [rad], velocities [rad/s] and reported efforts [N·m], leg-major.
-
-        :return: three arrays of length 18 (effort = k·(θ_m − θ_j) + bias + noise).
-        """
-        states = self._get_joint_states(self.body, self._joint_idx)
-        q = np.fromiter((s[0] for s in states), float, self.n_joints)
-        qd = np.fromiter((s[1] for s in states), float, self.n_joints)
-        return q, qd, self.sea.measured_effort(q)
-
-    def body_poses(self) -> Tuple[np.ndarray, np.ndarray]:
-        """COM positions and orientations of all bodies, the body first.
-
-        :return: positions (19, 3) [m] and quaternions (19, 4) (x, y, z, w).
-        """
-        base_pos, base_orn = self._get_base(self.body)
-        links = self._get_link_states(self.body, self._link_idx, computeForwardKinematics=1)
-        pos = np.array([base_pos] + [s[0] for s in links])
-        orn = np.array([base_orn] + [s[1] for s in links])
-        return pos, orn
-
-    def link_positions(self) -> np.ndarray:
-        """COM positions of all bodies (19, 3) [m], the body first."""
-        return self.body_poses()[0]
-
     def joint_frames(self) -> Tuple[np.ndarray, np.ndarray]:
         """World positions and unit axes of the joints (18, 3) each."""
         links = self._get_link_states(self.body, self._link_idx, computeForwardKinematics=1)
@@ -649,11 +579,6 @@ class HexapodSimulator:
         down = np.tile([0.0, 0.0, -self.params.tibia_length], (N_LEGS, 1))
         return pos + _rotate(quat, down)
 
-    def base_pose(self) -> Tuple[np.ndarray, np.ndarray]:
-        """Pose of the body: position (3,) [m] and quaternion (4,) (x, y, z, w)."""
-        pos, orn = self._get_base(self.body)
-        return np.array(pos), np.array(orn)
-
     def body_roll_pitch(self) -> Tuple[float, float]:
         """Roll and pitch of the body [rad] (positive roll: the left side up)."""
         _, orn = self._get_base(self.body)
@@ -665,10 +590,6 @@ class HexapodSimulator:
         if self.platform < 0:
             return None
         return float(self._client.getJointState(self.platform, 0)[0])
-
-    def external_force(self) -> Tuple[float, np.ndarray]:
-        """Magnitude of the scripted forces of the last step: total [N] and per push [N]."""
-        return float(self._push_magnitudes.sum()), self._push_magnitudes.copy()
 
 
 def hexapod_config_from_dict(data: Mapping[str, Any]) -> HexapodConfig:

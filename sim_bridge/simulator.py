@@ -189,7 +189,110 @@ class SimConfig:
                 raise ValueError(f'push links must be body indices in [0, {n_bodies - 1}]')
 
 
-class SnakeSimulator:
+class SEARobotSimulator:
+    """What the PyBullet robots made of SEA modules share: commands, time, joint state, poses.
+
+    Subclasses (:class:`SnakeSimulator`, :class:`sim_bridge.hexapod.HexapodSimulator`) build
+    the robot and its world and set ``_client``, ``body``, ``sea``, ``config``, ``dt``,
+    ``n_joints``, ``_steps``, ``_push_magnitudes`` and the cached PyBullet calls.
+    """
+
+    def close(self) -> None:
+        """Disconnect from PyBullet."""
+        if self._client is not None:
+            try:
+                self._client.disconnect()
+            except pybullet.error:
+                pass
+            self._client = None
+
+    def __enter__(self) -> 'SEARobotSimulator':
+        """Use as a context manager that closes the client."""
+        return self
+
+    def __exit__(self, *exc) -> None:
+        """Close the client."""
+        self.close()
+
+    @property
+    def client(self) -> bullet_client.BulletClient:
+        """The PyBullet client, for terrains and probes that these classes do not cover."""
+        return self._client
+
+    def set_command(self, positions: Sequence[float]) -> None:
+        """Set the commanded joint angles (held until the next call).
+
+        :param positions: one angle per joint in the robot's joint order [rad]; clipped to the
+            joint limit.
+        :raises ValueError: on a wrong length or a non-finite value.
+        """
+        self.sea.set_command(positions)
+
+    @property
+    def time(self) -> float:
+        """Simulated time [s]."""
+        return self._steps * self.dt
+
+    @property
+    def time_ns(self) -> int:
+        """Simulated time [ns], exact for rates that divide 1e9 (use it for stamps)."""
+        return int(round(self._steps * 1e9 / self.config.physics_rate))
+
+    @property
+    def steps(self) -> int:
+        """Physics steps taken since the last reset."""
+        return self._steps
+
+    def joint_state(self) -> Tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Joint angles [rad], velocities [rad/s] and reported efforts [N·m], in joint order.
+
+        The effort is the spring torque k·(θ_m − θ_j) as the module measures it (plus the
+        configured sensor bias and noise). It is the torque the spring exerts on the joint's
+        child side, so an external load that pushes the joint toward −θ gives a positive
+        effort.
+
+        :return: three arrays of length n_joints.
+        """
+        states = self._get_joint_states(self.body, self._joint_idx)
+        q = np.fromiter((s[0] for s in states), float, self.n_joints)
+        qd = np.fromiter((s[1] for s in states), float, self.n_joints)
+        return q, qd, self.sea.measured_effort(q)
+
+    def body_poses(self) -> Tuple[np.ndarray, np.ndarray]:
+        """Centre-of-mass positions and orientations of all bodies (snake: head first).
+
+        :return: positions (n_bodies, 3) [m] and quaternions (n_bodies, 4) (x, y, z, w).
+        """
+        base_pos, base_orn = self._get_base(self.body)
+        links = self._get_link_states(self.body, self._link_idx, computeForwardKinematics=1)
+        pos = np.array([base_pos] + [s[0] for s in links])
+        orn = np.array([base_orn] + [s[1] for s in links])
+        return pos, orn
+
+    def link_positions(self) -> np.ndarray:
+        """Centre-of-mass positions of all bodies, in :meth:`body_poses` order.
+
+        :return: array (n_bodies, 3) [m] (snake: row 0 the head module, the last the tail cap).
+        """
+        return self.body_poses()[0]
+
+    def base_pose(self) -> Tuple[np.ndarray, np.ndarray]:
+        """Pose of the base body (the snake's head module, the hexapod's body).
+
+        :return: position (3,) [m] and quaternion (4,) (x, y, z, w).
+        """
+        pos, orn = self._get_base(self.body)
+        return np.array(pos), np.array(orn)
+
+    def external_force(self) -> Tuple[float, np.ndarray]:
+        """Magnitude of the scripted forces applied in the last step.
+
+        :return: total over all pushes and bodies [N], and the sum per push [N].
+        """
+        return float(self._push_magnitudes.sum()), self._push_magnitudes.copy()
+
+
+class SnakeSimulator(SEARobotSimulator):
     """The SEA snake in PyBullet, advanced in fixed physics steps.
 
     :param config: the run's configuration.
@@ -269,37 +372,7 @@ class SnakeSimulator:
         self._steps = 0
         self._push_magnitudes[:] = 0.0
 
-    def close(self) -> None:
-        """Disconnect from PyBullet."""
-        if self._client is not None:
-            try:
-                self._client.disconnect()
-            except pybullet.error:
-                pass
-            self._client = None
-
-    def __enter__(self) -> 'SnakeSimulator':
-        """Use as a context manager that closes the client."""
-        return self
-
-    def __exit__(self, *exc) -> None:
-        """Close the client."""
-        self.close()
-
-    @property
-    def client(self) -> bullet_client.BulletClient:
-        """The PyBullet client, for terrains and probes that this class does not cover."""
-        return self._client
-
     # ----------------------------------------------------------------------------- stepping
-    def set_command(self, positions: Sequence[float]) -> None:
-        """Set the commanded joint angles (held until the next call).
-
-        :param positions: one angle per joint, head first [rad]; clipped to the joint limit.
-        :raises ValueError: on a wrong length or a non-finite value.
-        """
-        self.sea.set_command(positions)
-
     def step(self, n_substeps: int = 1) -> None:
         """Advance the physics by ``n_substeps`` fixed steps.
 
@@ -427,47 +500,6 @@ class SnakeSimulator:
         return out
 
     # ----------------------------------------------------------------------------- reading
-    @property
-    def time(self) -> float:
-        """Simulated time [s]."""
-        return self._steps * self.dt
-
-    @property
-    def time_ns(self) -> int:
-        """Simulated time [ns], exact for rates that divide 1e9 (use it for stamps)."""
-        return int(round(self._steps * 1e9 / self.config.physics_rate))
-
-    @property
-    def steps(self) -> int:
-        """Physics steps taken since the last reset."""
-        return self._steps
-
-    def joint_state(self) -> Tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Joint angles [rad], velocities [rad/s] and reported efforts [N·m], head first.
-
-        The effort is the spring torque k·(θ_m − θ_j) as the module measures it (plus the
-        configured sensor bias and noise). It is the torque the spring exerts on the joint's
-        child side, so an external load that pushes the joint toward −θ gives a positive
-        effort.
-
-        :return: three arrays of length n_joints.
-        """
-        states = self._get_joint_states(self.body, self._joint_idx)
-        q = np.fromiter((s[0] for s in states), float, self.n_joints)
-        qd = np.fromiter((s[1] for s in states), float, self.n_joints)
-        return q, qd, self.sea.measured_effort(q)
-
-    def body_poses(self) -> Tuple[np.ndarray, np.ndarray]:
-        """Centre-of-mass positions and orientations of all bodies, head first.
-
-        :return: positions (n_bodies, 3) [m] and quaternions (n_bodies, 4) (x, y, z, w).
-        """
-        base_pos, base_orn = self._get_base(self.body)
-        links = self._get_link_states(self.body, self._link_idx, computeForwardKinematics=1)
-        pos = np.array([base_pos] + [s[0] for s in links])
-        orn = np.array([base_orn] + [s[1] for s in links])
-        return pos, orn
-
     def joint_frames(self) -> Tuple[np.ndarray, np.ndarray]:
         """World positions and rotation axes of the joints (ground truth for lever arms).
 
@@ -477,28 +509,6 @@ class SnakeSimulator:
         pos = np.array([s[4] for s in links])
         quat = np.array([s[5] for s in links])
         return pos, _rotate(quat, joint_axes(self.n_joints))
-
-    def link_positions(self) -> np.ndarray:
-        """Centre-of-mass positions of all bodies, head first.
-
-        :return: array (n_bodies, 3) [m]; row 0 the head module, the last row the tail cap.
-        """
-        return self.body_poses()[0]
-
-    def base_pose(self) -> Tuple[np.ndarray, np.ndarray]:
-        """Pose of the head module.
-
-        :return: position (3,) [m] and quaternion (4,) (x, y, z, w).
-        """
-        pos, orn = self._get_base(self.body)
-        return np.array(pos), np.array(orn)
-
-    def external_force(self) -> Tuple[float, np.ndarray]:
-        """Magnitude of the scripted forces applied in the last step.
-
-        :return: total over all pushes and bodies [N], and the sum per push [N].
-        """
-        return float(self._push_magnitudes.sum()), self._push_magnitudes.copy()
 
 
 def _rotate(quat: np.ndarray, vec: np.ndarray) -> np.ndarray:

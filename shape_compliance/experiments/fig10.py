@@ -391,10 +391,12 @@ def report(cfg: Mapping[str, Any], runs: list, out: Path, mode: str,
         mean = float(np.mean(finite)) if finite.size else math.inf
         sd = float(np.std(finite, ddof=1)) if finite.size > 1 else 0.0
         offset = (offsets or {}).get(e['config'])
-        # The median too: one stalled trial (D -> 0, cycles per metre -> inf) dominates a
-        # mean of five.
+        # Median and geometric mean too: one stalled trial (D -> 0, cycles per metre -> inf)
+        # dominates a mean of five, and trials span two decades.
         median = float(np.median(cpm)) if cpm.size else math.inf
-        details = (f'median {median:.2f}; per trial {", ".join(f"{v:.2f}" for v in cpm)}; '
+        geometric = float(np.exp(np.mean(np.log(cpm)))) if cpm.size else math.inf
+        details = (f'median {median:.2f}, geometric mean {geometric:.2f}; '
+                   f'per trial {", ".join(f"{v:.2f}" for v in cpm)}; '
                    f'exited hull {sum(m.exited for m in values)}/{len(values)}; '
                    f'mean T {np.mean([m.duration for m in values]):.0f} s, '
                    f'D {np.mean([m.distance for m in values]):.2f} m, '
