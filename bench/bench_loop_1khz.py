@@ -1,17 +1,17 @@
 """The controller at 1 kHz against a joint-state source in another process.
 
 The source publishes sensor_msgs/JointState at 1 kHz (wall clock), stamped with its send
-time, and listens for the controller's ShapeState, which carries the stamp of the joint
-state each tick integrated (`feedback_stamp`) and is published right after the command of
-that tick. Figures:
+time, and listens for the controller's commands and ShapeState: both carry the tick's stamp,
+and ShapeState also the stamp of the joint state the tick integrated (`feedback_stamp`).
+Figures:
 
 - ticks on time: share of controller ticks that start within half a period of when due
   (the controller's own /diagnostics, `late_share`);
 - period jitter p99: |period - 1 ms| (diagnostics);
 - tick to published command p99: timer callback start to the command being handed to rmw
   (diagnostics, `compute_p99_us`; Float64MultiArray and ShapeState follow it);
-- loop delay p99: a JointState leaving the source to the source receiving the first tick
-  computed from it;
+- loop delay p99: a JointState leaving the source to the source receiving the first
+  command computed from it;
 - CPU share of the controller process (user + system time / wall time).
 
 The source is a stand-in with no physics, so the figures are the controller's and the
@@ -49,6 +49,8 @@ def main() -> int:
     parser.add_argument('--seconds', type=float, default=20.0)
     parser.add_argument('--rate', type=float, default=1000.0)
     parser.add_argument('--config', default=str(REPO / 'config' / 'fig10_nine_windows.yaml'))
+    parser.add_argument('--priority', type=int, default=0,
+                        help="the controller's thread_priority (SCHED_FIFO, 0: normal)")
     args = parser.parse_args()
 
     env = private_ros_env(90)
@@ -64,21 +66,27 @@ def main() -> int:
         proc = group.start('controller', [
             executable('controller'), '--ros-args', '--params-file', args.config,
             '-p', f'rate:={args.rate}', '-p', 'diagnostics_period:=1.0',
-            '-p', 'feedback_timeout_periods:=50'])
+            '-p', 'feedback_timeout_periods:=50', '-p', f'thread_priority:={args.priority}'])
         rclpy.init()
         node = Node('bench_source')
         qos = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
         pub = node.create_publisher(JointState, '/joint_states', qos)
         sent = {}
-        first_reply = {}
+        command_at = {}      # tick stamp -> arrival of that tick's command
+        integrated = {}      # tick stamp -> stamp of the joint state the tick integrated
         diagnostics = []
 
-        def on_state(msg):
-            now = time.perf_counter()
-            key = msg.feedback_stamp.sec * 1_000_000_000 + msg.feedback_stamp.nanosec
-            if key in sent and key not in first_reply:
-                first_reply[key] = now
+        def stamp_ns(stamp):
+            return stamp.sec * 1_000_000_000 + stamp.nanosec
 
+        def on_command(msg):
+            command_at.setdefault(stamp_ns(msg.header.stamp), time.perf_counter())
+
+        def on_state(msg):
+            integrated.setdefault(stamp_ns(msg.header.stamp), stamp_ns(msg.feedback_stamp))
+
+        node.create_subscription(JointState, '/shape_controller/joint_commands', on_command,
+                                 qos)
         node.create_subscription(ShapeState, '/shape_controller/shape_state', on_state, qos)
         node.create_subscription(DiagnosticArray, '/diagnostics', diagnostics.append, 10)
         from rclpy.experimental import EventsExecutor
@@ -125,6 +133,11 @@ def main() -> int:
         return {kv.key: kv.value for kv in array.status[0].values}
 
     stats = [values(d) for d in window if d.status and 'late_share' in values(d)]
+    # The first command computed from joint state k: the earliest tick that integrated k.
+    first_reply = {}
+    for tick, fed in sorted(integrated.items()):
+        if fed in sent and fed not in first_reply and tick in command_at:
+            first_reply[fed] = command_at[tick]
     delays = np.array([first_reply[k] - sent[k] for k in sent if k in first_reply]) * 1e6
     answered = len(delays) / max(len(sent), 1)
     late = max(float(s['late_share']) for s in stats) if stats else float('nan')
@@ -132,8 +145,9 @@ def main() -> int:
     compute = max(float(s['compute_p99_us']) for s in stats) if stats else float('nan')
     rate = np.median([float(s['rate_hz']) for s in stats]) if stats else float('nan')
     goal_delay = period * 1e6 + 500.0
+    policy = f'SCHED_FIFO {args.priority}' if args.priority else 'normal scheduler'
     print(f'controller at {args.rate:.0f} Hz, {os.path.basename(args.config)}, '
-          f'{args.seconds:.0f} s, {os.cpu_count()} cores')
+          f'{args.seconds:.0f} s, {os.cpu_count()} cores, {policy}')
     print(f'  loop rate (median of 1 s windows)    {rate:10.1f} Hz')
     print(f'  ticks on time (worst window)         {100 * (1 - late):10.2f} %   goal >= 99.5 %')
     print(f'  period jitter p99 (worst window)     {jitter:10.1f} us  goal <= 250 us')

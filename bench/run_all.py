@@ -22,6 +22,10 @@ QUICK_ARGS = {
     'bench_lockstep.py': ['--seconds', '3'],
     'bench_fig10.py': ['--trials', '1'],
 }
+#: Further runs of a benchmark with other arguments (the first run has none).
+VARIANTS = {
+    'bench_loop_1khz.py': [['--priority', '50']],
+}
 
 
 def machine() -> str:
@@ -37,6 +41,25 @@ def machine() -> str:
     return f'{cpu}, {os.cpu_count()} cores, Python {platform.python_version()}'
 
 
+def _run(script: Path, extra: list, timeout: float) -> tuple:
+    """Run one benchmark, print its figures; (wall time, status)."""
+    print(f'\n== {script.name} {" ".join(extra)}', flush=True)
+    start = time.monotonic()
+    try:
+        proc = subprocess.run([sys.executable, str(script), *extra], capture_output=True,
+                              text=True, timeout=timeout)
+        out, code = proc.stdout, proc.returncode
+        if code:
+            out += proc.stderr[-2000:]
+    except subprocess.TimeoutExpired as exc:
+        out, code = (exc.stdout or b'').decode(errors='replace') + '\n(timed out)', 124
+    wall = time.monotonic() - start
+    lines = [line for line in out.splitlines() if line.strip()
+             and not line.startswith(('pybullet build time', 'argv['))]
+    print('\n'.join(lines), flush=True)
+    return wall, 'ok' if code == 0 else f'exit {code}'
+
+
 def main() -> int:
     """Run the benchmarks; exit code 1 if any failed."""
     parser = argparse.ArgumentParser()
@@ -49,22 +72,10 @@ def main() -> int:
     print(f'machine: {machine()}')
     rows = []
     for script in scripts:
-        extra = QUICK_ARGS.get(script.name, []) if args.quick else []
-        print(f'\n== {script.name} {" ".join(extra)}', flush=True)
-        start = time.monotonic()
-        try:
-            proc = subprocess.run([sys.executable, str(script), *extra], capture_output=True,
-                                  text=True, timeout=args.timeout)
-            out, code = proc.stdout, proc.returncode
-            if code:
-                out += proc.stderr[-2000:]
-        except subprocess.TimeoutExpired as exc:
-            out, code = (exc.stdout or b'').decode(errors='replace') + '\n(timed out)', 124
-        wall = time.monotonic() - start
-        lines = [line for line in out.splitlines() if line.strip()
-                 and not line.startswith(('pybullet build time', 'argv['))]
-        print('\n'.join(lines), flush=True)
-        rows.append((script.name, wall, 'ok' if code == 0 else f'exit {code}'))
+        for variant in [[]] + VARIANTS.get(script.name, []):
+            extra = (QUICK_ARGS.get(script.name, []) if args.quick else []) + variant
+            name = ' '.join([script.name] + variant)
+            rows.append((name, *_run(script, extra, args.timeout)))
     print('\n| benchmark | wall [s] | status |\n|---|---:|---|')
     for name, wall, status in rows:
         print(f'| {name} | {wall:.1f} | {status} |')

@@ -35,6 +35,7 @@ from shape_compliance.factory import build_controller, DEFAULTS
 from shape_compliance.gait import GaitParameters
 from shape_compliance.loop_stats import LoopStats
 from shape_compliance.nodes.parameters import declare_all
+from shape_compliance.nodes.spin import set_realtime_priority
 from shape_compliance.tuning import TuningRamp
 
 _LOG_THROTTLE_S = 2.0
@@ -74,6 +75,10 @@ NODE_PARAMETERS: Dict[str, Tuple[Any, ParameterDescriptor]] = {
         read_only=True, integer_range=[IntegerRange(from_value=1, to_value=10000)])),
     'allow_extra_joints': (False, ParameterDescriptor(
         description='Accept joint states that also carry joints not in joint_names')),
+    'thread_priority': (0, ParameterDescriptor(
+        description='SCHED_FIFO priority of the control thread, 1-99 (0: the normal '
+                    'scheduler); needs CAP_SYS_NICE or an rtprio limit, else a warning',
+        read_only=True, integer_range=[IntegerRange(from_value=0, to_value=99)])),
 }
 
 
@@ -98,6 +103,7 @@ class ControllerRuntime:
             raise ValueError("parameter 'watchdog_action': must be 'nominal' or 'hold'")
         self.lockstep = trigger == 'joint_states'
         self.controller = build_controller(self.config)
+        set_realtime_priority(self.param('thread_priority'), node.get_logger())
         self.family = self.config['shape_family']
         self.joint_names: List[str] = list(self.config['joint_names'])
         self._index = {name: i for i, name in enumerate(self.joint_names)}

@@ -5,6 +5,7 @@ own signal handlers fire, so rclpy is initialised without them, our handlers onl
 flag, and the executor is spun in short slices until the flag or the node says stop.
 """
 
+import os
 import signal
 import sys
 import threading
@@ -37,6 +38,28 @@ class StopFlag:
 
     def __bool__(self) -> bool:
         return self.event.is_set()
+
+
+def set_realtime_priority(priority: int, logger) -> bool:
+    """Run the calling thread (the executor's) under SCHED_FIFO, as ros2_control does.
+
+    Only this thread: the middleware's threads keep their scheduling.
+
+    :param priority: 1-99; 0 leaves the normal scheduler.
+    :param logger: where success or the reason of a failure goes.
+    :return: True when the priority was set.
+    """
+    if priority <= 0:
+        return False
+    try:
+        os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(int(priority)))
+    except (PermissionError, OSError, AttributeError) as exc:
+        logger.warning(f'could not set SCHED_FIFO priority {priority} ({exc}); running with '
+                       'the normal scheduler (grant CAP_SYS_NICE or an rtprio limit in '
+                       '/etc/security/limits.conf)')
+        return False
+    logger.info(f'control thread runs under SCHED_FIFO priority {priority}')
+    return True
 
 
 def make_executor():
