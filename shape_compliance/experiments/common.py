@@ -93,6 +93,40 @@ def controller_dict(name: str, overrides: Optional[Mapping[str, Any]] = None
     return params
 
 
+def scenario_specs(name: str, cfg: Mapping[str, Any], seed: int, pose_rate: float = 50.0,
+                   trial: Optional[int] = None) -> List[Dict[str, Any]]:
+    """One run spec per variant of an experiment on a seeded scenario (Figs. 6, 7, 9).
+
+    Variants (``cfg['variants']``) have a label, optional controller ``overrides`` and
+    ``open_loop`` (the rigid baseline, last by convention). ``bridge`` holds the bridge node's
+    parameters of the same run (``scenario``, ``seed``), so nodes mode runs it too.
+
+    :param name: experiment name (labels: ``<name>-v<i>``, or ``<name>-t<trial>-v<i>``).
+    :param cfg: the experiment config (controller, scenario, duration, control_rate,
+        pose_rate, variants).
+    :param seed: scenario seed.
+    :param pose_rate: body-pose samples per second unless the config gives ``pose_rate``.
+    :param trial: trial number, if the experiment has several.
+    :return: the specs.
+    """
+    tag = name if trial is None else f'{name}-t{trial}'
+    out = []
+    for i, v in enumerate(cfg['variants']):
+        spec = {'name': name, 'variant': v['label'],
+                'controller': controller_dict(cfg['controller'], v.get('overrides') or {}),
+                'controller_name': cfg['controller'], 'sim': 'scenario',
+                'scenario': cfg['scenario'], 'seed': int(seed),
+                'bridge': {'scenario': cfg['scenario'], 'seed': int(seed)},
+                'duration': float(cfg['duration']),
+                'control_rate': float(cfg.get('control_rate', 200.0)),
+                'pose_rate': float(cfg.get('pose_rate', pose_rate)),
+                'open_loop': bool(v.get('open_loop', False)), 'label': f'{tag}-v{i}'}
+        if trial is not None:
+            spec['trial'] = trial
+        out.append(spec)
+    return out
+
+
 def write_controller_yaml(path: Path, params: Mapping[str, Any]) -> Path:
     """Write controller parameters in the ``/shape_controller: ros__parameters:`` form.
 

@@ -28,8 +28,8 @@ from typing import Any, Dict, List, Mapping, Sequence
 
 import numpy as np
 
-from shape_compliance.experiments.common import (build, controller_dict, pyplot,
-                                                 quiet_stdout, save_figure, Trace)
+from shape_compliance.experiments.common import (build, pyplot, quiet_stdout, save_figure,
+                                                 scenario_specs, Trace)
 
 
 def specs(cfg: Mapping[str, Any], seed: int, trials: int) -> List[Dict[str, Any]]:
@@ -43,18 +43,7 @@ def specs(cfg: Mapping[str, Any], seed: int, trials: int) -> List[Dict[str, Any]
         the same run (the bridge node's ``scenario`` and ``seed``): fast mode writes them
         next to the trace, so a run can be repeated through the nodes.
     """
-    out = []
-    for i, v in enumerate(cfg['variants']):
-        params = controller_dict(cfg['controller'], v.get('overrides') or {})
-        out.append({'name': 'fig6', 'variant': v['label'], 'controller': params,
-                    'controller_name': cfg['controller'], 'sim': 'scenario',
-                    'scenario': cfg['scenario'], 'seed': int(seed),
-                    'bridge': {'scenario': cfg['scenario'], 'seed': int(seed)},
-                    'duration': float(cfg['duration']),
-                    'control_rate': float(cfg.get('control_rate', 200.0)),
-                    'pose_rate': float(cfg.get('pose_rate', 50.0)),
-                    'open_loop': bool(v.get('open_loop', False)), 'label': f'fig6-v{i}'})
-    return out
+    return scenario_specs('fig6', cfg, seed)
 
 
 def clearance(positions: np.ndarray, obstacles: Sequence[Any], radius: float) -> np.ndarray:

@@ -21,7 +21,7 @@ from typing import Any, Dict, List, Mapping
 
 import numpy as np
 
-from shape_compliance.experiments.common import (controller_dict, pyplot, save_figure, Trace)
+from shape_compliance.experiments.common import pyplot, save_figure, scenario_specs, Trace
 
 
 def specs(cfg: Mapping[str, Any], seed: int, trials: int) -> List[Dict[str, Any]]:
@@ -33,20 +33,8 @@ def specs(cfg: Mapping[str, Any], seed: int, trials: int) -> List[Dict[str, Any]
     :return: one run spec per (trial, variant); ``bridge``: the bridge node's parameters
         for the same run (``scenario``, ``seed``), as in :func:`fig6.specs`.
     """
-    out = []
-    for trial in range(int(trials)):
-        for i, v in enumerate(cfg['variants']):
-            params = controller_dict(cfg['controller'], v.get('overrides') or {})
-            out.append({'name': 'fig7', 'variant': v['label'], 'trial': trial,
-                        'controller': params, 'controller_name': cfg['controller'],
-                        'sim': 'scenario', 'scenario': cfg['scenario'],
-                        'seed': int(seed) + trial, 'duration': float(cfg['duration']),
-                        'bridge': {'scenario': cfg['scenario'], 'seed': int(seed) + trial},
-                        'control_rate': float(cfg.get('control_rate', 200.0)),
-                        'pose_rate': float(cfg.get('pose_rate', 20.0)),
-                        'open_loop': bool(v.get('open_loop', False)),
-                        'label': f'fig7-t{trial}-v{i}'})
-    return out
+    return [spec for trial in range(int(trials))
+            for spec in scenario_specs('fig7', cfg, int(seed) + trial, 20.0, trial)]
 
 
 def heading(positions: np.ndarray) -> np.ndarray:

@@ -22,7 +22,7 @@ from typing import Any, Dict, List, Mapping
 
 import numpy as np
 
-from shape_compliance.experiments.common import (controller_dict, pyplot, save_figure, Trace)
+from shape_compliance.experiments.common import pyplot, save_figure, scenario_specs, Trace
 
 
 def roll_pitch(quaternions: np.ndarray) -> np.ndarray:
@@ -46,17 +46,7 @@ def specs(cfg: Mapping[str, Any], seed: int, trials: int) -> List[Dict[str, Any]
     :param trials: ignored.
     :return: one run spec per variant.
     """
-    out = []
-    for i, v in enumerate(cfg['variants']):
-        params = controller_dict(cfg['controller'], v.get('overrides') or {})
-        out.append({'name': 'fig9', 'variant': v['label'], 'controller': params,
-                    'controller_name': cfg['controller'], 'sim': 'scenario',
-                    'scenario': cfg['scenario'], 'seed': int(seed),
-                    'bridge': {'scenario': cfg['scenario'], 'seed': int(seed)},
-                    'duration': float(cfg['duration']),
-                    'control_rate': float(cfg['control_rate']), 'pose_rate': 100.0,
-                    'open_loop': bool(v.get('open_loop', False)), 'label': f'fig9-v{i}'})
-    return out
+    return scenario_specs('fig9', cfg, seed, pose_rate=100.0)
 
 
 def calibration_spec(cfg: Mapping[str, Any], seed: int) -> Dict[str, Any]:
