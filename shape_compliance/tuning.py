@@ -37,6 +37,8 @@ class TuningRamp:
         self.elapsed = 0.0
         self._from = (controller.dynamics, controller.forcing, controller.limits)
         self._to = (target.dynamics, target.forcing, target.limits)
+        # The adaptation of sigma_0 converts force with the stiffness: it follows the new one.
+        self._adaptation = getattr(target, 'adaptation', None)
         # Goal ramp rates bound a motion already; they take effect at once.
         controller.gait.rates = target.gait.rates
 
@@ -57,6 +59,9 @@ class TuningRamp:
         (dyn0, force0, lim0), (dyn1, force1, lim1) = self._from, self._to
         if alpha >= 1.0:
             ctl.dynamics, ctl.forcing, ctl.limits = dyn1, force1, lim1
+            adaptation = getattr(ctl, 'adaptation', None)
+            if adaptation is not None and self._adaptation is not None:
+                adaptation.compliance = self._adaptation.compliance.copy()
             return True
         g0, g1 = dyn0.gains, dyn1.gains
         ctl.dynamics = type(dyn1)(ShapeGains(_mix(g0.mass, g1.mass, alpha),

@@ -227,3 +227,22 @@ def test_adaptation_from_parameters():
         with pytest.raises(ConfigError) as err:
             build_controller(dict(cfg, **bad))
         assert err.value.parameter == key
+
+
+def test_live_stiffness_change_reaches_the_adaptation():
+    from shape_compliance.tuning import TuningRamp
+    cfg = {'shape_family': 'windows', 'window_centers': [math.pi / 3, math.pi, 5 * math.pi / 3],
+           'amplitude': 1.0, 'mass': [1.0], 'damping': [6.3], 'stiffness': [10.0],
+           'adaptation_time_constant': 20.0}
+    ctl = build_controller(cfg)
+    effort = _constant_effort(8)
+    for _ in range(100):
+        ctl.step(0.005, effort)
+    delta = ctl.adaptation.delta.copy()
+    ramp = TuningRamp(ctl, build_controller(dict(cfg, stiffness=[20.0])), 0.1)
+    assert np.allclose(ctl.adaptation.compliance, 0.1)
+    while not ramp.step(0.005):
+        pass
+    # K^-1 F now uses the new stiffness; what was adapted so far is kept.
+    assert np.allclose(ctl.adaptation.compliance, 1.0 / 20.0)
+    assert np.allclose(ctl.adaptation.delta, delta)
