@@ -121,11 +121,21 @@ def test_controller_restart_mid_run_bridge_holds_position(run):
     # Without commands the SEA motors hold the last one (less the springs' deflection).
     assert np.max(np.abs(held[-1] - last)) < 0.15
     n_commands = len(run.probe.commands)
+    seen = {}
+
+    def commands_again():
+        # The posture the new controller starts from: the joint state just before its first
+        # command (the body keeps settling on its springs while the process starts).
+        if len(run.probe.commands) > n_commands and 'states' not in seen:
+            seen['states'] = len(run.joint_states)
+        return len(run.probe.commands) > n_commands + 5
+
     run.start_controller()
-    assert run.probe.wait_for(lambda: len(run.probe.commands) > n_commands + 5, 20.0)
+    assert run.probe.wait_for(commands_again, 20.0)
     first = np.array(run.probe.commands[n_commands].position)
+    measured = np.array(run.joint_states[seen['states'] - 1].position)
     # The new controller starts from the measured posture: no jump.
-    assert np.max(np.abs(first - held[-1])) < 6.0 * 0.005 * 2 + 0.02
+    assert np.max(np.abs(first - measured)) < 6.0 * 0.005 * 2 + 0.02
     run.spin(1.0)
     run.normal_after()
 
