@@ -8,16 +8,18 @@
   tail: :func:`wave_cycles`, :func:`cycles_per_metre`.
 """
 
+from fractions import Fraction
 import math
 from typing import Iterable, Sequence
 
 import numpy as np
 
-HULL_EPS = 1e-12
 
-
-def _cross(o: np.ndarray, a: np.ndarray, b: np.ndarray) -> float:
-    return float((a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0]))
+def _cross(o: np.ndarray, a: np.ndarray, b: np.ndarray) -> Fraction:
+    # Exact: in floating point, nearly collinear (or tiny) coordinates can round the
+    # orientation to zero and drop a true hull vertex.
+    ox, oy, ax, ay, bx, by = (Fraction(float(v)) for v in (o[0], o[1], a[0], a[1], b[0], b[1]))
+    return (ax - ox) * (by - oy) - (ay - oy) * (bx - ox)
 
 
 def convex_hull(points2d: Iterable[Sequence[float]]) -> np.ndarray:
@@ -65,14 +67,18 @@ def points_in_hull(points: np.ndarray, hull: np.ndarray, tol: float = 1e-9) -> n
         a, b = h[0], h[-1]
         ab = b - a
         denom = float(ab @ ab)
-        t = np.zeros(len(p)) if denom < HULL_EPS else np.clip((p - a) @ ab / denom, 0.0, 1.0)
+        # Any non-zero length will do: a shorter segment than tol is within tol anyway.
+        t = np.zeros(len(p)) if denom == 0.0 else np.clip((p - a) @ ab / denom, 0.0, 1.0)
         foot = a + t[:, None] * ab
         return np.linalg.norm(p - foot, axis=1) <= tol
     edges = np.roll(h, -1, axis=0) - h
     rel = p[:, None, :] - h[None, :, :]
     cross = edges[None, :, 0] * rel[:, :, 1] - edges[None, :, 1] * rel[:, :, 0]
-    # cross / |edge| is the signed distance to each edge's line, positive inside.
-    dist = cross / np.linalg.norm(edges, axis=1)[None, :]
+    # cross / |edge| is the signed distance to each edge's line, positive inside. hypot, not
+    # norm: the square of a 1e-200 m edge underflows to 0.
+    length = np.hypot(edges[:, 0], edges[:, 1])
+    proper = length > 0.0
+    dist = cross[:, proper] / length[None, proper]
     return np.all(dist >= -tol, axis=1)
 
 
