@@ -48,6 +48,10 @@ def test_watchdog_trips_and_recovers(ros_env, tmp_path, action):
                                   lambda: pub.publish(load(2.0))), group.log('controller')
             pushed = amplitude(probe.states[-1])
             assert pushed < 0.75
+            # A stall of this test's own publishing loop on a loaded machine may already have
+            # tripped it: count the trips of the outage below from here.
+            assert probe.wait_for(lambda: probe.diagnostics, 5.0, lambda: pub.publish(load(2.0)))
+            before = int(diagnostic_values(probe.diagnostics[-1])['watchdog_trips'])
             # Feedback stops: after 10 periods (50 ms) the watchdog trips.
             count = len(probe.states)
             probe.spin(1.5)
@@ -68,7 +72,7 @@ def test_watchdog_trips_and_recovers(ros_env, tmp_path, action):
             assert amplitude(fresh[-1]) < 0.75
             assert diagnostic_values(probe.diagnostics[-1])['watchdog'] == 'ok'
             trips = int(diagnostic_values(probe.diagnostics[-1])['watchdog_trips'])
-            assert trips == 1
+            assert trips == before + 1
             assert 'watchdog: joint states are back' in group.log('controller')
         finally:
             probe.close()
