@@ -40,7 +40,9 @@ def call(probe, client, request, timeout=10.0):
 @pytest.mark.parametrize('action', ['nominal', 'hold'])
 def test_watchdog_trips_and_recovers(ros_env, tmp_path, action):
     with ProcessGroup(ros_env, tmp_path) as group:
-        start(group, '-p', f'watchdog_action:={action}', '-p', 'feedback_timeout_periods:=10')
+        # 40 periods (200 ms): a stall of this test's own publishing loop on a loaded 2-core
+        # machine must not count as an outage (at 10 periods it did, once in three CI runs).
+        start(group, '-p', f'watchdog_action:={action}', '-p', 'feedback_timeout_periods:=40')
         probe = Probe()
         try:
             pub = probe.joints
@@ -48,13 +50,11 @@ def test_watchdog_trips_and_recovers(ros_env, tmp_path, action):
                                   lambda: pub.publish(load(2.0))), group.log('controller')
             pushed = amplitude(probe.states[-1])
             assert pushed < 0.75
-            # A stall of this test's own publishing loop on a loaded machine may already have
-            # tripped it: count the trips of the outage below from here.
             assert probe.wait_for(lambda: probe.diagnostics, 5.0, lambda: pub.publish(load(2.0)))
             before = int(diagnostic_values(probe.diagnostics[-1])['watchdog_trips'])
-            # Feedback stops: after 10 periods (50 ms) the watchdog trips.
+            # Feedback stops: after 40 periods (200 ms) the watchdog trips.
             count = len(probe.states)
-            probe.spin(1.5)
+            probe.spin(2.0)
             stale = [s for s in probe.states[count:] if s.feedback_stale]
             if action == 'nominal':
                 assert stale, 'watchdog did not trip'
