@@ -38,14 +38,10 @@ def calibrated_controller(name: str, cfg: Mapping[str, Any]) -> dict:
     :return: the keys, ``friction_offset`` set where the controller takes a force.
     """
     params = controller_dict(name)
-    if params.get('shape_family') == 'cpg' or len(params.get('friction_offset', [])):
+    if not fig10.needs_offset(params, cfg):
         return params
-    entry = {'label': name, 'config': name}
-    trace = run_fast(fig10.calibration_spec(entry, params, cfg))
-    omega = float(params.get('temporal_frequency', 1.0))
-    skip = int(cfg.get('calibration', {}).get('skip_periods', 1))
-    return dict(params, friction_offset=[
-        float(v) for v in fig10.offset_from_trace(trace, omega, skip)])
+    trace = run_fast(fig10.calibration_spec({'label': name, 'config': name}, params, cfg))
+    return dict(params, friction_offset=fig10.offset_from_trace(trace, params, cfg))
 
 
 def bad_commands(bag: Path, limit: float) -> int:

@@ -247,23 +247,26 @@ def calibration_spec(entry: Mapping[str, Any], params: Mapping[str, Any],
             'label': f"{entry['config']}-calibration"}
 
 
-def offset_from_trace(trace: Trace, omega: float, skip_periods: int) -> np.ndarray:
-    """F_offset: mean measured shape force over the whole periods after `skip_periods`.
+def offset_from_trace(trace: Trace, params: Mapping[str, Any],
+                      cfg: Mapping[str, Any]) -> List[float]:
+    """F_offset: mean measured shape force over whole wave periods of a calibration run.
 
-    :param trace: the calibration run.
-    :param omega: temporal frequency [rad/s].
-    :param skip_periods: periods left out at the start (transient from rest).
+    The first ``calibration.skip_periods`` periods (the transient from rest) are left out.
+
+    :param trace: the calibration run (:func:`calibration_spec`).
+    :param params: the controller's factory keys (temporal_frequency).
+    :param cfg: the experiment config (calibration: skip_periods).
     :return: one value per shape parameter.
     """
     from shape_compliance.forcing import OffsetEstimator
-    period = 2.0 * math.pi / omega
-    start = skip_periods * period
+    period = 2.0 * math.pi / float(params.get('temporal_frequency', 1.0))
+    start = int(cfg.get('calibration', {}).get('skip_periods', 1)) * period
     whole = math.floor((trace.t[-1] + 1e-9 - start) / period)
     keep = (trace.t >= start) & (trace.t < start + whole * period)
     estimator = OffsetEstimator(trace.external.shape[1])
     for row in trace.external[keep]:
         estimator.add(row)
-    return estimator.offset
+    return [float(v) for v in estimator.offset]
 
 
 # ------------------------------------------------------------------------------ the run
@@ -286,16 +289,13 @@ def run(cfg: Dict[str, Any], seed: int, trials: int, execute, out: Path, mode: s
                                            float(cfg.get('compliance_scale', 1.0)))
             for e in entries}
     offsets: Dict[str, List[float]] = {}
-    to_calibrate = [e for e in entries if _needs_offset(base[e['config']], cfg)]
+    to_calibrate = [e for e in entries if needs_offset(base[e['config']], cfg)]
     if to_calibrate:
         cal_exec = type(execute)('fast', execute.jobs, execute.run_root, execute.label)
         cal_runs = cal_exec([calibration_spec(e, base[e['config']], cfg) for e in to_calibrate],
                             'F_offset calibration')
-        skip = int(cfg.get('calibration', {}).get('skip_periods', 1))
         for spec, trace in cal_runs:
-            omega = float(spec['controller'].get('temporal_frequency', 1.0))
-            offsets[spec['controller_name']] = \
-                [float(v) for v in offset_from_trace(trace, omega, skip)]
+            offsets[spec['controller_name']] = offset_from_trace(trace, spec['controller'], cfg)
         execute.failures.extend(cal_exec.failures)
     from shape_compliance.factory import build_controller
     shapes = [build_controller(p).nominal_command().tolist() for p in base.values()]
@@ -330,7 +330,13 @@ def scaled_compliance(params: Dict[str, Any], scale: float) -> Dict[str, Any]:
     return out
 
 
-def _needs_offset(params: Mapping[str, Any], cfg: Mapping[str, Any]) -> bool:
+def needs_offset(params: Mapping[str, Any], cfg: Mapping[str, Any]) -> bool:
+    """Whether a controller's F_offset is to be calibrated (it takes a force and has none).
+
+    :param params: the controller's factory keys.
+    :param cfg: the experiment config (calibrate_offset).
+    :return: True to calibrate.
+    """
     if not cfg.get('calibrate_offset', True) or params.get('shape_family') == 'cpg':
         return False
     return not len(params.get('friction_offset', []))
