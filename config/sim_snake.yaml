@@ -12,6 +12,7 @@
     duration: 0.0               # s simulated, then exit 0; 0 = run forever (or the scenario's)
     stop_when_out_of_pegs: false  # end when the front half has left the pegs' hull (Fig. 10)
     wait_for_subscribers: 0     # publish nothing until /joint_states has this many subscribers
+    wait_for_topics: ''         # with it, also wait for a subscriber on each of these topics
     gui: false
     seed: -1                    # every random draw; -1 = the scenario's seed, else 0
     gravity: 9.81               # m/s^2

@@ -110,6 +110,10 @@ TOP_PARAMETERS: Dict[str, Tuple[Any, str, Optional[Tuple[float, float]]]] = {
     'wait_for_subscribers': (0, 'Publish nothing until /joint_states has this many '
                              'subscribers (e.g. 2: controller and recorder), so that a '
                              'recorded run starts at its first tick', (0, 100)),
+    'wait_for_topics': ('', 'With wait_for_subscribers: also wait until each of these topics '
+                        '(space-separated, e.g. "/sim/body_poses /clock") has a subscriber, '
+                        'for a recorder that finds the bridge\'s other topics after it starts',
+                        None),
     'gui': (False, 'Open the PyBullet GUI', None),
     'seed': (-1, 'Seed of every random draw (sensor noise, faults, random terrain); -1: the '
              "scenario's seed, or 0", (-1, 2 ** 31 - 1)),
@@ -281,6 +285,7 @@ class SimBridgeNode(Node):
         else:
             self.create_timer(LOCKSTEP_IDLE_PERIOD, self._on_lockstep_timer, clock=steady)
         self._wait_for = p['wait_for_subscribers']
+        self._wait_topics = p['wait_for_topics'].split()
         self._pose_msg: Optional[PoseArray] = None
         # Wall-clock span of the run, for the summary's real-time factor.
         self._run_started: Optional[float] = None
@@ -486,7 +491,8 @@ class SimBridgeNode(Node):
 
     # ----------------------------------------------------------------------------- pacing
     def _start_clock(self) -> None:
-        if self._wait_for and self._js_pub.get_subscription_count() < self._wait_for:
+        if self._wait_for and (self._js_pub.get_subscription_count() < self._wait_for or any(
+                self.count_subscribers(topic) == 0 for topic in self._wait_topics)):
             return
         self._wait_for = 0
         self._wall0 = self._run_started = time.monotonic()

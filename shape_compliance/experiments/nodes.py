@@ -23,6 +23,9 @@ SHAPE_STATE = '/shape_controller/shape_state'
 BODY_POSES = '/sim/body_poses'
 TOPICS = ['/joint_states', '/clock', SHAPE_STATE, '/shape_controller/joint_commands',
           BODY_POSES, '/sim/external_force']
+#: The bridge's recorded topics besides /joint_states: the recorder finds them only once the
+#: bridge runs, so the bridge waits for their subscriptions before its first tick.
+BRIDGE_TOPICS = ' '.join(['/clock', BODY_POSES, '/sim/external_force'])
 
 
 @dataclass
@@ -89,7 +92,8 @@ def run_nodes(controller_yaml: Path, bridge_params: Mapping[str, Any], out: Path
         wait_for(lambda: all(line in group.log('recorder') for line in lines), 30)
         group.start('sim_bridge', [executable('sim_bridge'), '--ros-args',
                                    '--params-file', str(bridge_yaml),
-                                   '-p', 'wait_for_subscribers:=2'])
+                                   '-p', 'wait_for_subscribers:=2',
+                                   '-p', f'wait_for_topics:={BRIDGE_TOPICS}'])
         limit = timeout if timeout is not None else max(120.0, 20.0 * duration)
         code = group.wait('sim_bridge', timeout=limit)
         codes: Dict[str, Optional[int]] = dict(group.stop(['controller', 'recorder']))
