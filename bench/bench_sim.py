@@ -1,8 +1,10 @@
 """Physics steps per second and real-time factor of the bare simulator loop at 1 kHz.
 
-Three cases: the snake at rest on the ground, a travelling serpenoid (command every 5 ms, as
-a 200 Hz controller would), and the same with 'flatten' pushes on, which read body poses
-every step. Prints one line per case; ``--seconds`` sets the simulated time of each.
+Cases: the snake at rest on the ground, a travelling serpenoid (command every 5 ms, as a
+200 Hz controller would) under each module firmware (``strategy3``, the snake's default,
+``strategy4`` and the first model's ``motor_servo``, the baseline of the ratio), and the
+serpenoid with 'flatten' pushes on, which read body poses every step. Prints one line per
+case; ``--seconds`` sets the simulated time of each.
 """
 
 import argparse
@@ -10,6 +12,7 @@ import time
 
 import numpy as np
 
+from sim_bridge.sea import SEAParams
 from sim_bridge.simulator import Push, SimConfig, SnakeSimulator
 
 
@@ -39,12 +42,20 @@ def main() -> None:
     pushes = [Push(links=[3, 4, 5], start=0.0, end=1e9, force=1.0),
               Push(links=[9, 10, 11], start=0.0, end=1e9, force=1.0)]
     cases = [('rest', SimConfig(), False),
-             ('serpenoid', SimConfig(), True),
+             ('serpenoid motor_servo', SimConfig(sea=SEAParams(control_strategy='motor_servo')),
+              True),
+             ('serpenoid strategy3', SimConfig(), True),
+             ('serpenoid strategy4', SimConfig(sea=SEAParams(control_strategy='strategy4')),
+              True),
              ('serpenoid + pushes', SimConfig(pushes=pushes), True)]
+    baseline = None
     for name, cfg, wave in cases:
         rate = run(cfg, args.seconds, wave)
-        print(f'{name:20s} {rate:8.0f} physics steps/s   real-time factor '
-              f'{rate / cfg.physics_rate:5.2f} at {cfg.physics_rate:g} Hz')
+        if name == 'serpenoid motor_servo':
+            baseline = rate
+        ratio = f'   {rate / baseline:5.2f} x motor_servo' if baseline and wave else ''
+        print(f'{name:22s} {rate:8.0f} physics steps/s   real-time factor '
+              f'{rate / cfg.physics_rate:5.2f} at {cfg.physics_rate:g} Hz{ratio}')
 
 
 if __name__ == '__main__':

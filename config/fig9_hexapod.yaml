@@ -21,14 +21,11 @@
     stiffness: [10.0]
     # Anti-compliance, F = F_g - J^T tau_ext (Section V).
     compliance_sign: -1.0
-    # F_g = J^T tau_g at the nominal stance (gravity_feedforward_from_stance), per leg: a 6 kg
-    # robot on six toes (9.8 N each), femur 0.10 m, tibia 0.15 m hanging vertically under the
-    # knee at amplitude 0.6 rad (sim_bridge/hexapod.py). The toe load has a lever of
-    # 0.10 cos 0.6 = 0.083 m on pitch 1 and none on pitch 2 (-0.81 along beta); the femur's and
-    # tibia's own weight (0.2 kg each, +0.24) and the ground's inward push on the splayed toes
-    # (~1.6 N, +0.09) take part of it back: F_g = -0.48 (the simulated flat stance measures
-    # -0.49, test_shapes_hexapod.py). Recompute from a stance sample on the robot.
-    gravity_feedforward: [-0.49, -0.49, -0.49, -0.49, -0.49, -0.49]
+    # F_g = J^T tau_g at the nominal stance (gravity_feedforward_from_stance), per leg: the
+    # 9.0 kg Snake Monster on six toes (14.7 N each), femur 0.127 m, the tibia 0.074 m out and
+    # 0.185 m down at amplitude 0.6 rad (sim_bridge/hexapod.py); the simulated flat stance
+    # measures -0.62 (test_shapes_hexapod.py). Recompute from a stance sample on the robot.
+    gravity_feedforward: [-0.62, -0.62, -0.62, -0.62, -0.62, -0.62]
     # Nominal leg amplitude 0.6 rad: pitch 1 at -0.6 rad (down), pitch 2 at +0.6 rad.
     amplitude: 0.6
     temporal_frequency: 0.0

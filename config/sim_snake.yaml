@@ -28,14 +28,32 @@
     pegs: '[]'                  # "[{x: -0.3, y: 0.1, radius: 0.02}, [-0.6, -0.1, 0.02]]"
     peg_friction: 1.0
     solver_iterations: 50
-    sea:                        # series-elastic module (estimates, see sim_bridge/sea.py)
-      stiffness: 8.0            # N m/rad, natural-rubber torsional spring
-      damping: 0.05             # N m s/rad, on the deflection rate
-      torque_limit: 7.0         # N m, the motor stalls there
-      motor_gain: 60.0          # 1/s, motor position loop
-      motor_max_velocity: 3.0   # rad/s
+    sea:                        # series-elastic modules (sources: README, the simulator)
+      control_strategy: ''      # '' = the robot's: strategy3 (snake) | strategy4 | motor_servo
+      stiffness: 10.0           # N m/rad, rubber spring (lab logs: median 10.1)
+      stiffnesses: []           # N m/rad per module, head first; [] = stiffness for all
+      stiffness_spread: false   # true: seeded per-module draw with the logged spread
+      damping: 0.05             # N m s/rad, on the deflection rate (estimate)
+      hysteresis_torque: 0.0    # N m, half-height of the rubber's loop; 0 = off
+      hysteresis_deflection: 0.02  # rad, over which the hysteresis builds up
+      torque_limit: 7.0         # N m, peak torque (also the stall torque at full PWM)
+      no_load_speed: 3.4557519189487724  # rad/s, 33 rpm
+      motor_inertia: 0.0005     # kg m^2 at the output (estimate)
+      strategy3_kp: 5.0         # PWM/rad (SEA snake)
+      strategy3_ki: 2.0         # PWM/(rad s), 0.002 per 1 kHz sample
+      strategy3_kd: 1.0         # PWM s/rad (estimate: the smallest round value that is stable)
+      strategy3_i_clamp: 0.5    # PWM
+      strategy4_kp: 10.0        # N m/rad (Snake Monster)
+      strategy4_kd: 0.03        # N m s/rad, 30 per 1 kHz sample
+      strategy4_max_effort: 12.0  # N m
+      torque_kp: 0.2            # PWM/(N m)
+      torque_kd: 0.025          # PWM s/(N m), 25 per 1 kHz sample
+      torque_ff: 0.15           # PWM/(N m)
+      torque_lowpass: 0.0035    # s, output low-pass gain 0.25 per 1 kHz sample
+      motor_gain: 60.0          # 1/s, motor_servo only
+      motor_max_velocity: 3.0   # rad/s, motor_servo only
       joint_limit: 1.5707963267948966  # rad, commands clipped
-      effort_noise_std: 0.0     # N m, fault: Gaussian noise on the reported effort
+      effort_noise_std: 0.001   # N m, sensor noise (logs: scatter <= 0.004 between samples)
       effort_bias: 0.0          # N m
       effort_spike_probability: 0.0  # fault: per joint and tick
       effort_spike_magnitude: 0.0    # N m, random sign

@@ -130,12 +130,43 @@ TOP_PARAMETERS: Dict[str, Tuple[Any, str, Optional[Tuple[float, float]]]] = {
     'solver_iterations': (50, 'PyBullet solver iterations', (1, 1000)),
 }
 
+# sea.control_strategy's default: whatever the robot's modules run.
+ROBOT_DEFAULT = ''
+
 SEA_DOC = {
+    'control_strategy': ("Module firmware: 'strategy3' (position PID on the output into the "
+                         "PWM), 'strategy4' (position PID into a torque loop), 'motor_servo' "
+                         "(motor angle servoed, the first model); empty: the robot's default "
+                         '(snake strategy3, hexapod strategy4)', None),
     'stiffness': ('Spring stiffness k [N m/rad]', (0.01, 1e4)),
+    'stiffnesses': ('Per-module stiffnesses [N m/rad], one per joint, head first; empty: '
+                    'stiffness (or its spread) for all', None),
+    'stiffness_spread': ("Draw each module's stiffness (seeded) with the spread of the lab's "
+                         'logs around stiffness', None),
     'damping': ('Damping on the spring deflection rate [N m s/rad]', (0.0, 100.0)),
-    'torque_limit': ('|Spring torque| limit, the motor stalls there [N m]', (0.01, 1e3)),
-    'motor_gain': ('Motor position-loop gain [1/s] (gain / physics_rate < 1)', (0.1, 1e4)),
-    'motor_max_velocity': ('Motor speed limit [rad/s]', (0.01, 1e3)),
+    'hysteresis_torque': ("Half-height of the rubber's hysteresis loop [N m]; 0: off",
+                          (0.0, 100.0)),
+    'hysteresis_deflection': ('Deflection over which the hysteresis builds up [rad]',
+                              (1e-6, 1.0)),
+    'torque_limit': ('Peak motor torque, also the stall torque at full PWM [N m]',
+                     (0.01, 1e3)),
+    'no_load_speed': ('Output speed at full PWM without load [rad/s]', (0.01, 1e3)),
+    'motor_inertia': ('Rotor and gear inertia at the output [kg m^2]', (1e-9, 10.0)),
+    'strategy3_kp': ('strategy3 position gain [PWM/rad]', (0.0, 1e4)),
+    'strategy3_ki': ('strategy3 integral gain [PWM/(rad s)]', (0.0, 1e4)),
+    'strategy3_kd': ('strategy3 derivative gain [PWM s/rad]', (0.0, 1e4)),
+    'strategy3_i_clamp': ('strategy3 bound of the integral term [PWM]', (0.0, 1.0)),
+    'strategy4_kp': ('strategy4 position gain, the virtual stiffness [N m/rad]', (0.0, 1e4)),
+    'strategy4_kd': ('strategy4 derivative gain [N m s/rad]', (0.0, 1e4)),
+    'strategy4_max_effort': ('strategy4 bound of the effort target [N m]', (0.01, 1e3)),
+    'torque_kp': ('strategy4 torque-loop gain [PWM/(N m)]', (0.0, 1e4)),
+    'torque_kd': ('strategy4 torque-loop derivative gain [PWM s/(N m)]', (0.0, 1e4)),
+    'torque_ff': ('strategy4 effort feed-forward [PWM/(N m)]', (0.0, 1e4)),
+    'torque_lowpass': ("strategy4 time constant of the torque loop's output filter [s]",
+                       (0.0, 10.0)),
+    'motor_gain': ('motor_servo: motor position-loop gain [1/s] (gain / physics_rate < 1)',
+                   (0.1, 1e4)),
+    'motor_max_velocity': ('motor_servo: motor speed limit [rad/s]', (0.01, 1e3)),
     'joint_limit': ('Commands are clipped to +-joint_limit [rad]', (0.01, 3.15)),
     'effort_noise_std': ('Fault: Gaussian noise on the reported effort [N m]', (0.0, 100.0)),
     'effort_bias': ('Offset on the reported effort [N m]', (-100.0, 100.0)),
@@ -174,7 +205,9 @@ Simulator = Union[SnakeSimulator, HexapodSimulator]
 
 def _descriptor(text: str, default: Any, bounds) -> ParameterDescriptor:
     # Everything is read at start-up only, so changing it later would silently do nothing.
-    desc = ParameterDescriptor(description=text, read_only=True)
+    # An empty list has no element type to declare: let the parameter file give doubles.
+    desc = ParameterDescriptor(description=text, read_only=True,
+                               dynamic_typing=isinstance(default, list) and not default)
     if bounds is None or isinstance(default, bool):
         return desc
     if isinstance(default, int):
@@ -183,6 +216,11 @@ def _descriptor(text: str, default: Any, bounds) -> ParameterDescriptor:
         desc.floating_point_range = [FloatingPointRange(from_value=float(bounds[0]),
                                                         to_value=float(bounds[1]))]
     return desc
+
+
+def _plain(value: Any) -> Any:
+    """A parameter value as ROS gives it: tuples (and ROS arrays) as lists."""
+    return value if isinstance(value, (str, bool, int, float)) else list(value)
 
 
 def _joint_names(cfg: Union[SimConfig, HexapodConfig]) -> List[str]:
@@ -313,10 +351,13 @@ class SimBridgeNode(Node):
                 if f.name not in doc:
                     continue
                 text, bounds = doc[f.name]
-                default = getattr(defaults, f.name)
+                default = ROBOT_DEFAULT if f.name == 'control_strategy' else \
+                    _plain(getattr(defaults, f.name))
                 name = f'{prefix}.{f.name}'
                 self.declare_parameter(name, default, _descriptor(text, default, bounds))
-                values[name] = self.get_parameter(name).value
+                value = self.get_parameter(name).value
+                # An empty array comes back unset.
+                values[name] = default if value is None else value
         for field_name, (default, text, bounds) in FAULT_PARAMETERS.items():
             name = f'fault.{field_name}'
             self.declare_parameter(name, default, _descriptor(text, default, bounds))
@@ -331,7 +372,7 @@ class SimBridgeNode(Node):
         for key, value in p.items():
             if key.startswith(prefix + '.'):
                 name = key.split('.', 1)[1]
-                if value != getattr(defaults, name):
+                if _plain(value) not in (_plain(getattr(defaults, name)), ROBOT_DEFAULT):
                     out[name] = value
         return out
 
@@ -398,7 +439,7 @@ class SimBridgeNode(Node):
     def _sim_config(self, p: Dict[str, Any]) -> SimConfig:
         data: Dict[str, Any] = {'sea': {}, 'snake': {}}
         for key, value in p.items():
-            if key.startswith(('sea.', 'snake.')):
+            if key.startswith(('sea.', 'snake.')) and value != ROBOT_DEFAULT:
                 prefix, field_name = key.split('.', 1)
                 data[prefix][field_name] = value
         for key in ('pushes', 'pegs'):

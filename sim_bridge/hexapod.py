@@ -12,8 +12,8 @@ front, 3-4 middle, 5-6 rear::
 
 Each leg, in its own frame (x out of the body, z up, y = z × x): the proximal joint yaws
 about z at the hip, a coxa module (``coxa_length``) carries pitch joint 1, a femur
-(``femur_length``) carries pitch joint 2, and the tibia is mounted at a right angle, pointing
-straight down at zero angle, ``tibia_length`` from pitch joint 2 to the centre of a
+(``femur_length``) carries pitch joint 2, and the tibia reaches ``tibia_offset`` further out
+and then, at a right angle, ``tibia_length`` straight down (at zero angle) to the centre of a
 spherical foot. Pitch angles are positive counter-clockwise in the leg's x-z plane (they lift
 the toe), the convention of :mod:`shape_compliance.shapes.hexapod`; the joint axis is −y. So
 the nominal stance of Fig. 9, pitch 1 = −A and pitch 2 = +A (beta = (−1, +1)), turns the femur
@@ -22,9 +22,14 @@ down by A and leaves the tibia vertical under the knee.
 Bodies (for poses and pushes): 0 = the body, then per leg coxa, femur, tibia:
 body 1 + 3 (leg − 1) + j for joint j = 0 (yaw), 1, 2; PyBullet link index = body − 1.
 
-The SEA modules are the snake's (:class:`sim_bridge.sea.SeriesElasticActuators`, same
-parameters). The platform of Fig. 9 is a box under the left feet whose top rises on a
-kinematic schedule (:class:`Platform`).
+Geometry and masses are the Snake Monster's (KDC_Project ``SMPhysicalParameters.m``):
+chassis 2.37 kg with the six hip modules on it, hips 0.093 m to the side and 0.097 m apart
+fore and aft, 0.064 m from the hip joint to pitch joint 1 and 0.127 m to pitch joint 2, the
+tibia 0.074 m out and 0.185 m down; per leg 0.205 kg (hip module), 0.205 (coxa: the second
+module), 0.09 + 0.205 (femur link and knee module), 0.20 + 0.20 (tibia and foot), 9.0 kg in
+all. The SEA modules are the snake's (:class:`sim_bridge.sea.SeriesElasticActuators`), with
+the Snake Monster's firmware loop, ``strategy4``, by default. The platform of Fig. 9 is a box
+under the left feet whose top rises on a kinematic schedule (:class:`Platform`).
 """
 
 from dataclasses import dataclass, field, replace
@@ -46,40 +51,48 @@ LEFT_LEGS = (0, 2, 4)  # 0-based: legs 1, 3, 5
 # Fore-aft position of each leg's hip: +1 front, 0 middle, -1 rear.
 LEG_ROW = (1, 1, 0, 0, -1, -1)
 FOOT_CLEARANCE = 1e-3  # m between the lowest foot and its support at reset
+# The Snake Monster's modules ran the cascaded position-torque loop (setGainsSM.m).
+HEXAPOD_SEA = SEAParams(control_strategy='strategy4')
 
 
 @dataclass(frozen=True)
 class HexapodParams:
-    """Geometry, masses and contact of the hexapod (estimates for the SEA hexapod, ~6 kg).
+    """Geometry, masses and contact of the hexapod (the Snake Monster, 9.0 kg).
 
     :param body_length: body box along x [m].
     :param body_width: body box along y [m]; the hips sit on its long sides.
     :param body_height: body box along z [m].
-    :param body_mass: body mass with electronics and battery [kg].
+    :param body_mass: chassis with electronics, battery and the six hip modules [kg].
     :param hip_spacing: x of the front hips (rear: −hip_spacing, middle: 0) [m].
     :param coxa_length: hip yaw joint to pitch joint 1 (one module) [m].
     :param femur_length: pitch joint 1 to pitch joint 2 [m].
-    :param tibia_length: pitch joint 2 to the centre of the foot [m].
+    :param tibia_offset: how far the tibia reaches out beyond pitch joint 2 [m].
+    :param tibia_length: from there straight down to the centre of the foot [m].
     :param link_radius: radius of the leg capsules [m].
     :param foot_radius: radius of the spherical foot [m].
-    :param module_mass: mass of each leg link with its module [kg].
+    :param coxa_mass: the coxa with the pitch-1 module [kg].
+    :param femur_mass: the femur link with the knee module [kg].
+    :param tibia_mass: tibia and foot [kg].
     :param leg_splay: front legs turned forward and rear legs backward by this [rad].
     :param foot_friction: friction of the tibia and foot (rubber), multiplied with the
         ground's 1.0.
     :param link_friction: friction of the body, coxa and femur.
     """
 
-    body_length: float = 0.30
-    body_width: float = 0.20
+    body_length: float = 0.26
+    body_width: float = 0.186
     body_height: float = 0.06
-    body_mass: float = 2.4
-    hip_spacing: float = 0.12
+    body_mass: float = 2.37 + 6 * 0.205
+    hip_spacing: float = 0.097
     coxa_length: float = 0.064
-    femur_length: float = 0.10
-    tibia_length: float = 0.15
-    link_radius: float = 0.02
+    femur_length: float = 0.127
+    tibia_offset: float = 0.074
+    tibia_length: float = 0.185
+    link_radius: float = 0.026
     foot_radius: float = 0.02
-    module_mass: float = 0.2
+    coxa_mass: float = 0.205
+    femur_mass: float = 0.09 + 0.205
+    tibia_mass: float = 0.20 + 0.20
     leg_splay: float = 0.0
     foot_friction: float = 1.0
     link_friction: float = 0.5
@@ -87,8 +100,8 @@ class HexapodParams:
     def __post_init__(self) -> None:
         """Reject impossible values."""
         positive = ('body_length', 'body_width', 'body_height', 'body_mass', 'coxa_length',
-                    'femur_length', 'tibia_length', 'link_radius', 'foot_radius',
-                    'module_mass')
+                    'femur_length', 'tibia_offset', 'tibia_length', 'link_radius',
+                    'foot_radius', 'coxa_mass', 'femur_mass', 'tibia_mass')
         for name in positive:
             value = getattr(self, name)
             if not (math.isfinite(value) and value > 0.0):
@@ -115,7 +128,8 @@ class HexapodParams:
     @property
     def body_masses(self) -> np.ndarray:
         """Mass of every body [kg], body first."""
-        return np.array([self.body_mass] + [self.module_mass] * (3 * N_LEGS))
+        leg = [self.coxa_mass, self.femur_mass, self.tibia_mass]
+        return np.array([self.body_mass] + leg * N_LEGS)
 
     @property
     def total_mass(self) -> float:
@@ -160,10 +174,13 @@ def leg_foot_position(params: HexapodParams, leg: int, q: Sequence[float],
     :return: (3,) world position [m].
     """
     yaw, p1, p2 = (float(v) for v in q)
-    # In the leg's vertical plane (r outward, z up); the tibia hangs at -pi/2 from the femur.
-    r = params.coxa_length + params.femur_length * math.cos(p1) + \
-        params.tibia_length * math.cos(p1 + p2 - math.pi / 2)
-    z = params.femur_length * math.sin(p1) + params.tibia_length * math.sin(p1 + p2 - math.pi / 2)
+    # In the leg's vertical plane (r outward, z up); the tibia reaches out along the femur's
+    # line turned by p2, then hangs at -pi/2 from it.
+    p = params
+    r = p.coxa_length + p.femur_length * math.cos(p1) + p.tibia_offset * math.cos(p1 + p2) + \
+        p.tibia_length * math.cos(p1 + p2 - math.pi / 2)
+    z = p.femur_length * math.sin(p1) + p.tibia_offset * math.sin(p1 + p2) + \
+        p.tibia_length * math.sin(p1 + p2 - math.pi / 2)
     heading = body_yaw + params.leg_yaw(leg) + yaw
     hx, hy, hz = params.hip(leg)
     c, s = math.cos(body_yaw), math.sin(body_yaw)
@@ -199,9 +216,12 @@ def build_hexapod(client, params: HexapodParams, base_position: Sequence[float],
     femur_col = capsule_x(p.femur_length)
     shaft = max(p.tibia_length - p.foot_radius - r, 1e-4)
     tibia_col = client.createCollisionShapeArray(
-        shapeTypes=[pybullet.GEOM_CAPSULE, pybullet.GEOM_SPHERE],
-        radii=[r, p.foot_radius], lengths=[shaft, 0.0],
-        collisionFramePositions=[[0, 0, -(r + shaft / 2)], [0, 0, -p.tibia_length]])
+        shapeTypes=[pybullet.GEOM_CAPSULE, pybullet.GEOM_CAPSULE, pybullet.GEOM_SPHERE],
+        radii=[r, r, p.foot_radius], lengths=[max(p.tibia_offset - 2 * r, 1e-4), shaft, 0.0],
+        collisionFramePositions=[[p.tibia_offset / 2, 0, 0],
+                                 [p.tibia_offset, 0, -(r + shaft / 2)],
+                                 [p.tibia_offset, 0, -p.tibia_length]],
+        collisionFrameOrientations=[along_x, [0, 0, 0, 1], [0, 0, 0, 1]])
     vis = [-1, -1, -1, -1]
     if visual:
         vis[0] = client.createVisualShape(
@@ -214,7 +234,8 @@ def build_hexapod(client, params: HexapodParams, base_position: Sequence[float],
                 rgbaColor=[0.2, 0.3, 0.8, 1])
         vis[3] = client.createVisualShape(pybullet.GEOM_CAPSULE, radius=r,
                                           length=p.tibia_length,
-                                          visualFramePosition=[0, 0, -p.tibia_length / 2],
+                                          visualFramePosition=[p.tibia_offset, 0,
+                                                               -p.tibia_length / 2],
                                           rgbaColor=[0.3, 0.3, 0.3, 1])
     masses, cols, visuals, positions, orientations, inertial, parents = [], [], [], [], [], [], []
     for leg in range(N_LEGS):
@@ -225,11 +246,14 @@ def build_hexapod(client, params: HexapodParams, base_position: Sequence[float],
              0),
             (femur_col, vis[2], [p.coxa_length, 0, 0], [0, 0, 0, 1],
              [p.femur_length / 2, 0, 0], first + 1),
+            # Tibia and foot weigh the same: the shin's mass taken halfway down, the foot's at
+            # its end.
             (tibia_col, vis[3], [p.femur_length, 0, 0], [0, 0, 0, 1],
-             [0, 0, -p.tibia_length / 2], first + 2),
+             [p.tibia_offset, 0, -0.75 * p.tibia_length], first + 2),
         )
-        for col, v, pos, orn, com, parent in links:
-            masses.append(p.module_mass)
+        for (col, v, pos, orn, com, parent), mass in zip(
+                links, (p.coxa_mass, p.femur_mass, p.tibia_mass)):
+            masses.append(mass)
             cols.append(col)
             visuals.append(v)
             positions.append(pos)
@@ -273,7 +297,7 @@ class Platform:
     :param friction: lateral friction (multiplied with the feet's).
     """
 
-    center: Tuple[float, float] = (0.0, 0.2465)
+    center: Tuple[float, float] = (0.0, 0.3358)
     size: Tuple[float, float] = (0.45, 0.14)
     thickness: float = 0.2
     initial_height: float = 0.0
@@ -347,7 +371,7 @@ class HexapodConfig:
 
     :param physics_rate: physics steps per simulated second [Hz] (>= 500).
     :param gravity: [m/s²], toward −z.
-    :param sea: SEA module parameters (the snake's modules).
+    :param sea: SEA module parameters (the snake's modules, firmware ``strategy4``).
     :param hexapod: geometry and masses.
     :param platform: the rising platform of Fig. 9, or ``None``.
     :param pushes: scripted forces; only mode 'world' (``links`` are body indices: 0 the
@@ -367,7 +391,7 @@ class HexapodConfig:
 
     physics_rate: float = 1000.0
     gravity: float = 9.81
-    sea: SEAParams = field(default_factory=SEAParams)
+    sea: SEAParams = field(default_factory=lambda: HEXAPOD_SEA)
     hexapod: HexapodParams = field(default_factory=HexapodParams)
     platform: Optional[Platform] = None
     pushes: Tuple[Push, ...] = ()
@@ -576,7 +600,7 @@ class HexapodSimulator(SEARobotSimulator):
                                       computeForwardKinematics=1)
         pos = np.array([s[4] for s in links])
         quat = np.array([s[5] for s in links])
-        down = np.tile([0.0, 0.0, -self.params.tibia_length], (N_LEGS, 1))
+        down = np.tile([self.params.tibia_offset, 0.0, -self.params.tibia_length], (N_LEGS, 1))
         return pos + _rotate(quat, down)
 
     def body_roll_pitch(self) -> Tuple[float, float]:
@@ -614,7 +638,7 @@ def hexapod_config_from_dict(data: Mapping[str, Any]) -> HexapodConfig:
         if plat is not None and not isinstance(plat, Platform):
             plat = Platform(**plat)
         kw['platform'] = plat
-        kw['sea'] = replace(SEAParams(), **(data.pop('sea', None) or {}))
+        kw['sea'] = replace(HEXAPOD_SEA, **(data.pop('sea', None) or {}))
         kw['hexapod'] = replace(HexapodParams(), **(data.pop('hexapod', None) or {}))
         return HexapodConfig(**kw, **data)
     except TypeError as exc:

@@ -56,8 +56,8 @@ import numpy as np
 import yaml
 
 from .faults import BridgeFaults, bridge_faults_from_config, stalls_from_config
-from .hexapod import (HexapodConfig, HexapodParams, HexapodSimulator, joint_names as hex_names,
-                      Platform)
+from .hexapod import (HEXAPOD_SEA, HexapodConfig, HexapodParams, HexapodSimulator,
+                      joint_names as hex_names, Platform)
 from .metrics import convex_hull
 from .sea import SEAParams
 from .simulator import pushes_from_config, SimConfig, SnakeSimulator
@@ -433,7 +433,7 @@ def _build(data: Dict[str, Any], seed: Optional[int], source: Optional[Path],
     pegs = [t for t in terrain if isinstance(t, Peg)]
     obstacles = [t for t in terrain if isinstance(t, (Box, Sphere))]
     platforms = [t for t in terrain if isinstance(t, Platform)]
-    sea = replace(SEAParams(), **(data.get('sea') or {}))
+    sea = replace(HEXAPOD_SEA if robot == 'hexapod' else SEAParams(), **(data.get('sea') or {}))
     common = {k: data[k] for k in ('physics_rate', 'gravity', 'solver_iterations',
                                    'peg_friction') if k in data}
     common['pushes'] = pushes_from_config(data.get('pushes') or [])

@@ -2,19 +2,24 @@
 
 Layout (``N`` = ``n_joints``, 18 by default, head first)::
 
-    body 0        body 1        ...   body N-1       body N
-    [module 1]-j1-[module 2]-j2- ... -[module N]-jN-(tail cap)
+    body 0                    body 1        ...   body N-1       body N
+    (head cap)[module 1]-j1-[module 2]-j2- ... -[module N]-jN-(tail cap)
 
 There are N modules and N joints, as in the paper: the actuator of module i drives joint i,
-whose output is the next module (or, for the last one, a small tail cap). So the robot has
-N + 1 bodies. Body 0 (the head module) is the PyBullet base; body b >= 1 is PyBullet link
-``b - 1``, which is also the child link of joint b (joint index ``b - 1``).
+whose output is the next module (or, for the last one, the tail cap). So the robot has
+N + 1 bodies; the head cap (camera and connector) is part of body 0. Body 0 (the head module)
+is the PyBullet base; body b >= 1 is PyBullet link ``b - 1``, which is also the child link of
+joint b (joint index ``b - 1``).
 
 Frames: in the straight pose the head points along the base's +x, the body extends toward
 −x, +z is up. Odd joints (1, 3, ...) rotate about the local +z axis (yaw, in the ground plane),
 even joints about the local +y axis (pitch, out of the plane). A positive angle rotates the
 tail side counter-clockwise about that axis: for a yaw joint it swings the tail toward −y,
 for a pitch joint it lifts the tail.
+
+Geometry and masses are the CMU SEA snake's: modules of 0.205 kg, 0.0639 m joint to joint,
+radius 0.026 m; a 16-module snake is 1.174 m and 3.657 kg, so head and tail caps (with the
+cables) are 0.152 m and 0.38 kg together, split equally here (the split is an estimate).
 
 Collision shapes are capsules along the body axis. Self-collision is off by default (adjacent
 capsules overlap at the joint by construction; non-adjacent collisions can be enabled).
@@ -41,8 +46,10 @@ class SnakeParams:
     :param module_length: length of one module along the body [m].
     :param module_radius: radius of the capsule [m].
     :param module_mass: mass of one module [kg].
-    :param cap_radius: radius of the spherical tail cap [m].
-    :param cap_mass: mass of the tail cap [kg] (an estimate, the tether connector).
+    :param head_cap_length: length of the head cap ahead of module 1 [m].
+    :param head_cap_mass: mass of the head cap [kg].
+    :param tail_cap_length: length of the tail cap behind the last joint [m].
+    :param tail_cap_mass: mass of the tail cap [kg].
     :param friction_mode: 'isotropic' (braided sleeve: no progress on open ground) or
         'anisotropic' (low friction along the body axis, high sideways).
     :param friction: isotropic Coulomb coefficient.
@@ -52,11 +59,13 @@ class SnakeParams:
     """
 
     n_joints: int = 18
-    module_length: float = 0.064
-    module_radius: float = 0.025
-    module_mass: float = 0.2
-    cap_radius: float = 0.025
-    cap_mass: float = 0.1
+    module_length: float = 0.0639
+    module_radius: float = 0.026
+    module_mass: float = 0.205
+    head_cap_length: float = 0.076
+    head_cap_mass: float = 0.19
+    tail_cap_length: float = 0.076
+    tail_cap_mass: float = 0.19
     friction_mode: str = 'isotropic'
     friction: float = 0.2
     friction_axial: float = 0.1
@@ -67,11 +76,13 @@ class SnakeParams:
         """Reject impossible values."""
         if self.n_joints < 1:
             raise ValueError('n_joints must be >= 1')
-        for name in ('module_length', 'module_radius', 'module_mass', 'cap_radius', 'cap_mass'):
+        for name in ('module_length', 'module_radius', 'module_mass', 'head_cap_length',
+                     'head_cap_mass', 'tail_cap_length', 'tail_cap_mass'):
             if not getattr(self, name) > 0.0:
                 raise ValueError(f'SnakeParams.{name} must be > 0')
-        if self.module_length < 2 * self.module_radius:
-            raise ValueError('module_length must be >= 2 * module_radius (capsule)')
+        for name in ('module_length', 'head_cap_length', 'tail_cap_length'):
+            if getattr(self, name) < 2 * self.module_radius:
+                raise ValueError(f'{name} must be >= 2 * module_radius (capsule)')
         if self.friction_mode not in FRICTION_MODES:
             raise ValueError(f'friction_mode must be one of {FRICTION_MODES}, '
                              f'got {self.friction_mode!r}')
@@ -87,12 +98,21 @@ class SnakeParams:
     @property
     def body_masses(self) -> np.ndarray:
         """Mass of every body, head first [kg]."""
-        return np.array([self.module_mass] * self.n_joints + [self.cap_mass])
+        masses = np.full(self.n_joints + 1, self.module_mass)
+        masses[0] += self.head_cap_mass
+        masses[-1] = self.tail_cap_mass
+        return masses
+
+    @property
+    def head_com_offset(self) -> float:
+        """How far ahead of module 1's centre the head body's centre of mass lies [m]."""
+        arm = (self.module_length + self.head_cap_length) / 2
+        return self.head_cap_mass * arm / (self.module_mass + self.head_cap_mass)
 
     @property
     def length(self) -> float:
         """Total length of the straight snake, head tip to tail tip [m]."""
-        return self.n_joints * self.module_length + 2 * self.cap_radius
+        return self.n_joints * self.module_length + self.head_cap_length + self.tail_cap_length
 
 
 def joint_names(n_joints: int = 18) -> List[str]:
@@ -131,48 +151,53 @@ def build_snake(client, params: SnakeParams, base_position: Sequence[float],
     """
     n = params.n_joints
     length, radius = params.module_length, params.module_radius
+    head, tail = params.head_cap_length, params.tail_cap_length
     along_x = client.getQuaternionFromEuler([0.0, math.pi / 2, 0.0])
-    capsule = dict(shapeType=pybullet.GEOM_CAPSULE, radius=radius,
-                   height=length - 2 * radius)
-    # The base frame sits at the head module's centre; each link frame sits at its joint, so
-    # module and cap geometry are offset backwards from it.
-    base_col = client.createCollisionShape(**capsule, collisionFrameOrientation=along_x)
-    link_col = client.createCollisionShape(**capsule, collisionFramePosition=[-length / 2, 0, 0],
-                                           collisionFrameOrientation=along_x)
-    cap_col = client.createCollisionShape(pybullet.GEOM_SPHERE, radius=params.cap_radius,
-                                          collisionFramePosition=[-params.cap_radius, 0, 0])
+
+    def capsules(centres, lengths, colour=None):
+        # Capsules along x centred at the given x; visual shapes only for the GUI.
+        kw = dict(shapeTypes=[pybullet.GEOM_CAPSULE] * len(centres), radii=[radius] * len(centres),
+                  lengths=[lg - 2 * radius for lg in lengths])
+        frames = dict(collisionFramePositions=[[x, 0, 0] for x in centres],
+                      collisionFrameOrientations=[along_x] * len(centres))
+        if colour is None:
+            return client.createCollisionShapeArray(**kw, **frames)
+        return client.createVisualShapeArray(
+            **kw, rgbaColors=[colour] * len(centres),
+            visualFramePositions=frames['collisionFramePositions'],
+            visualFrameOrientations=frames['collisionFrameOrientations'])
+
+    # The base frame sits at the head module's centre, the head cap ahead of it; each link
+    # frame sits at its joint, so module and tail cap geometry are offset backwards from it.
+    base_shape = ([0.0, (length + head) / 2], [length, head])
+    link_shape = ([-length / 2], [length])
+    cap_shape = ([-tail / 2], [tail])
+    base_col, link_col, cap_col = (capsules(*shape)
+                                   for shape in (base_shape, link_shape, cap_shape))
     base_vis = link_vis = cap_vis = -1
     if visual:
-        vis_capsule = dict(shapeType=pybullet.GEOM_CAPSULE, radius=radius,
-                           length=length - 2 * radius)
-        base_vis = client.createVisualShape(**vis_capsule,
-                                            visualFrameOrientation=along_x,
-                                            rgbaColor=[0.9, 0.2, 0.1, 1])
-        link_vis = client.createVisualShape(**vis_capsule,
-                                            visualFramePosition=[-length / 2, 0, 0],
-                                            visualFrameOrientation=along_x,
-                                            rgbaColor=[0.2, 0.3, 0.8, 1])
-        cap_vis = client.createVisualShape(pybullet.GEOM_SPHERE, radius=params.cap_radius,
-                                           visualFramePosition=[-params.cap_radius, 0, 0],
-                                           rgbaColor=[0.3, 0.3, 0.3, 1])
+        base_vis = capsules(*base_shape, [0.9, 0.2, 0.1, 1])
+        link_vis = capsules(*link_shape, [0.2, 0.3, 0.8, 1])
+        cap_vis = capsules(*cap_shape, [0.3, 0.3, 0.3, 1])
     masses, cols, vis, positions, inertial = [], [], [], [], []
     for k in range(n):
         is_cap = k == n - 1
-        masses.append(params.cap_mass if is_cap else params.module_mass)
+        masses.append(params.tail_cap_mass if is_cap else params.module_mass)
         cols.append(cap_col if is_cap else link_col)
         vis.append(cap_vis if is_cap else link_vis)
         # Link positions are relative to the parent's link frame: the base frame is at the head
         # module's centre, the others at their (front) joint.
         positions.append([-length / 2 if k == 0 else -length, 0.0, 0.0])
-        inertial.append([-(params.cap_radius if is_cap else length / 2), 0.0, 0.0])
+        inertial.append([-(tail if is_cap else length) / 2, 0.0, 0.0])
     # A zero base mass makes PyBullet treat the base as welded to the world.
     flags = 0
     if params.self_collision:
         flags = (pybullet.URDF_USE_SELF_COLLISION
                  | pybullet.URDF_USE_SELF_COLLISION_EXCLUDE_PARENT)
     body = client.createMultiBody(
-        baseMass=0.0 if fixed_base else params.module_mass,
+        baseMass=0.0 if fixed_base else params.module_mass + params.head_cap_mass,
         baseCollisionShapeIndex=base_col,
+        baseInertialFramePosition=[params.head_com_offset, 0.0, 0.0],
         baseVisualShapeIndex=base_vis,
         basePosition=list(base_position),
         baseOrientation=list(base_orientation),
@@ -221,7 +246,8 @@ def straight_body_positions(params: SnakeParams, base_position: Sequence[float],
     """
     n, length = params.n_joints, params.module_length
     back = -np.arange(n + 1, dtype=float) * length
-    back[-1] = -(n - 0.5) * length - params.cap_radius
+    back[0] = params.head_com_offset
+    back[-1] = -(n - 0.5) * length - params.tail_cap_length / 2
     joints = -(np.arange(n, dtype=float) + 0.5) * length
     heading = np.array([math.cos(yaw), math.sin(yaw), 0.0])
     base = np.asarray(base_position, dtype=float)
@@ -247,9 +273,10 @@ def planar_body_positions(params: SnakeParams, joint_positions: Sequence[float],
     if q.shape != (n,):
         raise ValueError(f'expected {n} joint positions, got {q.size}')
     out = np.zeros((n + 1, 2))
-    out[0] = base_xy
     heading = float(yaw)
-    joint = out[0] - 0.5 * length * np.array([math.cos(heading), math.sin(heading)])
+    ahead = np.array([math.cos(heading), math.sin(heading)])
+    out[0] = np.asarray(base_xy, dtype=float) + params.head_com_offset * ahead
+    joint = np.asarray(base_xy, dtype=float) - 0.5 * length * ahead
     for j in range(n):
         if j % 2 == 0:
             heading += q[j]
@@ -258,7 +285,7 @@ def planar_body_positions(params: SnakeParams, joint_positions: Sequence[float],
             out[j + 1] = joint + 0.5 * length * back
             joint = joint + length * back
         else:
-            out[j + 1] = joint + params.cap_radius * back
+            out[j + 1] = joint + params.tail_cap_length / 2 * back
     return out
 
 
@@ -286,5 +313,6 @@ def centred_base_pose(params: SnakeParams, joint_positions: Sequence[float],
         u = -u
     turn = float(heading) - math.atan2(u[1], u[0])
     rot = np.array([[math.cos(turn), -math.sin(turn)], [math.sin(turn), math.cos(turn)]])
-    head = rot @ d[0] + np.asarray(center, dtype=float)
+    # planar_body_positions put module 1's centre, the base frame, at the origin.
+    head = rot @ -c + np.asarray(center, dtype=float)
     return (float(head[0]), float(head[1])), turn

@@ -29,13 +29,15 @@ CONFIG = Path(__file__).resolve().parents[1] / 'config' / 'sim_snake.yaml'
 
 
 def test_default_config_file_matches_declared_defaults():
-    from sim_bridge.bridge_node import FAULT_PARAMETERS, SEA_DOC, SNAKE_DOC, TOP_PARAMETERS
+    from sim_bridge.bridge_node import (_plain, FAULT_PARAMETERS, ROBOT_DEFAULT, SEA_DOC,
+                                        SNAKE_DOC, TOP_PARAMETERS)
     from sim_bridge.sea import SEAParams
     from sim_bridge.snake import SnakeParams
 
     params = yaml.safe_load(CONFIG.read_text())['/sim_bridge']['ros__parameters']
     expected = {name: spec[0] for name, spec in TOP_PARAMETERS.items()}
-    expected['sea'] = {name: getattr(SEAParams(), name) for name in SEA_DOC}
+    expected['sea'] = {name: _plain(getattr(SEAParams(), name)) for name in SEA_DOC}
+    expected['sea']['control_strategy'] = ROBOT_DEFAULT
     expected['snake'] = {name: getattr(SnakeParams(), name) for name in SNAKE_DOC}
     expected['fault'] = {name: spec[0] for name, spec in FAULT_PARAMETERS.items()}
     assert params == expected

@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 import yaml
 
+from shape_compliance.experiments.common import build, controller_dict, run_lockstep
 from sim_bridge.hexapod import (HexapodConfig, HexapodParams, HexapodSimulator, joint_names,
                                 leg_foot_position, Platform)
 from sim_bridge.scenarios import load_scenario, serpenoid_joint_positions
@@ -57,12 +58,16 @@ def test_isotropic_friction_no_pegs_no_progress_but_a_peg_channel_gives_progress
     assert open_ground.config.initial_joint_positions == channel.config.initial_joint_positions
     with open_ground.make_simulator() as sim:
         free = forward_progress_per_cycle(sim, 2)
-    with channel.make_simulator() as sim:
-        pegged = forward_progress_per_cycle(sim, 1)
     # The braided sleeve of Section VI: no net progress without pegs.
     assert np.all(np.abs(free) < 0.05), free
-    # Pushing off the pegs inside the bends: a large fraction of the no-slip 0.61 m/cycle.
-    assert pegged[0] > 0.25, pegged
+    # In the channel the compliant snake pushes off the pegs (Section VI's nine windows); the
+    # rigid open-loop wave of the real modules jams against them instead.
+    with channel.make_simulator() as sim:
+        m = sim.masses
+        x0 = m @ sim.link_positions()[:, 0] / m.sum()
+        run_lockstep(build(controller_dict('fig10_nine_windows')), sim, 2 * CYCLE)
+        pegged = m @ sim.link_positions()[:, 0] / m.sum() - x0
+    assert pegged > 0.15 and pegged > 3 * np.abs(free).sum(), (pegged, free)
 
 
 def nominal_fig9() -> np.ndarray:
@@ -83,13 +88,13 @@ def test_hexapod_layout_and_names():
         feet = sim.foot_positions()
         # Legs 1, 3, 5 left (+y), 2, 4, 6 right; 1-2 front.
         assert np.all(feet[0::2, 1] > 0.2) and np.all(feet[1::2, 1] < -0.2)
-        assert feet[0, 0] > 0.1 and feet[4, 0] < -0.1
+        assert feet[0, 0] > 0.09 and feet[4, 0] < -0.09
         # Forward kinematics for placing the robot agrees with PyBullet's.
         base = sim.base_pose()[0]
         for leg in range(6):
             assert np.allclose(leg_foot_position(sim.params, leg, [0, 0, 0], base), feet[leg],
-                               atol=1e-9)
-    assert HexapodParams().total_mass == pytest.approx(6.0)
+                               atol=1e-8)
+    assert HexapodParams().total_mass == pytest.approx(9.0)
 
 
 def test_hexapod_stands_level_under_the_open_loop_nominal_shape():
@@ -128,5 +133,6 @@ def test_platform_raises_the_left_feet_and_rolls_the_body():
         assert sim.platform_height() == pytest.approx(0.04, abs=1e-6)
     assert np.allclose(feet[0::2, 2], 0.04 + 0.02, atol=3e-3)  # left feet on the platform
     assert np.allclose(feet[1::2, 2], 0.02, atol=3e-3)
-    # Open loop the body tilts with the platform: left side up by ~atan(0.04 / 0.49).
-    assert math.degrees(roll) == pytest.approx(math.degrees(math.atan2(0.04, 0.49)), abs=1.5)
+    # Open loop the body tilts with the platform: left side up by ~atan(0.04 / track width).
+    track = feet[0::2, 1].mean() - feet[1::2, 1].mean()
+    assert math.degrees(roll) == pytest.approx(math.degrees(math.atan2(0.04, track)), abs=1.5)

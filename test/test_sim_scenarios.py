@@ -123,7 +123,7 @@ def test_peg_grid_and_rock_pile():
 def test_fig6_rests_on_the_rock_with_head_and_tail_cantilevered():
     sc = load_scenario('fig6_rock')
     rock = sc.config.obstacles[0]
-    assert sc.config.base_position[2] == pytest.approx(rock.top + 0.0255)
+    assert sc.config.base_position[2] == pytest.approx(rock.top + 0.026 + 5e-4)
     with sc.make_simulator() as sim:
         pos = sim.link_positions()
     over = [abs(x - rock.position[0]) < rock.size[0] / 2 for x in pos[:, 0]]

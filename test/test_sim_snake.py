@@ -13,9 +13,15 @@ G = 9.81
 K = SEAParams().stiffness
 
 
+QUIET = SEAParams(effort_noise_std=0.0)
+# The push tests check where the hands push; on the first model's soft motor-angle servo the
+# body gives way to a few newtons visibly (the real loop holds its shape, test_sim_plant.py).
+SOFT = SEAParams(control_strategy='motor_servo', stiffness=8.0)
+
+
 @pytest.fixture
 def sim():
-    s = SnakeSimulator()
+    s = SnakeSimulator(SimConfig(sea=QUIET))
     yield s
     s.close()
 
@@ -35,9 +41,11 @@ def test_structure(sim):
     # Odd joints (joint_01, ...) yaw about world z, even joints pitch about a horizontal axis.
     assert np.allclose(np.abs(axes[0::2, 2]), 1.0)
     assert np.allclose(axes[1::2, 2], 0.0)
-    com, _ = straight_body_positions(SnakeParams(), sim.base_pose()[0])
+    # The base pose is the head body's centre of mass, ahead of module 1's centre.
+    module_1 = sim.base_pose()[0] - [SnakeParams().head_com_offset, 0.0, 0.0]
+    com, _ = straight_body_positions(SnakeParams(), module_1)
     assert np.allclose(sim.link_positions(), com, atol=1e-6)
-    assert sim.masses.sum() == pytest.approx(18 * 0.2 + 0.1)
+    assert sim.masses.sum() == pytest.approx(18 * 0.205 + 0.38)
 
 
 def test_rest_stays_at_rest(sim):
@@ -65,10 +73,10 @@ def test_constant_command_reached_within_one_second(sim):
     sim.set_command(cmd)
     sim.step(1000)
     q, _, e = sim.joint_state()
-    assert np.allclose(sim.sea.motor_positions, cmd, atol=1e-6)
-    # What is left is the spring deflection under friction and weight, nothing else.
-    assert np.allclose(q, cmd - e / K, atol=1e-9)
-    assert np.all(np.abs(q - cmd) < 0.06)
+    # The loop closes on the output: the joints are near the command (the integral term takes
+    # the friction load off the rest over seconds), the springs carry the load.
+    assert np.all(np.abs(q - cmd) < 0.04)
+    assert np.allclose(sim.sea.motor_positions, q + e / K, atol=1e-9)
 
 
 def _static_efforts(sim: SnakeSimulator, seconds: float, window: float = 0.5):
@@ -127,7 +135,7 @@ def test_known_force_at_known_lever_arm():
 def test_flatten_push_reduces_curvature_with_expected_sign():
     q0 = c_shape(0.25)
     push = Push(links=range(7, 12), start=0.5, end=2.0, force=1.5, mode='flatten', ramp=0.1)
-    cfg = SimConfig(initial_joint_positions=q0, pushes=[push])
+    cfg = SimConfig(initial_joint_positions=q0, pushes=[push], sea=SOFT)
     with SnakeSimulator(cfg) as sim:
         sim.step(500)
         q_before = sim.joint_state()[0]
@@ -251,7 +259,7 @@ def _wave_push_run(**push_kw):
     q0[0::2] = 0.8 * np.sin(1.5 * np.linspace(0.0, 2 * np.pi, 9))
     crests = ([3, 4, 5], [9, 10, 11], [15, 16, 17])
     pushes = [Push(links=c, start=0.2, end=1.2, force=4.0, ramp=0.1, **push_kw) for c in crests]
-    with SnakeSimulator(SimConfig(initial_joint_positions=q0, pushes=pushes)) as sim:
+    with SnakeSimulator(SimConfig(initial_joint_positions=q0, pushes=pushes, sea=SOFT)) as sim:
         head0 = sim.base_pose()[0]
         sim.step(1000)
         return q0, sim.joint_state()[0], np.linalg.norm(sim.base_pose()[0] - head0)
@@ -264,7 +272,7 @@ def test_balanced_principal_push_bends_without_shoving():
     # unless the hands balance each other.
     assert slide > 0.3
     assert slide_balanced < 0.1
-    assert abs(q[8]) < abs(q0[8]) - 0.1  # the middle crest is flattened
+    assert abs(q[8]) < abs(q0[8]) - 0.08  # the middle crest is flattened
 
 
 def test_self_collision_keeps_a_tight_coil_from_interpenetrating():

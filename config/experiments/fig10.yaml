@@ -11,7 +11,7 @@ controllers:                       # left to right as in the paper's chart
 trials: 5                          # per controller; trial i uses seed + i for layout and pose
 duration: 120.0                    # s, or until the front half leaves the pegs' convex hull
 control_rate: 200.0                # Hz
-physics_rate: 500.0                # Hz (see fig10_notes.md: 1 kHz is 2x slower)
+physics_rate: 1000.0               # Hz: the modules' firmware loop (sim_bridge/sea.py) needs 1 kHz
 solver_iterations: 20
 friction: 0.1                      # isotropic snake-floor Coulomb coefficient (the sleeve)
 peg_friction: 1.0                  # multiplies the snake's: snake-peg coefficient 0.1

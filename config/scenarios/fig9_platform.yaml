@@ -10,5 +10,5 @@ start:
   position: [0.0, 0.0]
   heading: 0.0
 terrain:
-  - {type: platform, center: [0.0, 0.2465], size: [0.45, 0.14], thickness: 0.2,
+  - {type: platform, center: [0.0, 0.3358], size: [0.45, 0.14], thickness: 0.2,
      initial_height: 0.0, height: 0.05, start: 2.0, end: 2.3}

@@ -2,7 +2,10 @@
 # row of pegs on either side of the centre line, each peg inside a bend of the starting wave
 # (the body pushes off them as the wave travels back), and a wall of pegs on either side that
 # keeps the snake from turning out of the channel. With isotropic friction the snake makes no
-# progress without pegs; here the first wave cycle carries it ~0.4 m forward (+x).
+# progress without pegs. The pegs were placed for the first, soft model of the modules (there
+# the open-loop wave went ~0.4 m forward in its first cycle); with the real position loop the
+# rigid open-loop wave jams against them (-0.05 to +0.23 m per cycle for the rows shifted by
+# up to 3 cm), and the compliant nine-window controller goes 0.21 m in two cycles.
 name: peg_channel
 description: slalom pegs inside the bends plus side walls, for the open-loop serpenoid
 robot: snake

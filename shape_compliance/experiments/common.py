@@ -14,7 +14,7 @@ period and starts from the measured joint positions.
 """
 
 import contextlib
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 import math
 import os
 from pathlib import Path
@@ -116,7 +116,7 @@ def scenario_specs(name: str, cfg: Mapping[str, Any], seed: int, pose_rate: floa
                 'controller': controller_dict(cfg['controller'], v.get('overrides') or {}),
                 'controller_name': cfg['controller'], 'sim': 'scenario',
                 'scenario': cfg['scenario'], 'seed': int(seed),
-                'bridge': {'scenario': cfg['scenario'], 'seed': int(seed)},
+                'bridge': with_plant({'scenario': cfg['scenario'], 'seed': int(seed)}, cfg),
                 'duration': float(cfg['duration']),
                 'control_rate': float(cfg.get('control_rate', 200.0)),
                 'pose_rate': float(cfg.get('pose_rate', pose_rate)),
@@ -125,6 +125,26 @@ def scenario_specs(name: str, cfg: Mapping[str, Any], seed: int, pose_rate: floa
             spec['trial'] = trial
         out.append(spec)
     return out
+
+
+def with_plant(bridge: Dict[str, Any], cfg: Mapping[str, Any]) -> Dict[str, Any]:
+    """Bridge parameters with the experiment's module overrides (``cfg['sea']``) added.
+
+    An experiment config may name SEA module parameters (``sea: {stiffness: 7.0}``, or
+    ``--set sea='{control_strategy: motor_servo}'``) to rerun it on another plant; they
+    reach the simulator in fast mode and the bridge's ``sea.*`` parameters in nodes mode.
+
+    :param bridge: the run's bridge parameters (changed in place).
+    :param cfg: the experiment config.
+    :return: ``bridge``.
+    """
+    sea = cfg.get('sea') or {}
+    if not isinstance(sea, Mapping):
+        raise ValueError(f"experiment key 'sea' must be a mapping of module parameters, "
+                         f'got {sea!r}')
+    if sea:
+        bridge['sea'] = {**bridge.get('sea', {}), **sea}
+    return bridge
 
 
 def write_controller_yaml(path: Path, params: Mapping[str, Any]) -> Path:
@@ -323,7 +343,9 @@ def run_lockstep(controller, sim, duration: float, control_rate: float = 200.0,
     pose_every = 0 if pose_rate <= 0 else max(1, int(round(1.0 / (pose_rate * dt))))
     ticks = int(round(duration / dt))
     rec = TraceRecorder(controller.shape.names)
-    q, _, _ = sim.joint_state()
+    # The first tick starts from the reading it steps with, as the controller node does: one
+    # reading per tick keeps the sensor noise draws in step with the bridge's.
+    q, _, effort = sim.joint_state()
     controller.start_from(q)
     stopped = False
     shown = 0.0
@@ -335,7 +357,8 @@ def run_lockstep(controller, sim, duration: float, control_rate: float = 200.0,
             if stop is not None and stop(t, pos):
                 stopped = True
                 break
-        _, _, effort = sim.joint_state()
+        if k:
+            _, _, effort = sim.joint_state()
         if effort_filter is not None:
             effort = effort_filter(t, effort)
         out = controller.step(dt, effort)
@@ -486,7 +509,11 @@ def make_simulator(spec: Mapping[str, Any]):
     with quiet_stdout():    # PyBullet prints its build time and argv on every connect
         if kind == 'scenario':
             from sim_bridge.scenarios import load_scenario
-            return load_scenario(spec['scenario'], int(spec.get('seed', 0))).make_simulator()
+            scenario = load_scenario(spec['scenario'], int(spec.get('seed', 0)))
+            sea = spec.get('bridge', {}).get('sea')
+            if not sea:
+                return scenario.make_simulator()
+            return scenario.make_simulator(sea=replace(scenario.config.sea, **sea))
         if kind != 'snake':
             raise ValueError(f'unknown simulator kind {kind!r}')
         from sim_bridge.simulator import SnakeSimulator

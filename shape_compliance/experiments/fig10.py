@@ -47,7 +47,8 @@ from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple
 import numpy as np
 import yaml
 
-from shape_compliance.experiments.common import controller_dict, pyplot, save_figure, Trace
+from shape_compliance.experiments.common import (controller_dict, pyplot, save_figure, Trace,
+                                                 with_plant)
 from sim_bridge.metrics import (arc_length_travelled, convex_hull, cycles_per_metre,
                                 FRONT_BODIES, wave_cycles)
 from sim_bridge.scenarios import random_peg_array
@@ -214,7 +215,8 @@ def trial_spec(entry: Mapping[str, Any], params: Mapping[str, Any], cfg: Mapping
               'peg_friction': float(cfg['peg_friction']),
               'snake': {'friction_mode': 'isotropic', 'friction': float(cfg['friction'])}}
     return {'name': 'fig10', 'variant': entry['label'], 'controller': dict(params),
-            'controller_name': entry['config'], 'sim': 'snake', 'bridge': bridge,
+            'controller_name': entry['config'], 'sim': 'snake',
+            'bridge': with_plant(bridge, cfg),
             'duration': float(cfg['duration']), 'control_rate': float(cfg['control_rate']),
             'pose_rate': 50.0, 'seed': int(seed),
             'label': f"{entry['config']}-trial{index}",
@@ -241,8 +243,9 @@ def calibration_spec(entry: Mapping[str, Any], params: Mapping[str, Any],
               'initial_joint_positions': q0, 'base_pose': base, 'seed': 0,
               'snake': {'friction_mode': 'isotropic', 'friction': float(cfg['friction'])}}
     return {'name': 'fig10', 'variant': entry['label'], 'controller': dict(params),
-            'controller_name': entry['config'], 'sim': 'snake', 'bridge': bridge,
-            'duration': duration, 'control_rate': float(cfg['control_rate']),
+            'controller_name': entry['config'], 'sim': 'snake',
+            'bridge': with_plant(bridge, cfg), 'duration': duration,
+            'control_rate': float(cfg['control_rate']),
             'pose_rate': 10.0, 'seed': 0, 'open_loop': True,
             'label': f"{entry['config']}-calibration"}
 

@@ -1,0 +1,112 @@
+"""The simulated modules in PyBullet behave like the real ones (issue: output-position control).
+
+A segment of five modules cantilevered from a welded head is the lab's simplest check: under
+the real firmware (strategy 3) it holds its commanded shape up to the torque limit, whereas a
+motor-angle servo sags by the springs' deflection; the reported efforts are the statics of the
+segment's weight.
+"""
+
+import numpy as np
+import pytest
+
+from sim_bridge.hexapod import HexapodConfig, HexapodParams
+from sim_bridge.sea import SEAParams
+from sim_bridge.simulator import SimConfig, SnakeSimulator
+from sim_bridge.snake import SnakeParams
+
+G = 9.81
+HEIGHT = 0.5
+
+
+def cantilever(strategy: str, n_modules: int = 5, seconds: float = 4.0, **sea) -> SnakeSimulator:
+    """A straight segment of ``n_modules`` beyond a welded head module, held straight."""
+    cfg = SimConfig(sea=SEAParams(control_strategy=strategy, effort_noise_std=0.0, **sea),
+                    snake=SnakeParams(n_joints=n_modules + 1), fixed_base=True,
+                    base_position=(0.0, 0.0, HEIGHT))
+    sim = SnakeSimulator(cfg)
+    sim.step(int(round(seconds / sim.dt)))
+    return sim
+
+
+def gravity_torques(sim: SnakeSimulator) -> np.ndarray:
+    """Torque of the weight of everything beyond each joint about its axis [N m]."""
+    com = sim.link_positions()
+    joints, axes = sim.joint_frames()
+    weight = np.zeros_like(com)
+    weight[:, 2] = -G * sim.masses
+    out = np.zeros(sim.n_joints)
+    for j in range(sim.n_joints):
+        # Joint j (0-based) carries bodies j + 1 .. N.
+        moment = np.cross(com[j + 1:] - joints[j], weight[j + 1:]).sum(axis=0)
+        out[j] = moment @ axes[j]
+    return out
+
+
+def tip_drop(sim: SnakeSimulator) -> float:
+    """How far the tail cap's centre hangs below the head's height [m]."""
+    return HEIGHT - float(sim.link_positions()[-1, 2])
+
+
+def test_strategy3_holds_the_cantilever_where_the_motor_servo_sags():
+    held = cantilever('strategy3')
+    sagged = cantilever('motor_servo')
+    try:
+        # The segment reaches 0.36 m beyond the head; the real loop holds it within mm.
+        assert tip_drop(held) < 0.005
+        assert tip_drop(sagged) > 0.03
+        q, _, _ = held.joint_state()
+        assert np.all(np.abs(q) < 0.015)
+    finally:
+        held.close()
+        sagged.close()
+
+
+@pytest.mark.parametrize('strategy', ['strategy3', 'strategy4', 'motor_servo'])
+def test_reported_effort_is_the_statics_of_the_segment(strategy):
+    sim = cantilever(strategy, seconds=6.0)
+    try:
+        _, _, effort = sim.joint_state()
+        expected = -gravity_torques(sim)
+        loaded = np.abs(expected) > 0.05
+        assert loaded.sum() >= 2
+        assert effort[loaded] == pytest.approx(expected[loaded], rel=0.05)
+    finally:
+        sim.close()
+
+
+def test_strategy4_output_stiffness_is_the_position_gain():
+    sim = cantilever('strategy4', seconds=8.0)
+    try:
+        q, _, effort = sim.joint_state()
+        loaded = np.abs(effort) > 0.3
+        stiffness = -effort[loaded] / q[loaded]
+        assert stiffness == pytest.approx(sim.sea.params.strategy4_kp, rel=0.05)
+    finally:
+        sim.close()
+
+
+def test_effort_never_exceeds_the_torque_limit_under_overload():
+    """A 17-module cantilever weighs far more than 7 N m: the root modules give way."""
+    cfg = SimConfig(sea=SEAParams(effort_noise_std=0.0), snake=SnakeParams(n_joints=18),
+                    fixed_base=True, base_position=(0.0, 0.0, 2.0))
+    sim = SnakeSimulator(cfg)
+    try:
+        assert -gravity_torques(sim)[1] > 2 * cfg.sea.torque_limit
+        worst = 0.0
+        for _ in range(300):
+            sim.step(10)
+            worst = max(worst, float(np.abs(sim.joint_state()[2]).max()))
+        assert 0.9 * cfg.sea.torque_limit < worst <= cfg.sea.torque_limit * 1.02
+    finally:
+        sim.close()
+
+
+def test_robot_geometry_is_the_lab_robots():
+    snake = SnakeParams(n_joints=16)
+    # The 16-module SEA snake: 1.174 m and 3.657 kg.
+    assert snake.length == pytest.approx(1.174, abs=1e-3)
+    assert snake.body_masses.sum() == pytest.approx(3.657, abs=0.01)
+    hexapod = HexapodParams()
+    assert 8.0 <= hexapod.total_mass <= 9.0 + 1e-9
+    assert HexapodConfig().sea.control_strategy == 'strategy4'
+    assert SimConfig().sea.control_strategy == 'strategy3'
