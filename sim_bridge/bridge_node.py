@@ -334,8 +334,10 @@ class SimBridgeNode(Node):
         robot = 'hexapod' if isinstance(self.sim, HexapodSimulator) else 'snake'
         where = f'scenario {self.scenario.name!r}, ' if self.scenario is not None else ''
         faults = f', faults {self.faults}' if self.faults.any else ''
+        sea = self.sim.sea
         self.get_logger().info(
-            f'{where}{self.n}-joint SEA {robot}, {self.mode}, physics {rate:g} Hz, joint '
+            f'{where}{self.n}-joint SEA {robot} ({sea.params.control_strategy}, k '
+            f'{np.median(sea.stiffness):g} N m/rad), {self.mode}, physics {rate:g} Hz, joint '
             f'states {self.tick_rate:g} Hz ({self.substeps} steps/tick), commands on '
             f'{p["command_topic"]}, duration {self.duration:g} s, seed {self.seed}{faults}')
 

@@ -243,7 +243,7 @@ class SeriesElasticActuators:
         self._integral = np.zeros(self.n)
         self._hysteresis = np.zeros(self.n)
         self._pwm = np.zeros(self.n)
-        # Previous errors for the firmware's derivative terms; None until the first step.
+        # For the firmware's derivative terms (the torque error has none before the first step).
         self._last_command = self._command
         self._last_torque_error: Optional[np.ndarray] = None
         self._last_deflection = np.zeros(self.n)
@@ -301,15 +301,21 @@ class SeriesElasticActuators:
         """Torque of the rubber on the link, advancing the hysteresis state."""
         p = self.params
         deflection = self._theta_m - q
-        tau = self.stiffness * deflection + p.damping * (self._omega_m - qd)
         if p.hysteresis_torque > 0.0:
             # Dahl model: z follows the deflection's direction over hysteresis_deflection.
             step = deflection - self._last_deflection
             z = self._hysteresis + step / p.hysteresis_deflection * (
                 1.0 - self._hysteresis * np.sign(step))
             self._hysteresis = np.clip(z, -1.0, 1.0)
-            tau = tau + p.hysteresis_torque * self._hysteresis
         self._last_deflection = deflection
+        return self._spring_torque(self.stiffness * deflection, qd)
+
+    def _spring_torque(self, effort: np.ndarray, qd: np.ndarray) -> np.ndarray:
+        """τ_s = k·δ + c·δ̇ + h·z, from the sensed part k·δ (``effort``)."""
+        p = self.params
+        tau = effort + p.damping * (self._omega_m - qd)
+        if p.hysteresis_torque > 0.0:
+            tau = tau + p.hysteresis_torque * self._hysteresis
         return tau
 
     def _servo_motor(self, q: np.ndarray) -> np.ndarray:
@@ -346,9 +352,7 @@ class SeriesElasticActuators:
             self._pwm = self._pwm + self._lowpass * (raw - self._pwm)
             pwm = self._pwm
         pwm = np.clip(pwm, -1.0, 1.0)
-        spring = effort + p.damping * (self._omega_m - qd)
-        if p.hysteresis_torque > 0.0:
-            spring = spring + p.hysteresis_torque * self._hysteresis
+        spring = self._spring_torque(effort, qd)
         # J ω̇ = τ_stall (u − ω/ω_0) − τ_s, back-EMF implicit; then the peak-torque limit.
         inertia = p.motor_inertia
         omega = (inertia * self._omega_m + dt * (p.torque_limit * pwm - spring)) / (
