@@ -150,8 +150,11 @@ sys.exit(not os.path.isfile(os.path.join(sysconfig.get_paths()["include"], "Pyth
 # Show the lines of a pip log that say what went wrong, not the whole log.
 pip_errors() {
   local lines
+  # pip retries a refused connection five times; the last retry says it all.
   lines=$(grep -E '(^|[[:space:]])(ERROR|error)[: ]|×|╰─>|Could not|No matching distribution|requires a different Python|Failed to build|Retrying' "$1" \
-          | grep -v 'is ignored' | tail -12) || true
+          | grep -v 'is ignored' \
+          | awk '/Retrying/ { retry = $0; next } { if (retry != "") print retry; retry = ""; print }
+                 END { if (retry != "") print retry }' | tail -12) || true
   if [ -n "$lines" ]; then printf '%s\n' "$lines" >&2; else tail -12 "$1" >&2; fi
 }
 
@@ -159,8 +162,10 @@ pip_errors() {
 pip_advice() {
   if grep -qE 'NewConnectionError|Connection refused|Name or service not known|Temporary failure in name resolution|Max retries exceeded|ProxyError|ConnectTimeout|Network is unreachable|Read timed out' "$1"; then
     echo "pip cannot reach the package index; check the network, proxy and PIP_INDEX_URL, then rerun (full log: $1)"
-  elif grep -qE 'requires a different Python|No matching distribution|Could not find a version' "$1"; then
+  elif grep -qE 'requires a different Python|Ignored the following versions' "$1"; then
     echo "a pinned package has no release for Python $py_version; name another Python 3.10-3.13 with --python (full log: $1)"
+  elif grep -qE 'No matching distribution|Could not find a version' "$1"; then
+    echo "the package index has no release of a pinned package for Python $py_version; check that the index (PIP_INDEX_URL) mirrors PyPI, or name another Python with --python (full log: $1)"
   else
     echo "$2 failed; see the lines above and the full log: $1"
   fi

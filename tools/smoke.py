@@ -98,7 +98,7 @@ def main() -> int:
         step = 'fig2'
         with tempfile.TemporaryDirectory(prefix='shape_compliance_smoke_') as tmp:
             fig2 = check_fig2(Path(tmp))
-    except Exception as exc:  # noqa: B902 - any failure is the smoke's answer
+    except Exception as exc:  # whatever fails is the smoke's answer, in one line
         print(f'[smoke] Python {version}: {step} failed: {type(exc).__name__}: {exc}',
               file=sys.stderr)
         return 1
