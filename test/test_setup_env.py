@@ -65,6 +65,16 @@ def test_missing_python_is_refused_with_its_own_exit_code(tmp_path):
     _assert_one_clear_line(lines, 'was not found', '--python')
 
 
+def test_python_without_venv_module_is_named(tmp_path):
+    # Not a Debian package, so apt cannot help: the message says what the Python lacks.
+    fake = tmp_path / 'python3.11'
+    fake.write_text('#!/bin/sh\ncase "$2" in *ensurepip*) exit 1 ;; esac\necho 3.11\n')
+    fake.chmod(0o755)
+    code, lines = _run([SETUP, '--python', fake, '--venv', tmp_path / 'venv'], _clean_env())
+    assert code == 1
+    _assert_one_clear_line(lines, 'venv module (ensurepip)', '--python')
+
+
 def test_run_sh_stops_after_a_failed_set_up(tmp_path, python39):
     code, lines = _run([RUN, 'test', '-k', 'nothing'],
                        _clean_env(SHAPE_COMPLIANCE_PYTHON=str(python39),
