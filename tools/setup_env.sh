@@ -223,8 +223,12 @@ build_msgs() {
     esac
     if ! PATH="$venv/bin:$PATH" AMENT_PREFIX_PATH="$venv" CMAKE_PREFIX_PATH="$venv" \
         "${cmd[@]}" >"$build/$step.log" 2>&1; then
-      { grep -E -A3 'CMake Error|error:|Error [0-9]|No module named' "$build/$step.log" \
-          || tail -20 "$build/$step.log"; } | tail -20 >&2
+      # The error lines of cmake, the compiler and rosidl, without rosidl's tracebacks.
+      { grep -E -A3 'Error processing|[Ee]rror: ' "$build/$step.log" \
+          | grep -vE 'Traceback|^ *File "|^ *$' \
+          | grep -E -v '^--$' || true
+        grep -E 'CMake Error|Could NOT find|No module named|Error [0-9]' "$build/$step.log" || true
+      } | awk '!seen[$0]++' | tail -15 >&2
       die "building shape_compliance_msgs failed at cmake $step; see the lines above and $build/$step.log"
     fi
   done
