@@ -37,8 +37,9 @@ parameters ``initial_joint_positions``, ``base_pose``, ``pushes`` and ``pegs`` a
 override the scenario where they differ from their defaults; ``duration`` > 0 overrides its
 duration and ``seed`` >= 0 its seed; ``stop_when_out_of_pegs`` is on if either says so.
 
-Fault injection (off by default, seeded by ``seed``): ``sea.effort_noise_std``,
-``sea.effort_spike_probability`` / ``sea.effort_spike_magnitude`` (reported torque),
+Fault injection (off by default, seeded by ``seed``): ``sea.effort_noise_std`` above the
+sensor's 0.001 N m, ``sea.effort_spike_probability`` / ``sea.effort_spike_magnitude``
+(reported torque),
 ``fault.drop_probability`` and ``fault.delay_ticks`` (joint states lost or late),
 ``fault.stall_joint`` / ``fault.stall_start`` / ``fault.stall_end`` (a motor stops following
 commands) and ``fault.restart_at`` (the simulation restarts once: sim time jumps back to 0).
@@ -168,7 +169,8 @@ SEA_DOC = {
                    (0.1, 1e4)),
     'motor_max_velocity': ('motor_servo: motor speed limit [rad/s]', (0.01, 1e3)),
     'joint_limit': ('Commands are clipped to +-joint_limit [rad]', (0.01, 3.15)),
-    'effort_noise_std': ('Fault: Gaussian noise on the reported effort [N m]', (0.0, 100.0)),
+    'effort_noise_std': ("Gaussian noise on the reported effort [N m]: 0.001 the sensor's, "
+                         'larger a fault', (0.0, 100.0)),
     'effort_bias': ('Offset on the reported effort [N m]', (-100.0, 100.0)),
     'effort_spike_probability': ('Fault: probability per joint and tick of a spike on the '
                                  'reported effort', (0.0, 1.0)),

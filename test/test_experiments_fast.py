@@ -86,3 +86,33 @@ def test_fig9_fast_anti_compliance_lowers_the_raised_side(tmp_path):
     # The open-loop stance holds the nominal shape.
     assert np.allclose(rigid.desired, rigid.nominal)
     assert (tmp_path / 'fig9_fast.png').stat().st_size > 10_000
+
+
+def test_an_experiment_reruns_on_another_plant():
+    """The experiment key 'sea' reaches the simulator of every run, fast and nodes mode."""
+    from shape_compliance.experiments import fig10
+    from shape_compliance.experiments.common import (controller_dict, make_simulator,
+                                                     scenario_specs, sim_config_from_bridge)
+    cfg = dict(experiment_config('fig6'), sea={'control_strategy': 'motor_servo',
+                                               'stiffness': 7.0})
+    spec = scenario_specs('fig6', cfg, seed=0)[0]
+    assert spec['bridge']['sea'] == cfg['sea']
+    sim = make_simulator(spec)
+    try:
+        assert sim.sea.params.control_strategy == 'motor_servo'
+        assert np.all(sim.sea.stiffness == 7.0)
+    finally:
+        sim.close()
+    plain = make_simulator(scenario_specs('fig6', experiment_config('fig6'), seed=0)[0])
+    try:
+        assert plain.sea.params.control_strategy == 'strategy3'
+    finally:
+        plain.close()
+    cfg10 = dict(experiment_config('fig10'), sea={'stiffness': 23.0})
+    entry = cfg10['controllers'][0]
+    trial = fig10.trial_spec(entry, controller_dict(entry['config']), cfg10, seed=0, index=0)
+    assert sim_config_from_bridge(trial['bridge']).sea.stiffness == 23.0
+    calibration = fig10.calibration_spec(entry, controller_dict(entry['config']), cfg10)
+    assert calibration['bridge']['sea'] == {'stiffness': 23.0}
+    with pytest.raises(ValueError, match='sea'):
+        scenario_specs('fig6', dict(cfg, sea=7.0), seed=0)
