@@ -4,7 +4,8 @@ Cases: the snake at rest on the ground, a travelling serpenoid (command every 5 
 200 Hz controller would) under each module firmware (``strategy3``, the snake's default,
 ``strategy4`` and the first model's ``motor_servo``, the baseline of the ratio), and the
 serpenoid with 'flatten' pushes on, which read body poses every step. Prints one line per
-case; ``--seconds`` sets the simulated time of each.
+case, the best of ``--repeat`` runs (this virtual machine's speed wanders by tens of per
+cent); ``--seconds`` sets the simulated time of each.
 """
 
 import argparse
@@ -38,6 +39,7 @@ def main() -> None:
     """Print steps/s and the real-time factor for each case."""
     parser = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
     parser.add_argument('--seconds', type=float, default=3.0, help='simulated s per case')
+    parser.add_argument('--repeat', type=int, default=3, help='runs per case, best kept')
     args = parser.parse_args()
     pushes = [Push(links=[3, 4, 5], start=0.0, end=1e9, force=1.0),
               Push(links=[9, 10, 11], start=0.0, end=1e9, force=1.0)]
@@ -50,7 +52,7 @@ def main() -> None:
              ('serpenoid + pushes', SimConfig(pushes=pushes), True)]
     baseline = None
     for name, cfg, wave in cases:
-        rate = run(cfg, args.seconds, wave)
+        rate = max(run(cfg, args.seconds, wave) for _ in range(max(1, args.repeat)))
         if name == 'serpenoid motor_servo':
             baseline = rate
         ratio = f'   {rate / baseline:5.2f} x motor_servo' if baseline and wave else ''

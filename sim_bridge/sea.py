@@ -184,6 +184,11 @@ class SEAParams:
         return self.stiffness * factor
 
 
+def _clip(values: np.ndarray, bound: float) -> np.ndarray:
+    """``values`` limited to ±bound (np.clip costs several times more on 18 values)."""
+    return np.minimum(np.maximum(values, -bound), bound)
+
+
 def _filter_gain(dt: float, time_constant: float) -> float:
     """Gain of a discrete first-order low-pass (1: no filter)."""
     return 1.0 - math.exp(-dt / time_constant) if time_constant > 0.0 else 1.0
@@ -338,12 +343,12 @@ class SeriesElasticActuators:
         deflection = self._theta_m - q
         effort = self.stiffness * deflection
         if p.control_strategy == 'strategy3':
-            self._integral = np.clip(self._integral + p.strategy3_ki * error * dt,
-                                     -p.strategy3_i_clamp, p.strategy3_i_clamp)
+            self._integral = _clip(self._integral + p.strategy3_ki * error * dt,
+                                   p.strategy3_i_clamp)
             pwm = p.strategy3_kp * error + self._integral + p.strategy3_kd * d_error
         else:
-            target = np.clip(p.strategy4_kp * error + p.strategy4_kd * d_error,
-                             -p.strategy4_max_effort, p.strategy4_max_effort)
+            target = _clip(p.strategy4_kp * error + p.strategy4_kd * d_error,
+                           p.strategy4_max_effort)
             torque_error = target - effort
             d_torque = np.zeros(self.n) if self._last_torque_error is None else \
                 (torque_error - self._last_torque_error) / dt
@@ -351,16 +356,16 @@ class SeriesElasticActuators:
             raw = p.torque_ff * target + p.torque_kp * torque_error + p.torque_kd * d_torque
             self._pwm = self._pwm + self._lowpass * (raw - self._pwm)
             pwm = self._pwm
-        pwm = np.clip(pwm, -1.0, 1.0)
+        pwm = _clip(pwm, 1.0)
         spring = self._spring_torque(effort, qd)
         # J ω̇ = τ_stall (u − ω/ω_0) − τ_s, back-EMF implicit; then the peak-torque limit.
         inertia = p.motor_inertia
-        omega = (inertia * self._omega_m + dt * (p.torque_limit * pwm - spring)) / (
-            inertia + dt * self._emf)
-        motor_torque = p.torque_limit * pwm - self._emf * omega
+        drive = p.torque_limit * pwm
+        omega = (inertia * self._omega_m + dt * (drive - spring)) / (inertia + dt * self._emf)
+        motor_torque = drive - self._emf * omega
         over = np.abs(motor_torque) > p.torque_limit
         if over.any():
-            limited = np.clip(motor_torque, -p.torque_limit, p.torque_limit)
+            limited = _clip(motor_torque, p.torque_limit)
             omega = np.where(over, self._omega_m + dt * (limited - spring) / inertia, omega)
         return self._theta_m + omega * dt
 

@@ -154,31 +154,30 @@ def build_snake(client, params: SnakeParams, base_position: Sequence[float],
     head, tail = params.head_cap_length, params.tail_cap_length
     along_x = client.getQuaternionFromEuler([0.0, math.pi / 2, 0.0])
 
-    def capsules(centres, lengths, colour=None):
-        # Capsules along x centred at the given x; visual shapes only for the GUI.
-        kw = dict(shapeTypes=[pybullet.GEOM_CAPSULE] * len(centres), radii=[radius] * len(centres),
-                  lengths=[lg - 2 * radius for lg in lengths])
-        frames = dict(collisionFramePositions=[[x, 0, 0] for x in centres],
-                      collisionFrameOrientations=[along_x] * len(centres))
+    def capsule(centre: float, span: float, colour=None) -> int:
+        # A capsule along x centred at x = centre; visual shapes only for the GUI.
+        shape = dict(radius=radius, shapeType=pybullet.GEOM_CAPSULE)
         if colour is None:
-            return client.createCollisionShapeArray(**kw, **frames)
-        return client.createVisualShapeArray(
-            **kw, rgbaColors=[colour] * len(centres),
-            visualFramePositions=frames['collisionFramePositions'],
-            visualFrameOrientations=frames['collisionFrameOrientations'])
+            return client.createCollisionShape(**shape, height=span - 2 * radius,
+                                               collisionFramePosition=[centre, 0, 0],
+                                               collisionFrameOrientation=along_x)
+        return client.createVisualShape(**shape, length=span - 2 * radius, rgbaColor=colour,
+                                        visualFramePosition=[centre, 0, 0],
+                                        visualFrameOrientation=along_x)
 
-    # The base frame sits at the head module's centre, the head cap ahead of it; each link
-    # frame sits at its joint, so module and tail cap geometry are offset backwards from it.
-    base_shape = ([0.0, (length + head) / 2], [length, head])
-    link_shape = ([-length / 2], [length])
-    cap_shape = ([-tail / 2], [tail])
-    base_col, link_col, cap_col = (capsules(*shape)
+    # The base frame sits at the head module's centre. The head cap ahead of it has the
+    # module's radius, so module and cap together are one capsule. Each link frame sits at its
+    # joint, so module and tail cap geometry are offset backwards from it.
+    base_shape = (head / 2, length + head)
+    link_shape = (-length / 2, length)
+    cap_shape = (-tail / 2, tail)
+    base_col, link_col, cap_col = (capsule(*shape)
                                    for shape in (base_shape, link_shape, cap_shape))
     base_vis = link_vis = cap_vis = -1
     if visual:
-        base_vis = capsules(*base_shape, [0.9, 0.2, 0.1, 1])
-        link_vis = capsules(*link_shape, [0.2, 0.3, 0.8, 1])
-        cap_vis = capsules(*cap_shape, [0.3, 0.3, 0.3, 1])
+        base_vis = capsule(*base_shape, [0.9, 0.2, 0.1, 1])
+        link_vis = capsule(*link_shape, [0.2, 0.3, 0.8, 1])
+        cap_vis = capsule(*cap_shape, [0.3, 0.3, 0.3, 1])
     masses, cols, vis, positions, inertial = [], [], [], [], []
     for k in range(n):
         is_cap = k == n - 1
