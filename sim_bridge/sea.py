@@ -11,7 +11,7 @@ A module, as built (Rollinson et al., DSCC 2013; HEBI's firmware)::
 Per joint (``δ = θ_m − θ_j`` the spring deflection, ``u`` the motor PWM in [−1, 1])::
 
     τ_s = k·δ + c·δ̇ + h·z                     spring on the link (z: hysteresis state)
-    τ_m = clip(τ_stall·(u − ω_m/ω_0), ±τ_max)   DC motor behind its gearbox, with back-EMF
+    τ_m = clip(τ_max·(u − ω_m/ω_0), ±τ_max)     DC motor behind its gearbox, with back-EMF
     J_m·ω̇_m = τ_m − τ_s                         reflected rotor inertia
     effort = k·δ [+ bias + noise]               what the module reports (no hysteresis)
 
@@ -358,7 +358,7 @@ class SeriesElasticActuators:
             pwm = self._pwm
         pwm = _clip(pwm, 1.0)
         spring = self._spring_torque(effort, qd)
-        # J ω̇ = τ_stall (u − ω/ω_0) − τ_s, back-EMF implicit; then the peak-torque limit.
+        # J ω̇ = τ_max (u − ω/ω_0) − τ_s, back-EMF implicit; then the peak-torque limit.
         inertia = p.motor_inertia
         drive = p.torque_limit * pwm
         omega = (inertia * self._omega_m + dt * (drive - spring)) / (inertia + dt * self._emf)
