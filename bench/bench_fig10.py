@@ -12,7 +12,7 @@ from pathlib import Path
 import tempfile
 import time
 
-from shape_compliance.experiments.common import Trace
+from shape_compliance.experiments.trace import Trace
 from shape_compliance.experiments.runner import run_experiment
 
 BUDGET_S = 600.0

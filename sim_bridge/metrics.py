@@ -94,7 +94,7 @@ def front_half_outside(link_positions: np.ndarray, hull: np.ndarray,
     one of its modules does: in free space beyond the pegs the front half has no propulsion
     (isotropic friction) and the head sweeps in and out of the hull while the rear, still in
     the pegs, pushes slowly; "every module outside" ends most trials on a stall at the exit
-    edge and so measures the exit, not the traversal (docs/results/fig10_notes.md).
+    edge and so measures the exit, not the traversal (docs/results/README.md, Fig. 10).
 
     :param link_positions: body positions (n, >=2), head first (e.g.
         ``SnakeSimulator.link_positions()``).

@@ -12,6 +12,13 @@ from shape_compliance.experiments.launch import private_ros_env
 _DOMAINS = itertools.count(1 + (os.getpid() % 10) * 9)
 
 
+def pytest_collection_modifyitems(config, items):
+    """Mark every test that starts ROS (they all take a private domain from `ros_env`)."""
+    for item in items:
+        if 'ros_env' in getattr(item, 'fixturenames', ()):
+            item.add_marker(pytest.mark.ros)
+
+
 @pytest.fixture
 def ros_env():
     """Environment (and this process's os.environ) on a fresh private ROS domain."""

@@ -13,6 +13,7 @@ REPO = Path(__file__).resolve().parents[1]
 VENV = Path(sys.prefix)
 
 
+@pytest.mark.ros   # builds and imports the ROS interface package
 @pytest.mark.slow
 def test_colcon_builds_both_packages(tmp_path):
     colcon = shutil.which('colcon', path=str(VENV / 'bin'))

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from shape_compliance.experiments.launch import executable
-from shape_compliance.experiments.nodes import trace_from_bag
+from shape_compliance.experiments.node_runs import trace_from_bag
 from shape_compliance.recording.bag_reader import read_bag
 
 

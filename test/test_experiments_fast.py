@@ -6,7 +6,8 @@ import numpy as np
 import pytest
 
 from shape_compliance.experiments import fig5
-from shape_compliance.experiments.common import experiment_config, Trace
+from shape_compliance.experiments.configs import experiment_config
+from shape_compliance.experiments.trace import Trace
 from shape_compliance.experiments.runner import main, run_experiment
 
 
@@ -91,12 +92,13 @@ def test_fig9_fast_anti_compliance_lowers_the_raised_side(tmp_path):
 def test_an_experiment_reruns_on_another_plant():
     """The experiment key 'sea' reaches the simulator of every run, fast and nodes mode."""
     from shape_compliance.experiments import fig10
-    from shape_compliance.experiments.common import (controller_dict, make_simulator,
-                                                     scenario_specs, sim_config_from_bridge)
+    from shape_compliance.experiments.configs import controller_dict
+    from shape_compliance.experiments.lockstep import make_simulator, sim_config_from_bridge
+    from shape_compliance.experiments.run_spec import scenario_specs
     cfg = dict(experiment_config('fig6'), sea={'control_strategy': 'motor_servo',
                                                'stiffness': 7.0})
     spec = scenario_specs('fig6', cfg, seed=0)[0]
-    assert spec['bridge']['sea'] == cfg['sea']
+    assert spec.bridge['sea'] == cfg['sea']
     sim = make_simulator(spec)
     try:
         assert sim.sea.params.control_strategy == 'motor_servo'
@@ -111,8 +113,25 @@ def test_an_experiment_reruns_on_another_plant():
     cfg10 = dict(experiment_config('fig10'), sea={'stiffness': 23.0})
     entry = cfg10['controllers'][0]
     trial = fig10.trial_spec(entry, controller_dict(entry['config']), cfg10, seed=0, index=0)
-    assert sim_config_from_bridge(trial['bridge']).sea.stiffness == 23.0
+    assert sim_config_from_bridge(trial.bridge).sea.stiffness == 23.0
     calibration = fig10.calibration_spec(entry, controller_dict(entry['config']), cfg10)
-    assert calibration['bridge']['sea'] == {'stiffness': 23.0}
+    assert calibration.bridge['sea'] == {'stiffness': 23.0}
     with pytest.raises(ValueError, match='sea'):
         scenario_specs('fig6', dict(cfg, sea=7.0), seed=0)
+
+
+def test_every_experiment_is_a_figure_module_and_specs_are_checked():
+    import importlib
+
+    from shape_compliance.experiments.figure import FigureModule
+    from shape_compliance.experiments.run_spec import RunSpec
+    from shape_compliance.experiments.runner import EXPERIMENTS
+    for name in EXPERIMENTS:
+        module = importlib.import_module(f'shape_compliance.experiments.{name}')
+        assert isinstance(module, FigureModule), name
+        specs = module.specs(experiment_config(name), 0, 1)
+        assert specs and all(isinstance(s, RunSpec) for s in specs), name
+    with pytest.raises(ValueError, match='unknown simulator'):
+        RunSpec('x', 'v', {}, 1.0, sim='hexapod_on_the_moon')
+    with pytest.raises(ValueError, match='duration'):
+        RunSpec('x', 'v', {}, 0.0)

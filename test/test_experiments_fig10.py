@@ -6,7 +6,8 @@ import numpy as np
 import pytest
 
 from shape_compliance.experiments import fig10
-from shape_compliance.experiments.common import experiment_config
+from shape_compliance.experiments.configs import experiment_config
+from shape_compliance.experiments.run_spec import HullExit
 from shape_compliance.factory import build_controller
 from sim_bridge.metrics import convex_hull, front_half_outside
 from sim_bridge.scenarios import random_peg_array
@@ -94,12 +95,12 @@ def test_trial_specs_share_layouts_across_controllers_and_start_on_the_nominal_s
     params = [fig10.controller_dict(e['config']) for e in entries]
     shapes = [build_controller(p).nominal_command().tolist() for p in params]
     a, b, c = [fig10.trial_spec(e, p, cfg, 7, 0, shapes) for e, p in zip(entries, params)]
-    assert a['bridge']['pegs'] != '[]'
+    assert a.bridge['pegs'] != '[]'
     # Same seed: the same array for every controller, clear of every start shape.
-    assert a['bridge']['pegs'] == b['bridge']['pegs'] == c['bridge']['pegs']
-    assert a['bridge']['initial_joint_positions'] == pytest.approx(shapes[0])
-    assert b['bridge']['initial_joint_positions'] == pytest.approx(shapes[1])
-    assert a['bridge']['base_pose'] != b['bridge']['base_pose']   # each shape centred
-    assert a['stop']['kind'] == 'hull' and len(a['stop']['hull']) >= 3
-    assert a['bridge']['snake']['friction_mode'] == 'isotropic'
-    assert len(a['bridge']['initial_joint_positions']) == 18
+    assert a.bridge['pegs'] == b.bridge['pegs'] == c.bridge['pegs']
+    assert a.bridge['initial_joint_positions'] == pytest.approx(shapes[0])
+    assert b.bridge['initial_joint_positions'] == pytest.approx(shapes[1])
+    assert a.bridge['base_pose'] != b.bridge['base_pose']   # each shape centred
+    assert isinstance(a.stop, HullExit) and len(a.stop.hull) >= 3
+    assert a.bridge['snake']['friction_mode'] == 'isotropic'
+    assert len(a.bridge['initial_joint_positions']) == 18

@@ -10,8 +10,8 @@ import csv
 import numpy as np
 import pytest
 
-from shape_compliance.experiments.common import Trace
-from shape_compliance.experiments.nodes import trace_from_bag
+from shape_compliance.experiments.trace import Trace
+from shape_compliance.experiments.node_runs import trace_from_bag
 from shape_compliance.experiments.runner import run_experiment
 from shape_compliance.recording.bag_reader import read_bag
 

@@ -4,7 +4,8 @@ import numpy as np
 import pytest
 
 from shape_compliance.experiments import fig6, fig7
-from shape_compliance.experiments.common import controller_dict, experiment_config, Trace
+from shape_compliance.experiments.configs import controller_dict, experiment_config
+from shape_compliance.experiments.trace import Trace
 from shape_compliance.experiments.runner import run_experiment
 
 

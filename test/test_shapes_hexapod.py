@@ -123,7 +123,7 @@ def test_config_gravity_feedforward_is_the_simulated_stance_load():
     from pathlib import Path
     import yaml
     from sim_bridge.scenarios import load_scenario
-    from shape_compliance.experiments.common import run_lockstep
+    from shape_compliance.experiments.lockstep import run_lockstep
     path = Path(__file__).resolve().parents[1] / 'config' / 'fig9_hexapod.yaml'
     params = yaml.safe_load(path.read_text())['/shape_controller']['ros__parameters']
     ctl = build_controller(dict(params, compliance_enabled=False))

@@ -7,7 +7,9 @@ import numpy as np
 import pytest
 import yaml
 
-from shape_compliance.experiments.common import build, controller_dict, run_lockstep
+from shape_compliance.experiments.configs import controller_dict
+from shape_compliance.experiments.lockstep import run_lockstep
+from shape_compliance.factory import build_controller
 from sim_bridge.hexapod import (HexapodConfig, HexapodParams, HexapodSimulator, joint_names,
                                 leg_foot_position, Platform)
 from sim_bridge.scenarios import load_scenario, serpenoid_joint_positions
@@ -65,7 +67,7 @@ def test_isotropic_friction_no_pegs_no_progress_but_a_peg_channel_gives_progress
     with channel.make_simulator() as sim:
         m = sim.masses
         x0 = m @ sim.link_positions()[:, 0] / m.sum()
-        run_lockstep(build(controller_dict('fig10_nine_windows')), sim, 2 * CYCLE)
+        run_lockstep(build_controller(controller_dict('fig10_nine_windows')), sim, 2 * CYCLE)
         pegged = m @ sim.link_positions()[:, 0] / m.sum() - x0
     assert pegged > 0.15 and pegged > 3 * np.abs(free).sum(), (pegged, free)
 

@@ -48,7 +48,7 @@ def check_imports() -> str:
 def check_controller() -> None:
     """Build the Fig. 2 controller with the factory and step it once."""
     import numpy as np
-    from shape_compliance.experiments.common import controller_dict
+    from shape_compliance.experiments.configs import controller_dict
     from shape_compliance.factory import build_controller
 
     # The factory's keys of the node's parameter file (node-only keys such as rate dropped).
@@ -67,7 +67,7 @@ def check_fig2(output: Path) -> str:
     """
     from shape_compliance.experiments.fig2 import analyse_trace
     from shape_compliance.experiments.runner import run_experiment
-    from shape_compliance.experiments.common import Trace
+    from shape_compliance.experiments.trace import Trace
 
     started = time.monotonic()
     run_experiment('fig2', 'fast', output=output, jobs=1, overrides=FIG2_SHORT,

@@ -1,6 +1,6 @@
 # Fig. 10 (Section VI): six controllers through a randomised peg array, cycles per metre.
 # The protocol is described in shape_compliance/experiments/fig10.py and
-# docs/results/fig10_notes.md. Controller constants: config/fig10_*.yaml, fixed for all trials.
+# docs/results/README.md, Fig. 10. Controller constants: config/fig10_*.yaml, fixed for all trials.
 controllers:                       # left to right as in the paper's chart
   - {label: Single Amplitude, config: fig10_single_amplitude}
   - {label: Three Windows, config: fig10_three_windows}

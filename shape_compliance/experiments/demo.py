@@ -20,9 +20,12 @@ import numpy as np
 import yaml
 
 from shape_compliance.experiments import fig10
-from shape_compliance.experiments.common import (controller_dict, experiment_config, pyplot,
-                                                 run_fast, save_figure, Trace)
-from shape_compliance.experiments.nodes import default_domain, run_spec
+from shape_compliance.experiments.configs import controller_dict, experiment_config
+from shape_compliance.experiments.plotting import pyplot, save_figure
+from shape_compliance.experiments.lockstep import run_fast
+from shape_compliance.experiments.node_runs import default_domain, run_spec
+from shape_compliance.experiments.run_spec import RunSpec
+from shape_compliance.experiments.trace import Trace
 from shape_compliance.factory import DEFAULTS
 from shape_compliance.recording.bag_reader import read_bag
 
@@ -58,7 +61,7 @@ def bad_commands(bag: Path, limit: float) -> int:
     return bad
 
 
-def plot(trace: Trace, spec: Mapping[str, Any], path: Path,
+def plot(trace: Trace, spec: RunSpec, path: Path,
          snapshots: Sequence[float] = ()) -> Path:
     """Top view of the crossing and the window amplitudes.
 
@@ -70,10 +73,10 @@ def plot(trace: Trace, spec: Mapping[str, Any], path: Path,
     """
     plt = pyplot()
     fig, (ax, ax_a) = plt.subplots(2, 1, figsize=(8, 8), gridspec_kw={'height_ratios': [3, 2]})
-    pegs = np.asarray(yaml.safe_load(spec['bridge']['pegs']), dtype=float)
+    pegs = np.asarray(yaml.safe_load(spec.bridge['pegs']), dtype=float)
     for x, y, r in pegs:
         ax.add_patch(plt.Circle((x, y), r, color='0.55', lw=0))
-    hull = np.asarray(spec['stop']['hull'])
+    hull = np.asarray(spec.stop.hull)
     ax.plot(*np.vstack([hull, hull[:1]]).T, color='0.7', ls='--', lw=1, label='peg hull')
     end = float(trace.pose_t[-1])
     times = snapshots or np.arange(0.0, end + 1e-9, 10.0)
@@ -90,7 +93,7 @@ def plot(trace: Trace, spec: Mapping[str, Any], path: Path,
     ax.set_xlabel('x [m]')
     ax.set_ylabel('y [m]')
     ax.legend(loc='upper left', fontsize=7, ncol=2)
-    ax.set_title(f"{spec['variant']} crossing a randomised peg array (seed {spec['seed']}), "
+    ax.set_title(f"{spec.variant} crossing a randomised peg array (seed {spec.seed}), "
                  'recorded through the nodes', fontsize=10)
     for i, name in enumerate(trace.names):
         ax_a.plot(trace.t, trace.desired[:, i], lw=1, label=name)
@@ -136,7 +139,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
              'config': args.controller}
     spec = fig10.trial_spec(entry, params, cfg, args.seed, 0)
     domain = args.domain_id if args.domain_id is not None else default_domain()
-    pegs = len(yaml.safe_load(spec['bridge']['pegs']))
+    pegs = len(yaml.safe_load(spec.bridge['pegs']))
     print(f'running {args.duration:g} s through recorder, controller and sim_bridge on ROS '
           f'domain {domain} (lockstep), {pegs} pegs ...', flush=True)
     trace = run_spec(spec, out, domain)

@@ -1,6 +1,6 @@
 """Fig. 10 (Section VI): six controllers traversing a randomised peg array, cycles per metre.
 
-Protocol (every number in config/experiments/fig10.yaml; see docs/results/fig10_notes.md):
+Protocol (every number in config/experiments/fig10.yaml; see docs/results/README.md, Fig. 10):
 
 * **Robot and floor.** The 18-module SEA snake on an isotropic low-friction floor (the
   paper's braided sleeve), so that the pegs are its only propulsion; the pegs have the same
@@ -47,8 +47,11 @@ from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple
 import numpy as np
 import yaml
 
-from shape_compliance.experiments.common import (controller_dict, pyplot, save_figure, Trace,
-                                                 with_plant)
+from shape_compliance.experiments.configs import controller_dict, with_plant
+from shape_compliance.experiments.plotting import pyplot, save_figure
+from shape_compliance.experiments.run_spec import HullExit, RunSpec
+from shape_compliance.experiments.trace import Trace
+from shape_compliance.factory import build_controller
 from sim_bridge.metrics import (arc_length_travelled, convex_hull, cycles_per_metre,
                                 FRONT_BODIES, wave_cycles)
 from sim_bridge.scenarios import random_peg_array
@@ -161,7 +164,6 @@ def start_pose(params: Mapping[str, Any], rng: np.random.Generator,
     :return: (initial joint positions, base_pose [x, y, yaw] of the head module, planar body
         positions (bodies, 2), centroid (2,), heading of the principal axis).
     """
-    from shape_compliance.factory import build_controller
     from sim_bridge.snake import centred_base_pose, planar_body_positions, SnakeParams
     q0 = [float(v) for v in build_controller(dict(params)).nominal_command()]
     start = cfg.get('start', {})
@@ -175,7 +177,7 @@ def start_pose(params: Mapping[str, Any], rng: np.random.Generator,
 
 def trial_spec(entry: Mapping[str, Any], params: Mapping[str, Any], cfg: Mapping[str, Any],
                seed: int, index: int, clear_of: Optional[Sequence[Sequence[float]]] = None
-               ) -> Dict[str, Any]:
+               ) -> RunSpec:
     """One trial: start pose and peg array from `seed`, the controller with its F_offset.
 
     :param entry: the controller's entry in the config (label, config).
@@ -214,17 +216,15 @@ def trial_spec(entry: Mapping[str, Any], params: Mapping[str, Any], cfg: Mapping
               'pegs': yaml.safe_dump(peg_list, default_flow_style=True, width=100000).strip(),
               'peg_friction': float(cfg['peg_friction']),
               'snake': {'friction_mode': 'isotropic', 'friction': float(cfg['friction'])}}
-    return {'name': 'fig10', 'variant': entry['label'], 'controller': dict(params),
-            'controller_name': entry['config'], 'sim': 'snake',
-            'bridge': with_plant(bridge, cfg),
-            'duration': float(cfg['duration']), 'control_rate': float(cfg['control_rate']),
-            'pose_rate': 50.0, 'seed': int(seed),
-            'label': f"{entry['config']}-trial{index}",
-            'stop': {'kind': 'hull', 'hull': hull.tolist(), 'front_bodies': FRONT_BODIES}}
+    return RunSpec(name='fig10', variant=entry['label'], controller=dict(params),
+                   controller_name=entry['config'], bridge=with_plant(bridge, cfg),
+                   duration=float(cfg['duration']), control_rate=float(cfg['control_rate']),
+                   seed=int(seed), label=f"{entry['config']}-trial{index}",
+                   stop=HullExit(hull.tolist(), FRONT_BODIES))
 
 
 def calibration_spec(entry: Mapping[str, Any], params: Mapping[str, Any],
-                     cfg: Mapping[str, Any]) -> Dict[str, Any]:
+                     cfg: Mapping[str, Any]) -> RunSpec:
     """The free-locomotion run that measures a controller's F_offset (no pegs, open loop).
 
     :param entry: the controller's entry (label, config).
@@ -242,12 +242,10 @@ def calibration_spec(entry: Mapping[str, Any], params: Mapping[str, Any],
               'solver_iterations': int(cfg['solver_iterations']), 'duration': duration,
               'initial_joint_positions': q0, 'base_pose': base, 'seed': 0,
               'snake': {'friction_mode': 'isotropic', 'friction': float(cfg['friction'])}}
-    return {'name': 'fig10', 'variant': entry['label'], 'controller': dict(params),
-            'controller_name': entry['config'], 'sim': 'snake',
-            'bridge': with_plant(bridge, cfg), 'duration': duration,
-            'control_rate': float(cfg['control_rate']),
-            'pose_rate': 10.0, 'seed': 0, 'open_loop': True,
-            'label': f"{entry['config']}-calibration"}
+    return RunSpec(name='fig10', variant=entry['label'], controller=dict(params),
+                   controller_name=entry['config'], bridge=with_plant(bridge, cfg),
+                   duration=duration, control_rate=float(cfg['control_rate']), pose_rate=10.0,
+                   seed=0, open_loop=True, label=f"{entry['config']}-calibration")
 
 
 def offset_from_trace(trace: Trace, params: Mapping[str, Any],
@@ -273,6 +271,46 @@ def offset_from_trace(trace: Trace, params: Mapping[str, Any],
 
 
 # ------------------------------------------------------------------------------ the run
+def _base_controllers(cfg: Mapping[str, Any], entries: Sequence[Mapping[str, Any]]
+                      ) -> Dict[str, Dict[str, Any]]:
+    scale = float(cfg.get('compliance_scale', 1.0))
+    return {e['config']: scaled_compliance(controller_dict(e['config']), scale) for e in entries}
+
+
+def calibration_specs(cfg: Mapping[str, Any]) -> List[RunSpec]:
+    """The F_offset calibration runs: one per controller that takes a force and has none.
+
+    :param cfg: config/experiments/fig10.yaml (with overrides).
+    :return: the run specs (empty when nothing is to be calibrated).
+    """
+    entries = _controllers(cfg)
+    base = _base_controllers(cfg, entries)
+    return [calibration_spec(e, base[e['config']], cfg) for e in entries
+            if needs_offset(base[e['config']], cfg)]
+
+
+def specs(cfg: Mapping[str, Any], seed: int, trials: int,
+          offsets: Optional[Mapping[str, Sequence[float]]] = None) -> List[RunSpec]:
+    """The trials: every controller on the layouts of seeds ``seed .. seed + trials - 1``.
+
+    :param cfg: config/experiments/fig10.yaml (with overrides).
+    :param seed: base seed; trial i uses seed + i.
+    :param trials: trials per controller.
+    :param offsets: controller config -> calibrated F_offset (others keep their own).
+    :return: the run specs, controller by controller.
+    """
+    entries = _controllers(cfg)
+    base = _base_controllers(cfg, entries)
+    shapes = [build_controller(p).nominal_command().tolist() for p in base.values()]
+    out = []
+    for e in entries:
+        params = dict(base[e['config']])
+        if offsets and e['config'] in offsets:
+            params['friction_offset'] = list(offsets[e['config']])
+        out.extend(trial_spec(e, params, cfg, seed + i, i, shapes) for i in range(trials))
+    return out
+
+
 def run(cfg: Dict[str, Any], seed: int, trials: int, execute, out: Path, mode: str) -> list:
     """The whole protocol: calibrate F_offset per controller, run the trials, report.
 
@@ -287,30 +325,15 @@ def run(cfg: Dict[str, Any], seed: int, trials: int, execute, out: Path, mode: s
     :param mode: 'fast' or 'nodes'.
     :return: results rows, one per controller.
     """
-    entries = _controllers(cfg)
-    base = {e['config']: scaled_compliance(controller_dict(e['config']),
-                                           float(cfg.get('compliance_scale', 1.0)))
-            for e in entries}
     offsets: Dict[str, List[float]] = {}
-    to_calibrate = [e for e in entries if needs_offset(base[e['config']], cfg)]
+    to_calibrate = calibration_specs(cfg)
     if to_calibrate:
         cal_exec = type(execute)('fast', execute.jobs, execute.run_root, execute.label)
-        cal_runs = cal_exec([calibration_spec(e, base[e['config']], cfg) for e in to_calibrate],
-                            'F_offset calibration')
-        for spec, trace in cal_runs:
-            offsets[spec['controller_name']] = offset_from_trace(trace, spec['controller'], cfg)
+        for spec, trace in cal_exec(to_calibrate, 'F_offset calibration'):
+            offsets[spec.controller_name] = offset_from_trace(trace, spec.controller, cfg)
         execute.failures.extend(cal_exec.failures)
-    from shape_compliance.factory import build_controller
-    shapes = [build_controller(p).nominal_command().tolist() for p in base.values()]
-    specs = []
-    for e in entries:
-        params = dict(base[e['config']])
-        if e['config'] in offsets:
-            params['friction_offset'] = offsets[e['config']]
-        for i in range(trials):
-            specs.append(trial_spec(e, params, cfg, seed + i, i, shapes))
-    runs = execute(specs, 'trials')
-    return report(cfg, runs, out, mode, offsets, entries)
+    runs = execute(specs(cfg, seed, trials, offsets), 'trials')
+    return report(cfg, runs, out, mode, offsets, _controllers(cfg))
 
 
 def scaled_compliance(params: Dict[str, Any], scale: float) -> Dict[str, Any]:
@@ -353,11 +376,11 @@ def metrics(runs: Sequence[Tuple[Mapping[str, Any], Trace]]) -> Dict[str, List[T
     """
     out: Dict[str, List[Tuple[int, TrialMetric]]] = {}
     for spec, trace in runs:
-        omega = float(spec['controller'].get('temporal_frequency', 1.0))
+        omega = float(spec.controller.get('temporal_frequency', 1.0))
         duration = float(trace.meta.get('duration', trace.t[-1] if trace.t.size else 0.0))
         m = trial_metric(trace.pose_t, trace.positions[:, 0, :2], omega, duration,
                          bool(trace.meta.get('stopped_early', False)))
-        out.setdefault(spec['variant'], []).append((int(spec['seed']), m))
+        out.setdefault(spec.variant, []).append((int(spec.seed), m))
     return {k: [m for _, m in sorted(v, key=lambda x: x[0])] for k, v in out.items()}
 
 
@@ -381,7 +404,7 @@ def report(cfg: Mapping[str, Any], runs: list, out: Path, mode: str,
              'cycles_per_metre']
     seeds: Dict[str, List[int]] = {}
     for spec, _ in runs:
-        seeds.setdefault(spec['variant'], []).append(int(spec['seed']))
+        seeds.setdefault(spec.variant, []).append(int(spec.seed))
     for label, values in per.items():
         for s, m in zip(sorted(seeds[label]), values):
             lines.append(f'{label},{s},{m.duration:.2f},{int(m.exited)},{m.cycles:.3f},'

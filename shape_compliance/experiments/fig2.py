@@ -8,11 +8,15 @@ A_d = |(A1, A2)| and the amplitude force is tau'_ext projected on the amplitude 
 from dataclasses import dataclass
 import math
 from pathlib import Path
-from typing import Any, Dict, Mapping, Optional, Sequence
+from typing import Any, Dict, List, Mapping, Optional, Sequence
 
 import numpy as np
 import yaml
 
+from shape_compliance.experiments.configs import controller_dict
+from shape_compliance.experiments.figure import run_then_report
+from shape_compliance.experiments.run_spec import RunSpec
+from shape_compliance.factory import build_controller
 from shape_compliance.recording.bag_reader import read_bag
 
 SHAPE_STATE = '/shape_controller/shape_state'
@@ -86,7 +90,7 @@ def analyse_trace(trace, push_start: float, push_end: float, tolerance: float = 
                   ) -> Fig2Result:
     """Compute the Fig. 2 curves and checks from a run's trace (fast or nodes mode).
 
-    :param trace: a :class:`shape_compliance.experiments.common.Trace` of the serpenoid
+    :param trace: a :class:`shape_compliance.experiments.trace.Trace` of the serpenoid
         controller (sigma = kappa, A1, A2).
     :param push_start: start of the push [s, sim time].
     :param push_end: end of the push [s].
@@ -202,7 +206,7 @@ def bridge_params(cfg: Mapping[str, Any], initial: Sequence[float], seed: int
             'snake': {'friction_mode': 'isotropic', 'friction': float(cfg['friction'])}}
 
 
-def specs(cfg: Mapping[str, Any], seed: int, trials: int) -> list:
+def specs(cfg: Mapping[str, Any], seed: int, trials: int) -> List[RunSpec]:
     """The run of Fig. 2 for the experiment runner (one deterministic run).
 
     :param cfg: config/experiments/fig2.yaml.
@@ -210,14 +214,12 @@ def specs(cfg: Mapping[str, Any], seed: int, trials: int) -> list:
     :param trials: ignored.
     :return: one run spec.
     """
-    from shape_compliance.experiments.common import build, controller_dict
     params = controller_dict(cfg['controller'])
-    initial = build(params).nominal_command()
-    return [{'name': 'fig2', 'variant': 'whole-body serpenoid', 'sim': 'snake',
-             'controller': params, 'controller_name': cfg['controller'],
-             'bridge': bridge_params(cfg, initial, seed),
-             'duration': float(cfg['duration']), 'control_rate': float(cfg['control_rate']),
-             'pose_rate': 50.0, 'seed': int(seed)}]
+    initial = build_controller(params).nominal_command()
+    return [RunSpec(name='fig2', variant='whole-body serpenoid', controller=params,
+                    controller_name=cfg['controller'],
+                    bridge=bridge_params(cfg, initial, seed), duration=float(cfg['duration']),
+                    control_rate=float(cfg['control_rate']), seed=int(seed))]
 
 
 def report(cfg, runs: list, out: Path, mode: str) -> list:
@@ -244,3 +246,6 @@ def report(cfg, runs: list, out: Path, mode: str) -> list:
                         f'{result.min_during_push:.3f} rad, back within 5 %: {recovery}, '
                         f"mean tau'_ext on A during push "
                         f'{np.mean(result.force[pushed]):.2f} N m'}]
+
+
+run = run_then_report(specs, report)

@@ -14,8 +14,13 @@ from typing import Any, Dict, List, Mapping, Sequence, Tuple
 import numpy as np
 import yaml
 
-from shape_compliance.experiments.common import (controller_dict, pyplot, quiet_stdout,
-                                                 save_figure, Trace)
+from shape_compliance.experiments.configs import controller_dict
+from shape_compliance.experiments.figure import run_then_report
+from shape_compliance.experiments.plotting import pyplot, save_figure
+from shape_compliance.experiments.lockstep import quiet_stdout
+from shape_compliance.experiments.run_spec import RunSpec
+from shape_compliance.experiments.trace import Trace
+from shape_compliance.factory import build_controller
 
 
 @dataclass
@@ -82,7 +87,7 @@ def bridge_params(cfg: Mapping[str, Any], initial: Sequence[float], seed: int) -
             'snake': {'friction_mode': 'isotropic', 'friction': float(cfg['friction'])}}
 
 
-def specs(cfg: Mapping[str, Any], seed: int, trials: int) -> List[Dict[str, Any]]:
+def specs(cfg: Mapping[str, Any], seed: int, trials: int) -> List[RunSpec]:
     """The runs of Fig. 5 (one; `trials` is ignored for this deterministic push test).
 
     :param cfg: the experiment config.
@@ -90,14 +95,12 @@ def specs(cfg: Mapping[str, Any], seed: int, trials: int) -> List[Dict[str, Any]
     :param trials: ignored.
     :return: one run spec.
     """
-    from shape_compliance.factory import build_controller
     params = controller_dict(cfg['controller'])
     initial = build_controller(params).nominal_command()
-    return [{'name': 'fig5', 'variant': 'three static windows', 'controller': params,
-             'controller_name': cfg['controller'], 'sim': 'snake',
-             'bridge': bridge_params(cfg, initial, seed), 'duration': float(cfg['duration']),
-             'control_rate': float(cfg.get('control_rate', 200.0)), 'pose_rate': 50.0,
-             'seed': seed}]
+    return [RunSpec(name='fig5', variant='three static windows', controller=params,
+                    controller_name=cfg['controller'],
+                    bridge=bridge_params(cfg, initial, seed), duration=float(cfg['duration']),
+                    control_rate=float(cfg.get('control_rate', 200.0)), seed=seed)]
 
 
 @dataclass
@@ -206,3 +209,6 @@ def report(cfg: Mapping[str, Any], runs: list, out: Path, mode: str) -> list:
              'trials': 1, 'metric': 'mean drop of the pushed windows per phase',
              'value': ', '.join(f'{100 * d:.0f} %' for d in pushed),
              'check': 'PASS' if result.passed() else 'FAIL', 'details': result.summary()}]
+
+
+run = run_then_report(specs, report)

@@ -24,15 +24,19 @@ body's cantilevered modules end at least ``checks.min_lowering`` lower than the 
 
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Dict, List, Mapping, Sequence
+from typing import Any, List, Mapping, Sequence
 
 import numpy as np
 
-from shape_compliance.experiments.common import (build, pyplot, quiet_stdout, save_figure,
-                                                 scenario_specs, Trace)
+from shape_compliance.experiments.figure import run_then_report
+from shape_compliance.experiments.plotting import pyplot, save_figure
+from shape_compliance.experiments.lockstep import quiet_stdout
+from shape_compliance.experiments.run_spec import RunSpec, scenario_specs
+from shape_compliance.experiments.trace import Trace
+from shape_compliance.factory import build_controller
 
 
-def specs(cfg: Mapping[str, Any], seed: int, trials: int) -> List[Dict[str, Any]]:
+def specs(cfg: Mapping[str, Any], seed: int, trials: int) -> List[RunSpec]:
     """The runs of Fig. 6: every variant of the config on the rock, the last one open loop.
 
     :param cfg: config/experiments/fig6.yaml (``variants``: label, controller overrides,
@@ -74,7 +78,7 @@ def commanded_arch(controller: Mapping[str, Any], twists: Sequence[float]) -> fl
     """
     from sim_bridge.simulator import SimConfig, SnakeSimulator
     params = dict(controller, window_twists=[float(v) for v in twists])
-    q = build(params).nominal_command()
+    q = build_controller(params).nominal_command()
     with quiet_stdout(), SnakeSimulator(SimConfig(initial_joint_positions=tuple(q))) as sim:
         z = sim.link_positions()[:, 2]
     return float(z[len(z) // 2] - 0.5 * (z[0] + z[-1]))
@@ -107,7 +111,7 @@ class Conformity:
         return float(np.mean(self.gap[keep])) if keep.any() else 0.0
 
 
-def analyse(trace: Trace, spec: Mapping[str, Any], cfg: Mapping[str, Any]) -> Conformity:
+def analyse(trace: Trace, spec: RunSpec, cfg: Mapping[str, Any]) -> Conformity:
     """The final pose, clearances, contacts and twists of one run.
 
     :param trace: the run.
@@ -116,7 +120,7 @@ def analyse(trace: Trace, spec: Mapping[str, Any], cfg: Mapping[str, Any]) -> Co
     :return: the result.
     """
     from sim_bridge.scenarios import load_scenario
-    scenario = load_scenario(spec['scenario'], int(spec.get('seed', 0)))
+    scenario = load_scenario(spec.scenario, spec.seed)
     obstacles = scenario.config.obstacles
     radius = scenario.config.snake.module_radius
     end = float(trace.pose_t[-1])
@@ -132,7 +136,7 @@ def analyse(trace: Trace, spec: Mapping[str, Any], cfg: Mapping[str, Any]) -> Co
     contacts = int(np.sum(gap < float(cfg.get('contact_tolerance', 0.005))))
     return Conformity(start, final, gap, cantilevered, twists, peak,
                       trace.external[late].mean(axis=0), contacts,
-                      commanded_arch(spec['controller'], twists))
+                      commanded_arch(spec.controller, twists))
 
 
 def report(cfg: Mapping[str, Any], runs: list, out: Path, mode: str) -> list:
@@ -145,7 +149,7 @@ def report(cfg: Mapping[str, Any], runs: list, out: Path, mode: str) -> list:
     :return: results rows; the first variant's carries the check against the last one
         (the rigid shape).
     """
-    by = {spec['variant']: (spec, trace) for spec, trace in runs}
+    by = {spec.variant: (spec, trace) for spec, trace in runs}
     order = [v['label'] for v in cfg['variants'] if v['label'] in by]
     stats = {name: analyse(by[name][1], by[name][0], cfg) for name in order}
     plot({k: by[k][1] for k in order}, stats, by[order[0]][0], Path(out) / f'fig6_{mode}.png')
@@ -176,7 +180,7 @@ def report(cfg: Mapping[str, Any], runs: list, out: Path, mode: str) -> list:
     return rows
 
 
-def plot(by: Mapping[str, Trace], stats: Mapping[str, Conformity], spec: Mapping[str, Any],
+def plot(by: Mapping[str, Trace], stats: Mapping[str, Conformity], spec: RunSpec,
          path: Path) -> Path:
     """phi_j vs t (every variant) and the side view z vs x (initial and final), rock outlined.
 
@@ -206,7 +210,7 @@ def plot(by: Mapping[str, Trace], stats: Mapping[str, Conformity], spec: Mapping
     ax_p.legend(loc='best', fontsize=8, ncol=3, title=title, title_fontsize=8)
     ax_p.set_title('Torsional compliance of a body cantilevered over a rock (paper Fig. 6)',
                    fontsize=10)
-    scenario = load_scenario(spec['scenario'], int(spec.get('seed', 0)))
+    scenario = load_scenario(spec.scenario, spec.seed)
     for rock in scenario.config.obstacles:
         if isinstance(rock, Box):
             x0 = rock.position[0] - rock.size[0] / 2
@@ -230,3 +234,6 @@ def plot(by: Mapping[str, Trace], stats: Mapping[str, Conformity], spec: Mapping
     ax_z.legend(loc='lower center', fontsize=8, ncol=2)
     fig.tight_layout()
     return save_figure(fig, path)
+
+
+run = run_then_report(specs, report)

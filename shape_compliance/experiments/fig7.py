@@ -21,10 +21,13 @@ from typing import Any, Dict, List, Mapping
 
 import numpy as np
 
-from shape_compliance.experiments.common import pyplot, save_figure, scenario_specs, Trace
+from shape_compliance.experiments.figure import run_then_report
+from shape_compliance.experiments.plotting import pyplot, save_figure
+from shape_compliance.experiments.run_spec import RunSpec, scenario_specs
+from shape_compliance.experiments.trace import Trace
 
 
-def specs(cfg: Mapping[str, Any], seed: int, trials: int) -> List[Dict[str, Any]]:
+def specs(cfg: Mapping[str, Any], seed: int, trials: int) -> List[RunSpec]:
     """The runs of Fig. 7: every variant on every trial's pile, the last variant open loop.
 
     :param cfg: config/experiments/fig7.yaml.
@@ -84,8 +87,8 @@ def report(cfg: Mapping[str, Any], runs: list, out: Path, mode: str) -> list:
     traces: Dict[str, Dict[int, Trace]] = {name: {} for name in order}
     radius = load_scenario(cfg['scenario']).config.snake.module_radius
     for spec, trace in runs:
-        table[spec['variant']][int(spec['trial'])] = progress(trace, radius)
-        traces[spec['variant']][int(spec['trial'])] = trace
+        table[spec.variant][int(spec.trial)] = progress(trace, radius)
+        traces[spec.variant][int(spec.trial)] = trace
     order = [name for name in order if table[name]]
     plot(traces, table, order, Path(out) / f'fig7_{mode}.png')
     rigid = cfg['variants'][-1]['label']
@@ -175,3 +178,6 @@ def plot(traces: Mapping[str, Mapping[int, Trace]],
     ax_b.grid(True, axis='y', alpha=0.3)
     fig.tight_layout()
     return save_figure(fig, path)
+
+
+run = run_then_report(specs, report)

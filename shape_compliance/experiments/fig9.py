@@ -16,13 +16,16 @@ shape parameter sigma_i in the first. Check: after the platform has risen, the f
 variant's roll is at most ``max_roll_ratio`` of the rigid body's.
 """
 
+from dataclasses import replace
 import math
 from pathlib import Path
 from typing import Any, Dict, List, Mapping
 
 import numpy as np
 
-from shape_compliance.experiments.common import pyplot, save_figure, scenario_specs, Trace
+from shape_compliance.experiments.plotting import pyplot, save_figure
+from shape_compliance.experiments.run_spec import RunSpec, scenario_specs
+from shape_compliance.experiments.trace import Trace
 
 
 def roll_pitch(quaternions: np.ndarray) -> np.ndarray:
@@ -37,7 +40,7 @@ def roll_pitch(quaternions: np.ndarray) -> np.ndarray:
     return np.stack([roll, pitch], axis=1)
 
 
-def specs(cfg: Mapping[str, Any], seed: int, trials: int) -> List[Dict[str, Any]]:
+def specs(cfg: Mapping[str, Any], seed: int, trials: int) -> List[RunSpec]:
     """The runs of Fig. 9: the variants of the config, the last one held open loop.
 
     :param cfg: config/experiments/fig9.yaml (``variants``: label, controller overrides,
@@ -49,17 +52,15 @@ def specs(cfg: Mapping[str, Any], seed: int, trials: int) -> List[Dict[str, Any]
     return scenario_specs('fig9', cfg, seed, pose_rate=100.0)
 
 
-def calibration_spec(cfg: Mapping[str, Any], seed: int) -> Dict[str, Any]:
+def calibration_spec(cfg: Mapping[str, Any], seed: int) -> RunSpec:
     """Open-loop standing on flat ground (the scenario before the platform moves).
 
     :param cfg: the experiment config.
     :param seed: scenario seed.
     :return: the run spec.
     """
-    spec = specs(cfg, seed, 1)[0]
-    spec.update(variant='F_g calibration', label='fig9-calibration', open_loop=True,
-                duration=float(cfg['rise_start']) - 0.05)
-    return spec
+    return replace(specs(cfg, seed, 1)[0], variant='F_g calibration', label='fig9-calibration',
+                   open_loop=True, duration=float(cfg['rise_start']) - 0.05)
 
 
 def gravity_feedforward(trace: Trace, start: float, sign: float = -1.0) -> List[float]:
@@ -97,9 +98,9 @@ def run(cfg: Dict[str, Any], seed: int, trials: int, execute, out: Path, mode: s
         if done:
             skip = float(cfg.get('calibration_skip', 1.0))
             for spec in run_specs:
-                sign = float(spec['controller'].get('compliance_sign', 1.0))
+                sign = float(spec.controller.get('compliance_sign', 1.0))
                 fg = gravity_feedforward(done[0][1], skip, sign)
-                spec['controller'] = dict(spec['controller'], gravity_feedforward=fg)
+                spec.controller = dict(spec.controller, gravity_feedforward=fg)
             note = f'F_g calibrated standing [{", ".join(f"{v:.2f}" for v in fg)}]'
     rows = report(cfg, execute(run_specs), out, mode)
     for row in rows:
@@ -117,7 +118,7 @@ def report(cfg: Mapping[str, Any], runs: list, out: Path, mode: str) -> list:
     :return: results rows; the first variant's carries the check against the last one
         (the rigid stance).
     """
-    by = {spec['variant']: trace for spec, trace in runs}
+    by = {spec.variant: trace for spec, trace in runs}
     order = [v['label'] for v in cfg['variants'] if v['label'] in by]
     settle = float(cfg.get('settle_after', 4.0))
     stats = {}

@@ -15,9 +15,11 @@ bags, logs, parameter files) under ``runs/<experiment>-<mode>/``.
 """
 
 import argparse
+from dataclasses import replace
 from datetime import datetime
 import importlib
 import multiprocessing
+import os
 from pathlib import Path
 import queue
 import sys
@@ -26,12 +28,24 @@ import traceback
 from typing import Any, Callable, Dict, List, Mapping, Optional, Sequence, Tuple
 
 from shape_compliance.experiments import results
-from shape_compliance.experiments.common import (default_jobs, experiment_config, Progress,
-                                                 run_fast, Trace)
+from shape_compliance.experiments.configs import experiment_config
+from shape_compliance.experiments.figure import FigureModule
+from shape_compliance.experiments.lockstep import run_fast
+from shape_compliance.experiments.progress import Progress
+from shape_compliance.experiments.run_spec import RunSpec
+from shape_compliance.experiments.trace import Trace
 
 EXPERIMENTS = ('fig2', 'fig5', 'fig6', 'fig7', 'fig9', 'fig10')
 
 _QUEUE = None   # worker side: where progress in simulated seconds goes
+
+
+def default_jobs() -> int:
+    """Worker processes by default: every core.
+
+    :return: os.cpu_count() (1 if unknown).
+    """
+    return os.cpu_count() or 1
 
 
 class _QueueProgress:
@@ -51,16 +65,16 @@ def _init_worker(progress_queue) -> None:
     _QUEUE = progress_queue
 
 
-def _work(job: Tuple[str, Dict[str, Any]], progress=None) -> Tuple[Optional[Trace], str]:
+def _work(job: Tuple[str, RunSpec], progress=None) -> Tuple[Optional[Trace], str]:
     """Run one spec (in a worker); (trace, '') or (None, traceback text)."""
     mode, spec = job
     progress = progress or _QueueProgress()
     try:
         if mode == 'fast':
             return run_fast(spec, progress), ''
-        from shape_compliance.experiments.nodes import default_domain, run_spec
-        trace = run_spec(spec, Path(spec['run_dir']), default_domain(int(spec.get('index', 0))))
-        progress.advance(float(trace.meta.get('duration', spec['duration'])))
+        from shape_compliance.experiments.node_runs import default_domain, run_spec
+        trace = run_spec(spec, Path(spec.run_dir), default_domain(spec.index))
+        progress.advance(float(trace.meta.get('duration', spec.duration)))
         return trace, ''
     except Exception:   # noqa: B902 - reported with the spec's label by the parent
         return None, traceback.format_exc()
@@ -81,22 +95,21 @@ class Executor:
             Path(run_root), label
         self.failures: List[str] = []
 
-    def __call__(self, specs: Sequence[Dict[str, Any]], what: str = 'runs'
-                 ) -> List[Tuple[Dict[str, Any], Trace]]:
+    def __call__(self, specs: Sequence[RunSpec], what: str = 'runs'
+                 ) -> List[Tuple[RunSpec, Trace]]:
         """Run every spec; [(spec, trace)] in the order given (failed runs left out).
 
         :param specs: run specs.
         :param what: progress-line text.
         :return: the runs that succeeded.
         """
-        specs = [dict(s) for s in specs]
-        for i, spec in enumerate(specs):
-            spec.setdefault('label', f"{spec['name']}-{i:02d}")
-            spec['index'] = i
-            run_dir = self.run_root / spec['label']
-            spec['run_dir'] = str(run_dir)
-            spec.setdefault('trace_path', str(run_dir / 'trace.npz'))
-        total = sum(float(s['duration']) for s in specs)
+        specs = [replace(s, label=s.label or f'{s.name}-{i:02d}', index=i) for i, s in
+                 enumerate(specs)]
+        for spec in specs:
+            run_dir = self.run_root / spec.label
+            spec.run_dir = str(run_dir)
+            spec.trace_path = spec.trace_path or str(run_dir / 'trace.npz')
+        total = sum(float(s.duration) for s in specs)
         bar = Progress(f'{self.label} {what} ({len(specs)})', round(total), ' sim s')
         out: List[Optional[Trace]] = [None] * len(specs)
         jobs = min(self.jobs, len(specs))
@@ -110,7 +123,7 @@ class Executor:
             finished: 'queue.Queue[Tuple[int, Any]]' = queue.Queue()
             with ctx.Pool(jobs, initializer=_init_worker, initargs=(progress_queue,)) as pool:
                 # Longest first, so the last worker does not start a long run alone.
-                order = sorted(range(len(specs)), key=lambda i: -float(specs[i]['duration']))
+                order = sorted(range(len(specs)), key=lambda i: -float(specs[i].duration))
                 for i in order:
                     pool.apply_async(_work, ((self.mode, specs[i]),),
                                      callback=lambda r, i=i: finished.put((i, r)))
@@ -138,20 +151,23 @@ class Executor:
         if amount:
             bar.advance(amount)
 
-    def _done(self, i: int, spec: Dict[str, Any], trace: Optional[Trace], error: str,
+    def _done(self, i: int, spec: RunSpec, trace: Optional[Trace], error: str,
               out: List[Optional[Trace]], bar: Progress) -> None:
         if trace is None:
-            self.failures.append(f"{spec['label']}: {error}")
-            print(f"\nrun {spec['label']} failed:\n{error}", file=sys.stderr)
+            self.failures.append(f"{spec.label}: {error}")
+            print(f"\nrun {spec.label} failed:\n{error}", file=sys.stderr)
             return
         out[i] = trace
         # An early stop leaves simulated seconds unreported: count them as done.
-        bar.done = min(bar.total, bar.done + max(0.0, float(spec['duration'])
+        bar.done = min(bar.total, bar.done + max(0.0, float(spec.duration)
                                                  - float(trace.meta.get('duration', 0.0))))
 
 
-def _module(name: str):
-    return importlib.import_module(f'shape_compliance.experiments.{name}')
+def _module(name: str) -> FigureModule:
+    module = importlib.import_module(f'shape_compliance.experiments.{name}')
+    if not isinstance(module, FigureModule):
+        raise TypeError(f'{module.__name__} is not a figure module (specs, report, run)')
+    return module
 
 
 def run_experiment(name: str, mode: str = 'fast', trials: Optional[int] = None, seed: int = 0,
@@ -184,13 +200,7 @@ def run_experiment(name: str, mode: str = 'fast', trials: Optional[int] = None, 
     module = _module(name)
     execute = Executor(mode, jobs, output / 'runs' / f'{name}-{mode}', name)
     started = time.monotonic()
-    if hasattr(module, 'run'):
-        rows = module.run(cfg, seed, trials, execute, output, mode)
-    else:
-        runs = execute(module.specs(cfg, seed, trials))
-        if not runs:
-            raise RuntimeError(f'{name}: every run failed:\n' + '\n'.join(execute.failures))
-        rows = module.report(cfg, runs, output, mode)
+    rows = module.run(cfg, seed, trials, execute, output, mode)
     wall = time.monotonic() - started
     stamp = datetime.now().strftime('%Y-%m-%d %H:%M')
     for row in rows:

@@ -3,7 +3,7 @@
 recorder (use_sim_time) -> controller (trigger:=joint_states, use_sim_time) -> bridge
 (lockstep, wait_for_subscribers:=2), each its own process on a private ROS domain; the bridge
 exits after its ``duration`` and the others are stopped. The bag is then read back into a
-:class:`shape_compliance.experiments.common.Trace`, so the figure modules analyse a nodes run
+:class:`shape_compliance.experiments.trace.Trace`, so the figure modules analyse a nodes run
 exactly like a fast one.
 """
 
@@ -15,9 +15,11 @@ from typing import Any, Dict, Mapping, Optional
 
 import numpy as np
 
-from shape_compliance.experiments.common import Trace, write_bridge_yaml
+from shape_compliance.experiments.configs import write_bridge_yaml, write_controller_yaml
 from shape_compliance.experiments.launch import (executable, private_ros_env, ProcessGroup,
                                                  wait_for)
+from shape_compliance.experiments.run_spec import RunSpec
+from shape_compliance.experiments.trace import Trace, truncate
 
 SHAPE_STATE = '/shape_controller/shape_state'
 BODY_POSES = '/sim/body_poses'
@@ -145,41 +147,32 @@ def trace_from_bag(bag: Path, meta: Optional[Dict[str, Any]] = None) -> Trace:
                  meta=info, **arrays)
 
 
-def run_spec(spec: Mapping[str, Any], run_dir: Path, domain: Optional[int] = None) -> Trace:
+def run_spec(spec: RunSpec, run_dir: Path, domain: Optional[int] = None) -> Trace:
     """Run one experiment spec through the nodes and read its bag back.
 
-    The controller gets ``spec['controller']`` as its parameter file, the bridge
-    ``spec['bridge']`` with the spec's duration. A spec with an early-stop rule runs its whole
+    The controller gets the spec's controller parameters as its parameter file, the bridge
+    ``spec.bridge`` with the spec's duration. A spec with an early-stop rule runs its whole
     duration (the bridge has no such rule) and its trace is cut where the rule fires, which is
     the same trial because nothing after that moment affects what came before.
 
-    :param spec: the run spec (as for fast mode, with ``bridge`` parameters: the snake's, or
-        a ``scenario`` and ``seed``).
+    :param spec: the run spec (``bridge``: the snake's parameters, or a ``scenario`` and
+        ``seed``).
     :param run_dir: directory for the bag, logs and parameter files.
     :param domain: ROS domain id.
     :return: the trace (meta: exit codes, wall time, bag path).
-    :raises NotImplementedError: for a spec the nodes cannot run (see above).
     """
-    from shape_compliance.experiments.common import controller_params, make_stop, truncate, \
-        write_controller_yaml
-    if spec.get('sim', 'snake') not in ('snake', 'scenario') or 'bridge' not in spec:
-        raise NotImplementedError(f"nodes mode needs bridge parameters for sim "
-                                  f"{spec.get('sim')!r}")
     run_dir = Path(run_dir)
     run_dir.mkdir(parents=True, exist_ok=True)
-    controller_yaml = write_controller_yaml(run_dir / 'controller.yaml', controller_params(spec))
-    bridge = dict(spec['bridge'])
-    bridge['duration'] = float(spec['duration'])
-    bridge['pose_rate'] = float(spec.get('pose_rate', 50.0))
-    result = run_nodes(controller_yaml, bridge, run_dir, float(spec.get('control_rate', 200.0)),
-                       domain)
-    meta = {k: spec[k] for k in ('name', 'variant', 'seed', 'label') if k in spec}
+    controller_yaml = write_controller_yaml(run_dir / 'controller.yaml',
+                                            spec.controller_parameters())
+    bridge = dict(spec.bridge, duration=float(spec.duration), pose_rate=float(spec.pose_rate))
+    result = run_nodes(controller_yaml, bridge, run_dir, float(spec.control_rate), domain)
+    meta = spec.meta()
     meta.update(mode='nodes', wall=result.wall, codes=dict(result.codes), bag=str(result.bag))
     trace = trace_from_bag(result.bag, meta)
-    stop = make_stop(spec.get('stop'))
-    if stop is not None:
+    if spec.stop is not None:
         for t, pos in zip(trace.pose_t, trace.positions):
-            if stop(t, pos):
+            if spec.stop(t, pos):
                 trace = truncate(trace, float(t))
                 trace.meta['stopped_early'] = True
                 break

@@ -1,0 +1,133 @@
+"""The package's config files: experiment definitions, controller configs, node parameter files.
+
+An experiment's simulation is described once, as the ``/sim_bridge`` parameters the bridge
+node would get (pushes and pegs as YAML strings, ``snake.*`` and ``sea.*`` as nested
+mappings); nodes mode writes them to a parameter file for the real bridge, fast mode builds the
+same simulator from them in this process (:mod:`shape_compliance.experiments.lockstep`).
+"""
+
+from pathlib import Path
+from typing import Any, Dict, Mapping, Optional
+
+import numpy as np
+import yaml
+
+from shape_compliance.factory import DEFAULTS
+
+#: config/ of the source tree; an installed package uses its share directory instead.
+REPO_CONFIG = Path(__file__).resolve().parents[2] / 'config'
+
+
+def config_dir() -> Path:
+    """The package's config directory: the source tree's, else the installed share.
+
+    :return: the directory.
+    """
+    if REPO_CONFIG.is_dir():
+        return REPO_CONFIG
+    from ament_index_python.packages import get_package_share_directory
+    return Path(get_package_share_directory('shape_compliance')) / 'config'
+
+
+def controller_parameters(path: Path) -> Dict[str, Any]:
+    """The ``/shape_controller`` parameters of a config file.
+
+    :param path: the YAML file.
+    :return: its ``ros__parameters``.
+    """
+    with open(path, encoding='utf-8') as handle:
+        return yaml.safe_load(handle)['/shape_controller']['ros__parameters']
+
+
+def experiment_config(name: str) -> Dict[str, Any]:
+    """The experiment definition ``config/experiments/<name>.yaml``.
+
+    :param name: experiment name ('fig2', 'fig5', ...).
+    :return: the parsed mapping.
+    """
+    path = config_dir() / 'experiments' / f'{name}.yaml'
+    with open(path, encoding='utf-8') as handle:
+        return yaml.safe_load(handle)
+
+
+def controller_config_path(name: str) -> Path:
+    """Path of a controller config given by file stem ('fig5_windows') or path.
+
+    :param name: stem in config/ or a path to a YAML file.
+    :return: the path.
+    """
+    path = Path(name)
+    if path.suffix in ('.yaml', '.yml') and path.exists():
+        return path
+    return config_dir() / f'{name}.yaml'
+
+
+def controller_dict(name: str, overrides: Optional[Mapping[str, Any]] = None
+                    ) -> Dict[str, Any]:
+    """The factory keys of a controller config (node-only keys such as ``rate`` dropped).
+
+    :param name: stem in config/ or a path.
+    :param overrides: values to set on top.
+    :return: a dict for :func:`shape_compliance.factory.build_controller`.
+    """
+    params = controller_parameters(controller_config_path(name))
+    params = {k: v for k, v in params.items() if k in DEFAULTS}
+    params.update(overrides or {})
+    return params
+
+
+def with_plant(bridge: Dict[str, Any], cfg: Mapping[str, Any]) -> Dict[str, Any]:
+    """Bridge parameters with the experiment's module overrides (``cfg['sea']``) added.
+
+    An experiment config may name SEA module parameters (``sea: {stiffness: 7.0}``, or
+    ``--set sea='{control_strategy: motor_servo}'``) to rerun it on another plant; they
+    reach the simulator in fast mode and the bridge's ``sea.*`` parameters in nodes mode.
+
+    :param bridge: the run's bridge parameters (changed in place).
+    :param cfg: the experiment config.
+    :return: ``bridge``.
+    """
+    sea = cfg.get('sea') or {}
+    if not isinstance(sea, Mapping):
+        raise ValueError(f"experiment key 'sea' must be a mapping of module parameters, "
+                         f'got {sea!r}')
+    if sea:
+        bridge['sea'] = {**bridge.get('sea', {}), **sea}
+    return bridge
+
+
+def write_controller_yaml(path: Path, params: Mapping[str, Any]) -> Path:
+    """Write controller parameters in the ``/shape_controller: ros__parameters:`` form.
+
+    :param path: file to write.
+    :param params: the parameters (lists of floats stay lists of floats).
+    :return: `path`.
+    """
+    clean = {k: plain(v) for k, v in params.items()}
+    Path(path).write_text(yaml.safe_dump({'/shape_controller': {'ros__parameters': clean}}))
+    return Path(path)
+
+
+def write_bridge_yaml(path: Path, params: Mapping[str, Any]) -> Path:
+    """Write bridge parameters in the ``/sim_bridge: ros__parameters:`` form.
+
+    :param path: file to write.
+    :param params: the parameters.
+    :return: `path`.
+    """
+    clean = {k: plain(v) for k, v in params.items()}
+    Path(path).write_text(yaml.safe_dump({'/sim_bridge': {'ros__parameters': clean}}))
+    return Path(path)
+
+
+def plain(value: Any) -> Any:
+    """Numpy values to plain Python (floats stay floats, so ROS types them as doubles)."""
+    if isinstance(value, Mapping):
+        return {k: plain(v) for k, v in value.items()}
+    if isinstance(value, np.ndarray):
+        value = value.tolist()
+    if isinstance(value, (list, tuple)):
+        return [plain(v) for v in value]
+    if isinstance(value, np.generic):
+        return value.item()
+    return value

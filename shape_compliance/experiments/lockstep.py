@@ -1,0 +1,178 @@
+"""Fast mode: simulator and controller stepped in lockstep in this process.
+
+Lockstep, as the bridge and the controller node do it: at tick k the simulator's joint state
+(time t_k) goes to the controller, whose command is applied for the next
+``physics_rate / control_rate`` physics steps; the controller's first tick uses dt = one
+period and starts from the measured joint positions. The simulator comes from the same
+``/sim_bridge`` parameters the bridge node would get, so both modes run the same plant.
+"""
+
+import contextlib
+from dataclasses import replace
+import os
+from pathlib import Path
+import sys
+import time
+from typing import Any, Callable, Dict, Mapping, Optional
+
+import yaml
+
+from shape_compliance.experiments.configs import write_bridge_yaml, write_controller_yaml
+from shape_compliance.experiments.progress import Progress
+from shape_compliance.experiments.run_spec import RunSpec
+from shape_compliance.experiments.trace import Trace, TraceRecorder
+from shape_compliance.factory import build_controller
+
+
+def run_lockstep(controller, sim, duration: float, control_rate: float = 200.0,
+                 pose_rate: float = 50.0, stop: Optional[Callable[[float, Any], bool]] = None,
+                 progress: Optional['Progress'] = None, effort_filter=None) -> Trace:
+    """Step simulator and controller in lockstep, in this process, and record the run.
+
+    :param controller: a ShapeController or CPGController (fresh, at phase 0).
+    :param sim: a simulator with ``joint_state``, ``set_command``, ``step``, ``time``,
+        ``body_poses``, ``config.physics_rate`` (SnakeSimulator, HexapodSimulator).
+    :param duration: simulated seconds.
+    :param control_rate: controller ticks per simulated second [Hz].
+    :param pose_rate: body-pose samples per simulated second [Hz] (0: none).
+    :param stop: called at each pose sample with (t, positions); True ends the run early.
+    :param progress: optional progress line, advanced in simulated seconds.
+    :param effort_filter: optional callable (t, effort) -> effort seen by the controller.
+    :return: the trace (meta: 'duration' actually run, 'stopped_early').
+    """
+    substeps = max(1, int(round(sim.config.physics_rate / control_rate)))
+    dt = substeps / sim.config.physics_rate
+    pose_every = 0 if pose_rate <= 0 else max(1, int(round(1.0 / (pose_rate * dt))))
+    ticks = int(round(duration / dt))
+    rec = TraceRecorder(controller.shape.names)
+    # The first tick starts from the reading it steps with, as the controller node does: one
+    # reading per tick keeps the sensor noise draws in step with the bridge's.
+    q, _, effort = sim.joint_state()
+    controller.start_from(q)
+    stopped = False
+    shown = 0.0
+    for k in range(ticks):
+        t = k * dt
+        if pose_every and k % pose_every == 0:
+            pos, orn = sim.body_poses()
+            rec.pose(t, pos, orn)
+            if stop is not None and stop(t, pos):
+                stopped = True
+                break
+        if k:
+            _, _, effort = sim.joint_state()
+        if effort_filter is not None:
+            effort = effort_filter(t, effort)
+        out = controller.step(dt, effort)
+        rec.control(t, out)
+        sim.set_command(out.command)
+        sim.step(substeps)
+        if progress is not None and t - shown >= 1.0:
+            progress.advance(t - shown)
+            shown = t
+    end = sim.time
+    if not stopped and pose_every:
+        pos, orn = sim.body_poses()
+        rec.pose(end, pos, orn)
+    if progress is not None:
+        progress.advance(end - shown)
+    return rec.trace({'duration': end, 'stopped_early': stopped, 'control_rate': 1.0 / dt,
+                      'physics_rate': sim.config.physics_rate})
+
+
+def make_simulator(spec: RunSpec):
+    """The simulator a run spec asks for (see :class:`RunSpec`'s ``sim``).
+
+    :param spec: the run spec.
+    :return: a simulator (close it when done).
+    """
+    with quiet_stdout():    # PyBullet prints its build time and argv on every connect
+        if spec.sim == 'scenario':
+            from sim_bridge.scenarios import load_scenario
+            scenario = load_scenario(spec.scenario, int(spec.seed))
+            sea = spec.bridge.get('sea')
+            if not sea:
+                return scenario.make_simulator()
+            return scenario.make_simulator(sea=replace(scenario.config.sea, **sea))
+        from sim_bridge.simulator import SnakeSimulator
+        return SnakeSimulator(sim_config_from_bridge(spec.bridge))
+
+
+@contextlib.contextmanager
+def quiet_stdout():
+    """Send what C code writes to file descriptor 1 to /dev/null for a while."""
+    sys.stdout.flush()
+    try:
+        saved = os.dup(1)
+    except OSError:
+        yield
+        return
+    try:
+        with open(os.devnull, 'wb') as null:
+            os.dup2(null.fileno(), 1)
+        yield
+    finally:
+        os.dup2(saved, 1)
+        os.close(saved)
+
+
+def sim_config_from_bridge(params: Mapping[str, Any]):
+    """The :class:`SimConfig` the bridge node builds from these parameters.
+
+    Mirrors ``SimBridgeNode._sim_config``: ``pushes``/``pegs`` are YAML strings (or lists),
+    ``base_pose`` is ``[x, y, yaw]`` with the head module resting on the ground, ``snake``
+    and ``sea`` are mappings. Node-only keys (mode, rates of publishing, duration, ...) are
+    ignored.
+
+    :param params: bridge parameters.
+    :return: the simulator configuration.
+    """
+    from sim_bridge.simulator import config_from_dict
+    from sim_bridge.snake import SnakeParams
+    data: Dict[str, Any] = {'sea': dict(params.get('sea', {})),
+                            'snake': dict(params.get('snake', {}))}
+    for key in ('pushes', 'pegs'):
+        value = params.get(key, '[]')
+        data[key] = (yaml.safe_load(value) if isinstance(value, str) else value) or []
+    for key in ('physics_rate', 'gravity', 'seed', 'peg_friction', 'solver_iterations'):
+        if key in params:
+            data[key] = params[key]
+    if 'initial_joint_positions' in params:
+        data['initial_joint_positions'] = list(params['initial_joint_positions'])
+    base = list(params.get('base_pose', [0.0, 0.0, 0.0]))
+    radius = float(data['snake'].get('module_radius', SnakeParams().module_radius))
+    data['base_position'] = (float(base[0]), float(base[1]), radius + 5e-4)
+    data['base_yaw'] = float(base[2])
+    if 'fixed_base' in params:
+        data['fixed_base'] = bool(params['fixed_base'])
+    return config_from_dict(data)
+
+
+def run_fast(spec: RunSpec, progress=None) -> Trace:
+    """Run one spec in this process (fast mode) and return its trace.
+
+    :param spec: the run spec.
+    :param progress: optional object with ``advance(simulated seconds)``.
+    :return: the trace, with the spec's name, variant, seed and label in its meta.
+    """
+    controller = build_controller(spec.controller_parameters())
+    sim = make_simulator(spec)
+    started = time.monotonic()
+    try:
+        trace = run_lockstep(controller, sim, float(spec.duration), float(spec.control_rate),
+                             float(spec.pose_rate), spec.stop, progress)
+    finally:
+        sim.close()
+    trace.meta.update(spec.meta())
+    trace.meta['wall'] = time.monotonic() - started
+    trace.meta['mode'] = 'fast'
+    if spec.trace_path:
+        folder = Path(spec.trace_path).parent
+        folder.mkdir(parents=True, exist_ok=True)
+        trace.save(Path(spec.trace_path))
+        # The parameter files the nodes would get: the run can be repeated through them.
+        write_controller_yaml(folder / 'controller.yaml', spec.controller_parameters())
+        if spec.bridge:
+            write_bridge_yaml(folder / 'sim_bridge.yaml', dict(spec.bridge,
+                                                               duration=spec.duration))
+    return trace
