@@ -11,44 +11,25 @@ A command that is not finite is never returned: the previous command is held and
 integrator reset, and the event is counted.
 """
 
-from dataclasses import dataclass
-import math
 from typing import Optional, Sequence, Union
 
 import numpy as np
 
+from shape_compliance.control import ControlOutput
 from shape_compliance.dynamics import ShapeSpaceAdmittance, ShapeSpaceDMP
 from shape_compliance.forcing import ShapeForcing
 from shape_compliance.gait import GaitParameters, NominalGait
+from shape_compliance.limits import CommandLimiter, CommandLimits
 from shape_compliance.shapes.base import ShapeFunction
 
-
-@dataclass
-class CommandLimits:
-    """Bounds on what leaves the controller."""
-
-    position_lower: Union[float, np.ndarray] = -np.pi / 2
-    position_upper: Union[float, np.ndarray] = np.pi / 2
-    velocity: float = 10.0                    # largest |d theta_d / dt| [rad/s]
-    sigma_lower: Union[float, np.ndarray] = -np.inf
-    sigma_upper: Union[float, np.ndarray] = np.inf
-
-
-@dataclass
-class ControlOutput:
-    """What one tick produced (arrays are the controller's own: copy to keep them)."""
-
-    command: np.ndarray            # theta_d for every joint [rad]
-    nominal: np.ndarray            # sigma_0
-    desired: np.ndarray            # sigma_d
-    desired_velocity: np.ndarray   # d sigma_d / dt
-    external_force: np.ndarray     # J^T tau_ext
-    shape_force: np.ndarray        # F_sigma
-    phase: float                   # carrier phase [rad]
+__all__ = ['CommandLimits', 'ControlOutput', 'ShapeController']
 
 
 class ShapeController:
-    """Shape-based compliant controller over a chain of `n_joints` joints."""
+    """Shape-based compliant controller over a chain of `n_joints` joints.
+
+    Implements :class:`shape_compliance.control.Controller`.
+    """
 
     def __init__(self, shape: ShapeFunction, dynamics: Union[ShapeSpaceDMP, ShapeSpaceAdmittance],
                  forcing: ShapeForcing, gait: NominalGait, n_joints: int,
@@ -83,22 +64,19 @@ class ShapeController:
             raise ValueError('active joint index out of range')
         self.hold = np.zeros(n_joints) if hold_positions is None else \
             np.asarray(hold_positions, dtype=float)
-        self.limits = limits or CommandLimits()
+        self._limiter = CommandLimiter(limits)
         self.effort_sign = float(effort_sign)
         #: Optional slow adaptation of sigma_0 (shape_compliance.adaptation); None: off.
         self.adaptation = None
-        self.rejected_commands = 0
         # Hot-path preparations: a slice indexes faster than an index array and shapes that
         # do not recirculate need no advance() call. What depends on the dynamics and the
         # limits is prepared again whenever those are swapped (the node tunes them live).
         self._active_index = _as_slice(self.active)
         self._recirculates = type(shape).advance is not ShapeFunction.advance
         self._linear = bool(shape.linear)
-        # Shape functions whose sigma_0 never depends on the phase may say so
-        # (nominal_depends_on_phase = False); sigma_0's rate is then zero.
-        self._nominal_moves = bool(getattr(shape, 'nominal_depends_on_phase', True))
+        # sigma_0's rate is zero for shape functions whose sigma_0 never depends on the phase.
+        self._nominal_moves = bool(shape.nominal_depends_on_phase)
         self._prepared_dynamics = None
-        self._prepared_bounds = (None, None, None)
         self.shape.configure(gait.current)
         self.reset()
 
@@ -108,7 +86,7 @@ class ShapeController:
         self.e = np.zeros(p)
         self.e_dot = np.zeros(p)
         self.shape.reset()
-        self._command: Optional[np.ndarray] = None
+        self._limiter.forget()
         self.sigma_0 = self._nominal(self.gait.phase)
         self._zero_force = np.zeros(p)
 
@@ -118,6 +96,20 @@ class ShapeController:
             sigma_0 = sigma_0 + self.adaptation.offset
         return sigma_0
 
+    @property
+    def limits(self) -> CommandLimits:
+        """The command limits in force (replace the object to change them)."""
+        return self._limiter.limits
+
+    @limits.setter
+    def limits(self, limits: CommandLimits) -> None:
+        self._limiter.limits = limits
+
+    @property
+    def rejected_commands(self) -> int:
+        """Commands refused because they were not finite (the previous one was held)."""
+        return self._limiter.rejected
+
     def start_from(self, positions: np.ndarray) -> None:
         """Take the measured joint positions as the previous command.
 
@@ -126,10 +118,7 @@ class ShapeController:
 
         :param positions: measured angle of every joint [rad].
         """
-        positions = np.asarray(positions, dtype=float)
-        if positions.shape == (self.n_joints,) and np.all(np.isfinite(positions)):
-            self._command = np.clip(positions, self.limits.position_lower,
-                                    self.limits.position_upper)
+        self._limiter.start_from(positions, self.n_joints)
 
     def set_goal(self, goal: GaitParameters) -> None:
         """Ramp the nominal gait toward `goal` (validated by the caller's safety envelope)."""
@@ -144,7 +133,7 @@ class ShapeController:
         """theta_0 = h(sigma_0) on every joint, within the position limits."""
         theta = self.hold.copy()
         theta[self.active] = self.shape.evaluate(self.sigma_0, self.gait.phase)
-        return np.clip(theta, self.limits.position_lower, self.limits.position_upper)
+        return self._limiter.within_position(theta)
 
     def step(self, dt: float, effort: Optional[np.ndarray]) -> ControlOutput:
         """Advance one control period.
@@ -154,13 +143,9 @@ class ShapeController:
             in which case no external force is integrated and the shape relaxes to nominal.
         :return: the tick's output; `command` is finite and within the limits.
         """
-        shape, gait, lim = self.shape, self.gait, self.limits
+        shape, gait = self.shape, self.gait
         if self.dynamics is not self._prepared_dynamics:
             self._prepare_dynamics()
-        bounds = self._prepared_bounds
-        if lim is not bounds[0] or lim.sigma_lower is not bounds[1] or \
-                lim.sigma_upper is not bounds[2]:
-            self._prepare_bounds()
         phase_before = gait.phase
         if gait.advance(dt):
             shape.configure(gait.current)
@@ -198,13 +183,11 @@ class ShapeController:
         else:
             self.e, self.e_dot = self.dynamics.step(self.e, self.e_dot, force, dt)
         sigma_d = sigma_0 + self.e
-        if self._sigma_bounded:
-            bounded = np.minimum(np.maximum(sigma_d, lim.sigma_lower), lim.sigma_upper)
-            clipped = bounded != sigma_d
-            if clipped.any():
-                sigma_d = bounded
-                self.e = sigma_d - sigma_0
-                self.e_dot[clipped] = 0.0
+        bounded = self._limiter.bound_shape(sigma_d)
+        if bounded is not None:
+            sigma_d, clipped = bounded
+            self.e = sigma_d - sigma_0
+            self.e_dot[clipped] = 0.0
         self.sigma_0 = sigma_0
         command = self.hold.copy()
         command[self._active_index] = shape.evaluate(sigma_d, phase)
@@ -222,17 +205,10 @@ class ShapeController:
         self._prepared_dynamics = dynamics
         self._uses_jacobian_rate = isinstance(dynamics, ShapeSpaceAdmittance)
         # Exact eq. (9) for a basis that moves in time needs J_dd too (travelling windows).
-        self._jacobian_accel = getattr(self.shape, 'jacobian_phase_second_derivative', None) \
+        self._jacobian_accel = self.shape.jacobian_phase_second_derivative \
             if self._uses_jacobian_rate else None
         self._fast_dmp = type(dynamics) is ShapeSpaceDMP
         self._dmp_key = None
-
-    def _prepare_bounds(self) -> None:
-        lim = self.limits
-        # Compared by identity; holding the objects keeps their ids from being recycled.
-        self._prepared_bounds = (lim, lim.sigma_lower, lim.sigma_upper)
-        self._sigma_bounded = bool(np.any(np.isfinite(lim.sigma_lower)) or
-                                   np.any(np.isfinite(lim.sigma_upper)))
 
     def _dmp_step(self, force: np.ndarray, dt: float) -> None:
         """dynamics.implicit_euler_step for diagonal gains as one cached linear map.
@@ -261,35 +237,14 @@ class ShapeController:
         self.e_dot = x[p:]
 
     def _limit(self, command: np.ndarray, dt: float) -> np.ndarray:
-        lim = self.limits
-        # A finite sum implies finite entries (NaN and inf propagate); only a sum that is not
-        # finite needs the element-wise check.
-        if not (math.isfinite(command.sum()) or np.all(np.isfinite(command))):
-            self.rejected_commands += 1
-            held = self._command if self._command is not None else self.nominal_command()
-            self.e[:] = 0.0
-            self.e_dot[:] = 0.0
-            return held.copy()
-        if self._command is not None:
-            step = lim.velocity * dt
-            prev = self._command
-            _clip(command, prev - step, prev + step, out=command)
-        _clip(command, lim.position_lower, lim.position_upper, out=command)
-        self._command = command
-        return command
-
-
-def _clip_fallback(a: np.ndarray, lower, upper, out: np.ndarray) -> np.ndarray:
-    np.maximum(a, lower, out=out)
-    return np.minimum(out, upper, out=out)
-
-
-# np.clip's Python wrapper costs several times the clip itself on arrays this small; its
-# ufunc is used where this numpy has one (same result: minimum(maximum(a, lower), upper)).
-_clip = getattr(getattr(np, '_core', None), 'umath', None)
-_clip = getattr(_clip, 'clip', None)
-if not isinstance(_clip, np.ufunc):
-    _clip = _clip_fallback
+        limited = self._limiter.limit(command, dt)
+        if limited is not None:
+            return limited
+        # Not finite: hold the previous command and restart the integrator from nominal.
+        held = self._limiter.held(self.nominal_command)
+        self.e[:] = 0.0
+        self.e_dot[:] = 0.0
+        return held
 
 
 def _as_slice(index: np.ndarray):

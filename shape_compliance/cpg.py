@@ -21,15 +21,28 @@ fixed at the joints, d theta_i / d r_i = sin(phi_i), so F_i = sin(phi_i) tau_ext
 the CPG's amplitude dynamics are the nine-window DMP's, except that its windows do not travel.
 """
 
-from typing import Any, Mapping, Optional, Sequence
+from typing import Optional, Sequence
 
 import numpy as np
 
-from shape_compliance.controller import CommandLimits, ControlOutput
+from shape_compliance.adaptation import NominalAdaptation
+from shape_compliance.control import ControlOutput
 from shape_compliance.dynamics import implicit_euler_step, ShapeGains, ShapeSpaceDMP
 from shape_compliance.forcing import ShapeForcing
 from shape_compliance.gait import GaitParameters, NominalGait
+from shape_compliance.limits import CommandLimiter, CommandLimits
 from shape_compliance.shapes.base import ShapeFunction
+
+
+def wave_phases(phase: float, spatial_frequency: float, arc_length: np.ndarray) -> np.ndarray:
+    """The oscillator phases on the nominal wave: phi_i = phase - eta s_i + pi.
+
+    :param phase: the gait's carrier phase [rad].
+    :param spatial_frequency: eta.
+    :param arc_length: s of the oscillators' joints.
+    :return: phi_i [rad].
+    """
+    return phase - spatial_frequency * arc_length + np.pi
 
 
 class OscillatorAmplitudes(ShapeFunction):
@@ -41,6 +54,8 @@ class OscillatorAmplitudes(ShapeFunction):
 
     family = 'cpg'
     linear = True
+    #: R_i follows the gait's amplitudes, not the phase.
+    nominal_depends_on_phase = False
 
     def __init__(self, n_oscillators: int) -> None:
         """Create the map for `n_oscillators` oscillators (one per driven joint)."""
@@ -63,6 +78,10 @@ class OscillatorAmplitudes(ShapeFunction):
         """diag(cos(phi_i)): on the wave the oscillator phases move with the carrier."""
         return np.diag(np.cos(self.phases))
 
+    def jacobian_phase_second_derivative(self, sigma: np.ndarray, phase: float) -> np.ndarray:
+        """-diag(sin(phi_i))."""
+        return -np.diag(np.sin(self.phases))
+
     def nominal(self, gait: GaitParameters, phase: float) -> np.ndarray:
         """R_i: the gait's per-oscillator amplitudes or its `amplitude` for all."""
         if gait is not self._nominal_gait:
@@ -73,7 +92,10 @@ class OscillatorAmplitudes(ShapeFunction):
 
 
 class CPGController:
-    """Phase-oscillator controller with the interface of :class:`ShapeController`."""
+    """Phase-oscillator controller; implements :class:`shape_compliance.control.Controller`."""
+
+    #: The CPG has no slow adaptation of its nominal amplitudes.
+    adaptation: Optional[NominalAdaptation] = None
 
     def __init__(self, gait: NominalGait, n_joints: int, active_joints: Sequence[int],
                  arc_length: np.ndarray, amplitude_gains: ShapeGains,
@@ -110,15 +132,28 @@ class CPGController:
         if not coupling > 0.0:
             raise ValueError('coupling must be > 0')
         self.coupling = float(coupling)
-        self.limits = limits or CommandLimits()
+        self._limiter = CommandLimiter(limits)
         self.effort_sign = float(effort_sign)
         self.hold = np.zeros(n_joints) if hold_positions is None else \
             np.asarray(hold_positions, dtype=float)
         self.shape = OscillatorAmplitudes(n)
         self._ds = np.diff(self.s)
         self._zero_force = np.zeros(n)
-        self.rejected_commands = 0
         self.reset()
+
+    @property
+    def limits(self) -> CommandLimits:
+        """The command limits in force (replace the object to change them)."""
+        return self._limiter.limits
+
+    @limits.setter
+    def limits(self, limits: CommandLimits) -> None:
+        self._limiter.limits = limits
+
+    @property
+    def rejected_commands(self) -> int:
+        """Commands refused because they were not finite (the previous one was held)."""
+        return self._limiter.rejected
 
     @property
     def gains(self) -> ShapeGains:
@@ -138,20 +173,17 @@ class CPGController:
     def reset(self) -> None:
         """Oscillators on the nominal wave at the gait's phase, amplitudes at R, at rest."""
         gait = self.gait
-        self.shape.phases = gait.phase - gait.current.spatial_frequency * self.s + np.pi
+        self.shape.phases = wave_phases(gait.phase, gait.current.spatial_frequency, self.s)
         self.r = self.shape.nominal(gait.current, gait.phase).copy()
         self.r_dot = np.zeros_like(self.r)
-        self._command: Optional[np.ndarray] = None
+        self._limiter.forget()
 
     def start_from(self, positions: np.ndarray) -> None:
         """Take the measured joint positions as the previous command (see ShapeController).
 
         :param positions: measured angle of every joint [rad].
         """
-        positions = np.asarray(positions, dtype=float)
-        if positions.shape == (self.n_joints,) and np.all(np.isfinite(positions)):
-            self._command = np.clip(positions, self.limits.position_lower,
-                                    self.limits.position_upper)
+        self._limiter.start_from(positions, self.n_joints)
 
     def set_state(self, phases: Optional[np.ndarray] = None,
                   amplitudes: Optional[np.ndarray] = None,
@@ -194,7 +226,7 @@ class CPGController:
         theta = self.hold.copy()
         theta[self.active] = self.gait.current.offset + \
             self.shape.evaluate(self.sigma_0, self.gait.phase)
-        return np.clip(theta, self.limits.position_lower, self.limits.position_upper)
+        return self._limiter.within_position(theta)
 
     def step(self, dt: float, effort: Optional[np.ndarray]) -> ControlOutput:
         """Advance one control period.
@@ -203,7 +235,7 @@ class CPGController:
         :param effort: measured effort of every joint [N m], or None (no force integrated).
         :return: the tick's output (desired = r, nominal = R, phase = the gait's phase).
         """
-        gait, lim = self.gait, self.limits
+        gait = self.gait
         gait.advance(dt)
         cur = gait.current
         phi = self.shape.phases
@@ -224,9 +256,10 @@ class CPGController:
         g = self.dynamics.gains
         e, self.r_dot = implicit_euler_step(g.mass, g.damping, g.stiffness, self.r - nominal,
                                             self.r_dot, force, dt)
-        r = np.clip(nominal + e, lim.sigma_lower, lim.sigma_upper)
-        clipped = r != nominal + e
-        if clipped.any():
+        r = nominal + e
+        bounded = self._limiter.bound_shape(r)
+        if bounded is not None:
+            r, clipped = bounded
             self.r_dot[clipped] = 0.0
         self.r = r
         command = self.hold.copy()
@@ -235,62 +268,11 @@ class CPGController:
         return ControlOutput(command, nominal, r, self.r_dot, external, force, gait.phase)
 
     def _limit(self, command: np.ndarray, dt: float) -> np.ndarray:
-        lim = self.limits
-        if not np.all(np.isfinite(command)):
-            self.rejected_commands += 1
-            held = self._command if self._command is not None else self.nominal_command()
-            self.r = self.sigma_0.copy()
-            self.r_dot = np.zeros_like(self.r)
-            return held.copy()
-        if self._command is not None:
-            step = lim.velocity * dt
-            command = np.clip(command, self._command - step, self._command + step)
-        command = np.clip(command, lim.position_lower, lim.position_upper)
-        self._command = command
-        return command
-
-
-def build_cpg_controller(cfg: Mapping[str, Any]) -> CPGController:
-    """Build 'cpg' or 'cpg_force' from a configuration completed with the factory's defaults.
-
-    'cpg' uses `cpg_amplitude_rate` (a) for its amplitude dynamics; 'cpg_force' uses
-    `mass`, `damping`, `stiffness` (per oscillator, as for the nine-window DMP) and the forcing
-    keys (`compliance_sign`, `friction_offset`, `compliant_parameters`).
-
-    :param cfg: configuration with every key of factory.DEFAULTS.
-    :return: the controller at the gait's phase 0 on the nominal wave.
-    :raises ConfigError: naming the first parameter that is wrong.
-    """
-    from shape_compliance.factory import (
-        _per_item, active_joint_indices, ConfigError, effort_sign_from_config,
-        forcing_from_config, limits_from_config, nominal_gait_from_config)
-    from shape_compliance.shapes.base import body_arc_length
-
-    family = cfg['shape_family']
-    n_joints = len(cfg['joint_names'])
-    active = active_joint_indices(cfg)
-    if active.size < 2:
-        raise ConfigError('active_joints', 'the CPG needs at least two oscillators')
-    s = body_arc_length(n_joints)[active]
-    n = active.size
-    if family == 'cpg_force':
-        if cfg['dynamics'] != 'dmp':
-            raise ConfigError('dynamics', "the CPG's amplitude dynamics are a DMP: use 'dmp'")
-        gains = ShapeGains(*(_per_item(cfg, k, n) for k in ('mass', 'damping', 'stiffness')))
-        try:
-            gains.validate()
-        except ValueError as exc:
-            raise ConfigError('mass', str(exc)) from exc
-        names = [f'r{i + 1}' for i in range(n)]
-        forcing = forcing_from_config(cfg, names, 'the CPG (amplitudes)')
-    else:
-        a = float(cfg['cpg_amplitude_rate'])
-        if not a > 0.0:
-            raise ConfigError('cpg_amplitude_rate', 'must be > 0')
-        gains = ShapeGains.uniform(n, 1.0, a, a * a / 4.0)
-        forcing = None
-    if not float(cfg['cpg_coupling']) > 0.0:
-        raise ConfigError('cpg_coupling', 'must be > 0')
-    return CPGController(nominal_gait_from_config(cfg, n), n_joints, active, s, gains, forcing,
-                         float(cfg['cpg_coupling']), limits_from_config(cfg, n),
-                         effort_sign_from_config(cfg))
+        limited = self._limiter.limit(command, dt)
+        if limited is not None:
+            return limited
+        # Not finite: hold the previous command and put the amplitudes back at R, at rest.
+        held = self._limiter.held(self.nominal_command)
+        self.r = self.sigma_0.copy()
+        self.r_dot = np.zeros_like(self.r)
+        return held

@@ -1,178 +1,32 @@
-"""Build a :class:`ShapeController` from a plain configuration dictionary.
+"""Build a controller (:class:`ShapeController` or a CPG) from a plain configuration dict.
 
-The keys are the controller node's parameter names (see config/*.yaml), so the node only
-copies parameters into a dict and every misconfiguration is reported here, with the name of
-the offending parameter, before anything runs.
+The keys are the controller node's parameter names (see config/*.yaml and
+:mod:`shape_compliance.configuration`), so the node only copies parameters into a dict and
+every misconfiguration is reported here, with the name of the offending parameter, before
+anything runs. The shape function comes from :mod:`shape_compliance.families`.
 """
 
 import math
-from typing import Any, Callable, Dict, Mapping, Optional, Sequence
+from typing import Any, Mapping, Optional, Sequence, Union
 
 import numpy as np
 
 from shape_compliance.adaptation import MIN_TIME_CONSTANT, NominalAdaptation
-from shape_compliance.controller import CommandLimits, ShapeController
+from shape_compliance.configuration import ConfigError, DEFAULTS, gait_from_config, \
+    with_defaults
+from shape_compliance.controller import ShapeController
+from shape_compliance.cpg import CPGController
 from shape_compliance.dynamics import ShapeGains, ShapeSpaceAdmittance, ShapeSpaceDMP
+from shape_compliance.families import active_joint_indices, build_shape, CPG_FAMILIES, \
+    SHAPE_FAMILIES
 from shape_compliance.forcing import ShapeForcing
-from shape_compliance.gait import GaitParameters, GaitRates, NominalGait
-from shape_compliance.shapes.base import body_arc_length, ShapeFunction
-from shape_compliance.shapes.serpenoid import Serpenoid
+from shape_compliance.gait import GaitRates, NominalGait
+from shape_compliance.limits import CommandLimits
+from shape_compliance.shapes.base import body_arc_length
 
-
-class ConfigError(ValueError):
-    """A configuration value is missing, malformed or inconsistent; names the parameter."""
-
-    def __init__(self, parameter: str, message: str) -> None:
-        super().__init__(f"parameter '{parameter}': {message}")
-        self.parameter = parameter
-
-
-#: Defaults of every key; the node declares one ROS parameter per key.
-DEFAULTS: Dict[str, Any] = {
-    'joint_names': [f'joint_{i:02d}' for i in range(1, 19)],
-    'shape_family': 'serpenoid',
-    # Which joints the shape function drives: 'odd' (in-plane joints 1, 3, ... of a snake
-    # whose axes alternate), 'even', 'all', or explicit 0-based indices in active_joints.
-    'shape_joints': 'odd',
-    'active_joints': [],
-    'dynamics': 'dmp',                 # 'dmp' (eq. 10) or 'admittance' (eq. 9)
-    'mass': [1.0],                     # per shape parameter (dmp) or per joint (admittance)
-    'damping': [10.0],
-    'stiffness': [20.0],
-    'compliant_parameters': [],        # names; empty: all parameters are compliant
-    'compliance_enabled': True,        # False: F_sigma = 0, the nominal shape held (rigid)
-    'adaptation_time_constant': 0.0,   # s; 0: off, else >= 10 (slow adaptation of sigma_0)
-    'adaptation_max_deviation': 0.2,   # bound on the adapted change of sigma_0
-    'compliance_sign': 1.0,            # -1: anti-compliance
-    'friction_offset': [],             # F_offset per shape parameter; empty: zero
-    'gravity_feedforward': [],         # F_g per shape parameter; empty: zero
-    'effort_sign': -1.0,
-    'offset': 0.0,
-    'amplitude': 0.8,
-    'spatial_frequency': 1.5,
-    'temporal_frequency': 0.0,
-    'window_amplitudes': [],
-    'ramp_offset_rate': 0.5,
-    'ramp_amplitude_rate': 0.5,
-    'ramp_spatial_frequency_rate': 0.5,
-    'ramp_temporal_frequency_rate': 1.0,
-    'joint_position_limit': 1.57,
-    'joint_velocity_limit': 10.0,
-    'sigma_lower': [],
-    'sigma_upper': [],
-    # Activation windows (families 'windows', 'torsional_windows'), eqs. (13)-(18).
-    'window_count': 3,                 # number of windows for the 'peaks*' layouts
-    # 'peaks' (highest curvature of sin(eta s)), 'peaks_and_zeros' (highest and zero
-    # curvature from the head) or 'joints' (one window at each driven joint).
-    'window_layout': 'peaks',
-    'window_centers': [],              # explicit centres mu_j at phase 0; overrides the layout
-    'window_spacing': 0.0,             # recirculation spacing; 0: that of the centres
-    'window_width': 0.5235987755982988,   # psi (pi / 6)
-    'window_travel': False,            # windows move with the wave and recirculate (eq. 15)
-    'window_ghosts': True,             # ghost windows beyond the ends (travelling windows)
-    'window_normalize': True,          # divide a travelling lattice by its sum at a centre
-    'window_twists': [],               # nominal phi_k of torsional windows; empty: zeros
-    # Hexapod legs (family 'hexapod_legs'), eq. (19): per-leg arc length, base 0 to toe 1.
-    'leg_joint_arc_length': [0.3333333333333333, 0.6666666666666666],
-    'leg_sigmoid_steepness': 10.0,     # lambda
-    'leg_sigmoid_midpoint': 0.5,       # mu
-    # Learned linear basis (family 'learned'): .npz with components, mean[, nominal_scores].
-    'learned_basis_file': '',
-    # CPG baselines (families 'cpg', 'cpg_force'), Section VI.
-    'cpg_amplitude_rate': 20.0,        # a of r_dd = a (a/4 (R - r) - r_d), plain CPG
-    'cpg_coupling': 4.0,               # nearest-neighbour phase coupling [rad/s]
-}
-
-#: Builders of shape functions by family: (config, arc length of the driven joints).
-ShapeBuilder = Callable[[Mapping[str, Any], np.ndarray], ShapeFunction]
-SHAPE_FAMILIES: Dict[str, ShapeBuilder] = {
-    'serpenoid': lambda cfg, s: Serpenoid(s, cfg['spatial_frequency']),
-    'windows': lambda cfg, s: _build_windows(cfg, s, torsional=False),
-    'torsional_windows': lambda cfg, s: _build_windows(cfg, s, torsional=True),
-    'hexapod_legs': lambda cfg, s: _build_hexapod(cfg, s),
-    'learned': lambda cfg, s: _build_learned(cfg, s),
-}
-
-#: Families built as CPG controllers (same interface as ShapeController).
-CPG_FAMILIES = ('cpg', 'cpg_force')
-
-
-def _build_windows(cfg: Mapping[str, Any], s: np.ndarray, torsional: bool) -> ShapeFunction:
-    """Activation windows over the driven joints (see shapes.windows)."""
-    from shape_compliance.shapes.windows import ActivationWindows, TorsionalWindows, \
-        window_layout
-    eta = float(cfg['spatial_frequency'])
-    if len(cfg['window_centers']):
-        centers = np.asarray(cfg['window_centers'], dtype=float)
-        spacing = None
-    else:
-        try:
-            centers, spacing = window_layout(cfg['window_layout'], eta,
-                                             int(cfg['window_count']), s)
-        except ValueError as exc:
-            raise ConfigError('window_layout', str(exc)) from exc
-    if float(cfg['window_spacing']) < 0.0:
-        raise ConfigError('window_spacing', 'must be >= 0')
-    if float(cfg['window_spacing']) > 0.0:
-        spacing = float(cfg['window_spacing'])
-    if not float(cfg['window_width']) > 0.0:
-        raise ConfigError('window_width', 'must be > 0')
-    args = (s, centers, float(cfg['window_width']), eta, bool(cfg['window_travel']), spacing,
-            bool(cfg['window_ghosts']), bool(cfg['window_normalize']))
-    try:
-        if not torsional:
-            return ActivationWindows(*args)
-        planes = active_joint_indices(cfg) % 2   # 0-based even: the odd-joint plane
-        return TorsionalWindows(*args, planes=planes, twists=list(cfg['window_twists']))
-    except ValueError as exc:
-        key = 'window_twists' if 'twists' in str(exc) else 'window_centers'
-        raise ConfigError(key, str(exc)) from exc
-
-
-def _build_hexapod(cfg: Mapping[str, Any], s: np.ndarray) -> ShapeFunction:
-    """Hexapod legs; the snake-style `s` is ignored (legs have their own arc length)."""
-    from shape_compliance.shapes.hexapod import HexapodLegs
-    per_leg = len(cfg['leg_joint_arc_length'])
-    if per_leg < 1 or s.size % per_leg:
-        raise ConfigError('active_joints', f'{s.size} driven joints are not whole legs of '
-                                           f'{per_leg} distal joints')
-    try:
-        return HexapodLegs(s.size // per_leg, [float(x) for x in cfg['leg_joint_arc_length']],
-                           float(cfg['leg_sigmoid_steepness']),
-                           float(cfg['leg_sigmoid_midpoint']))
-    except ValueError as exc:
-        raise ConfigError('leg_sigmoid_midpoint', str(exc)) from exc
-
-
-def _build_learned(cfg: Mapping[str, Any], s: np.ndarray) -> ShapeFunction:
-    """A learned linear basis from `learned_basis_file`."""
-    from shape_compliance.shapes.learned import load_learned_basis
-    path = cfg['learned_basis_file']
-    if not path:
-        raise ConfigError('learned_basis_file', "family 'learned' needs a .npz file")
-    try:
-        shape = load_learned_basis(path)
-    except (OSError, ValueError, KeyError) as exc:
-        raise ConfigError('learned_basis_file', str(exc)) from exc
-    if shape.n_joints != s.size:
-        raise ConfigError('learned_basis_file', f'the basis has {shape.n_joints} joints, '
-                                                f'{s.size} joints are driven')
-    return shape
-
-
-def with_defaults(config: Mapping[str, Any]) -> Dict[str, Any]:
-    """Return `config` completed with :data:`DEFAULTS`; unknown keys are an error.
-
-    :param config: parameter values by name.
-    :return: a new dict with every key of DEFAULTS.
-    """
-    unknown = set(config) - set(DEFAULTS)
-    if unknown:
-        name = sorted(unknown)[0]
-        raise ConfigError(name, 'unknown parameter')
-    merged = dict(DEFAULTS)
-    merged.update(config)
-    return merged
+# Re-exported: callers build controllers and read the configuration's vocabulary here.
+__all__ = ['active_joint_indices', 'build_controller', 'ConfigError', 'CPG_FAMILIES',
+           'DEFAULTS', 'gait_from_config', 'SHAPE_FAMILIES', 'with_defaults']
 
 
 def _per_item(cfg: Mapping[str, Any], key: str, n: int) -> np.ndarray:
@@ -191,36 +45,7 @@ def _optional_vector(cfg: Mapping[str, Any], key: str, n: int):
     return _per_item(cfg, key, n) if len(cfg[key]) else None
 
 
-def active_joint_indices(cfg: Mapping[str, Any]) -> np.ndarray:
-    """Indices of the joints the shape function drives.
-
-    :param cfg: configuration with defaults.
-    :return: 0-based indices into joint_names.
-    """
-    n = len(cfg['joint_names'])
-    if len(cfg['active_joints']):
-        idx = np.asarray(cfg['active_joints'], dtype=int)
-        if idx.min() < 0 or idx.max() >= n or len(set(idx.tolist())) != idx.size:
-            raise ConfigError('active_joints', f'indices must be distinct and in [0, {n})')
-        return idx
-    choice = cfg['shape_joints']
-    if choice == 'odd':      # joints 1, 3, 5, ... in the paper's 1-based numbering
-        return np.arange(0, n, 2)
-    if choice == 'even':
-        return np.arange(1, n, 2)
-    if choice == 'all':
-        return np.arange(n)
-    raise ConfigError('shape_joints', f"must be 'odd', 'even' or 'all', got {choice!r}")
-
-
-def gait_from_config(cfg: Mapping[str, Any]) -> GaitParameters:
-    """The nominal gait given by the configuration."""
-    return GaitParameters(float(cfg['offset']), float(cfg['amplitude']),
-                          float(cfg['spatial_frequency']), float(cfg['temporal_frequency']),
-                          tuple(float(a) for a in cfg['window_amplitudes']))
-
-
-def build_controller(config: Mapping[str, Any]) -> ShapeController:
+def build_controller(config: Mapping[str, Any]) -> Union[ShapeController, CPGController]:
     """Build the controller a configuration describes.
 
     :param config: parameter values by name; missing keys take :data:`DEFAULTS`.
@@ -234,19 +59,8 @@ def build_controller(config: Mapping[str, Any]) -> ShapeController:
     family = cfg['shape_family']
     if family in CPG_FAMILIES:
         # The CPG baselines of Section VI are not shape controllers; same interface.
-        from shape_compliance.cpg import build_cpg_controller
         return build_cpg_controller(cfg)
-    if family not in SHAPE_FAMILIES:
-        raise ConfigError('shape_family',
-                          f'unknown family {family!r}; known: {", ".join(sorted(SHAPE_FAMILIES))}')
-    active = active_joint_indices(cfg)
-    s = body_arc_length(len(names))[active]
-    try:
-        shape = SHAPE_FAMILIES[family](cfg, s)
-    except ConfigError:
-        raise
-    except ValueError as exc:
-        raise ConfigError('shape_family', f'{family}: {exc}') from exc
+    shape, active = build_shape(cfg)
     p = shape.n_params
 
     kind = cfg['dynamics']
@@ -273,6 +87,47 @@ def build_controller(config: Mapping[str, Any]) -> ShapeController:
                                  effort_sign_from_config(cfg))
     controller.adaptation = adaptation_from_config(cfg, dynamics)
     return controller
+
+
+def build_cpg_controller(cfg: Mapping[str, Any]) -> CPGController:
+    """Build 'cpg' or 'cpg_force' from a configuration completed with the factory's defaults.
+
+    'cpg' uses `cpg_amplitude_rate` (a) for its amplitude dynamics; 'cpg_force' uses
+    `mass`, `damping`, `stiffness` (per oscillator, as for the nine-window DMP) and the forcing
+    keys (`compliance_sign`, `friction_offset`, `compliant_parameters`).
+
+    :param cfg: configuration with every key of :data:`DEFAULTS`.
+    :return: the controller at the gait's phase 0 on the nominal wave.
+    :raises ConfigError: naming the first parameter that is wrong.
+    """
+    family = cfg['shape_family']
+    n_joints = len(cfg['joint_names'])
+    active = active_joint_indices(cfg)
+    if active.size < 2:
+        raise ConfigError('active_joints', 'the CPG needs at least two oscillators')
+    s = body_arc_length(n_joints)[active]
+    n = active.size
+    if family == 'cpg_force':
+        if cfg['dynamics'] != 'dmp':
+            raise ConfigError('dynamics', "the CPG's amplitude dynamics are a DMP: use 'dmp'")
+        gains = ShapeGains(*(_per_item(cfg, k, n) for k in ('mass', 'damping', 'stiffness')))
+        try:
+            gains.validate()
+        except ValueError as exc:
+            raise ConfigError('mass', str(exc)) from exc
+        names = [f'r{i + 1}' for i in range(n)]
+        forcing = forcing_from_config(cfg, names, 'the CPG (amplitudes)')
+    else:
+        a = float(cfg['cpg_amplitude_rate'])
+        if not a > 0.0:
+            raise ConfigError('cpg_amplitude_rate', 'must be > 0')
+        gains = ShapeGains.uniform(n, 1.0, a, a * a / 4.0)
+        forcing = None
+    if not float(cfg['cpg_coupling']) > 0.0:
+        raise ConfigError('cpg_coupling', 'must be > 0')
+    return CPGController(nominal_gait_from_config(cfg, n), n_joints, active, s, gains, forcing,
+                         float(cfg['cpg_coupling']), limits_from_config(cfg, n),
+                         effort_sign_from_config(cfg))
 
 
 def adaptation_from_config(cfg: Mapping[str, Any], dynamics) -> Optional[NominalAdaptation]:

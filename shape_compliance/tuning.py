@@ -10,6 +10,7 @@ from dataclasses import replace
 
 import numpy as np
 
+from shape_compliance.control import Controller
 from shape_compliance.dynamics import ShapeGains
 from shape_compliance.forcing import ShapeForcing
 
@@ -25,7 +26,7 @@ def _vector(value, n: int) -> np.ndarray:
 class TuningRamp:
     """Moves a running controller's tunables toward those of a freshly built one."""
 
-    def __init__(self, controller, target, duration: float) -> None:
+    def __init__(self, controller: Controller, target: Controller, duration: float) -> None:
         """Start a ramp.
 
         :param controller: the running controller (ShapeController or CPGController).
@@ -38,7 +39,7 @@ class TuningRamp:
         self._from = (controller.dynamics, controller.forcing, controller.limits)
         self._to = (target.dynamics, target.forcing, target.limits)
         # The adaptation of sigma_0 converts force with the stiffness: it follows the new one.
-        self._adaptation = getattr(target, 'adaptation', None)
+        self._adaptation = target.adaptation
         # Goal ramp rates bound a motion already; they take effect at once.
         controller.gait.rates = target.gait.rates
 
@@ -59,7 +60,7 @@ class TuningRamp:
         (dyn0, force0, lim0), (dyn1, force1, lim1) = self._from, self._to
         if alpha >= 1.0:
             ctl.dynamics, ctl.forcing, ctl.limits = dyn1, force1, lim1
-            adaptation = getattr(ctl, 'adaptation', None)
+            adaptation = ctl.adaptation
             if adaptation is not None and self._adaptation is not None:
                 adaptation.compliance = self._adaptation.compliance.copy()
             return True

@@ -53,6 +53,8 @@ from pathlib import Path
 from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple, Union
 
 import numpy as np
+from shape_compliance.configuration import DEFAULTS
+from shape_compliance.families import nominal_joint_positions
 import yaml
 
 from .faults import BridgeFaults, bridge_faults_from_config, stalls_from_config
@@ -296,14 +298,15 @@ def serpenoid_joint_positions(n_joints: int, amplitude: float, spatial_frequency
 
 
 def controller_nominal(path: Union[str, Path]) -> np.ndarray:
-    """theta_0 = h(sigma_0) of a controller configuration file (``/shape_controller``)."""
-    from shape_compliance.factory import build_controller, with_defaults
+    """theta_0 = h(sigma_0) of a controller configuration file (``/shape_controller``).
 
+    Read from the shape function the file describes (:mod:`shape_compliance.families`), the
+    controller's own nominal command before its first tick; keys that are not the
+    controller's (``rate``) are ignored.
+    """
     with open(path, encoding='utf-8') as handle:
         params = yaml.safe_load(handle)['/shape_controller']['ros__parameters']
-    keys = with_defaults({})
-    ctl = build_controller({k: v for k, v in params.items() if k in keys})
-    return np.asarray(ctl.nominal_command(), dtype=float)
+    return nominal_joint_positions({k: v for k, v in params.items() if k in DEFAULTS})
 
 
 def _start_joints(start: Mapping[str, Any], n: int, base_dir: Optional[Path]) -> np.ndarray:

@@ -100,14 +100,22 @@ def test_phase_derivative_matches_time_derivative_of_jacobian(shape):
 
 
 def test_second_phase_derivative_matches_differences(shape):
-    if not hasattr(shape, 'jacobian_phase_second_derivative'):
-        pytest.skip('no second derivative (basis fixed in time)')
+    # Every shape function has one (declared on the base class, analytic where known).
     rng = np.random.default_rng(2)
     h = 1e-5
     for phase in (0.4, 2.2):
         sigma = _sigmas(shape, rng, 1)[0]
         fd = (shape.jacobian_phase_derivative(sigma, phase + h) -
               shape.jacobian_phase_derivative(sigma, phase - h)) / (2 * h)
+        if isinstance(shape, OscillatorAmplitudes):
+            # As for the first derivative: the oscillator phases move with the carrier.
+            base = shape.phases.copy()
+            shape.phases = base + h
+            plus = shape.jacobian_phase_derivative(sigma, phase)
+            shape.phases = base - h
+            minus = shape.jacobian_phase_derivative(sigma, phase)
+            shape.phases = base
+            fd = (plus - minus) / (2 * h)
         assert np.allclose(shape.jacobian_phase_second_derivative(sigma, phase), fd,
                            atol=1e-6, rtol=1e-5)
 

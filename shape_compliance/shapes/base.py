@@ -35,9 +35,14 @@ class ShapeFunction(ABC):
     """A map from a few shape parameters sigma to the joints it drives.
 
     Subclasses set `family`, `names` (one per shape parameter) and `n_joints`, implement
-    :meth:`evaluate` and :meth:`nominal`, and override :meth:`jacobian` and
-    :meth:`jacobian_phase_derivative` with analytic forms where they have them. The
-    finite-difference fallbacks here are what the analytic forms are tested against.
+    :meth:`evaluate` and :meth:`nominal`, and override :meth:`jacobian`,
+    :meth:`jacobian_phase_derivative` and :meth:`jacobian_phase_second_derivative` with
+    analytic forms where they have them. The finite-difference fallbacks here are what the
+    analytic forms are tested against.
+
+    The optional capabilities are declared here with the defaults of a shape function that
+    has none of them, so that callers read them instead of probing: `linear`,
+    `nominal_depends_on_phase`, `n_windows`, and recirculation (:meth:`advance`).
     """
 
     family: str = ''
@@ -45,6 +50,11 @@ class ShapeFunction(ABC):
     n_joints: int = 0
     #: True when h is linear in sigma, so eq. (9) (shape-space admittance) applies exactly.
     linear: bool = False
+    #: False when sigma_0 never depends on the carrier phase (its rate is then zero).
+    nominal_depends_on_phase: bool = True
+    #: Number of activation windows, one nominal amplitude each (the gait's
+    #: `window_amplitudes`); 0 for a shape function without windows.
+    n_windows: int = 0
 
     @property
     def n_params(self) -> int:
@@ -103,6 +113,19 @@ class ShapeFunction(ABC):
         """
         h = 1e-5
         return (self.jacobian(sigma, phase + h) - self.jacobian(sigma, phase - h)) / (2.0 * h)
+
+    def jacobian_phase_second_derivative(self, sigma: np.ndarray, phase: float) -> np.ndarray:
+        """d^2J/dphase^2 by central differences of :meth:`jacobian_phase_derivative`.
+
+        Eq. (9) on a basis that moves in time needs it (J_dd); zero for bases that do not.
+
+        :param sigma: shape parameters, shape (n_params,).
+        :param phase: carrier phase [rad].
+        :return: shape (n_joints, n_params).
+        """
+        h = 1e-4
+        return (self.jacobian_phase_derivative(sigma, phase + h) -
+                self.jacobian_phase_derivative(sigma, phase - h)) / (2.0 * h)
 
     def advance(self, phase_before: float, phase_after: float,
                 sigma_d: np.ndarray) -> Optional[np.ndarray]:
