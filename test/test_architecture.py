@@ -1,0 +1,203 @@
+"""The house's arrows point one way: no import cycle, and no import against the layers.
+
+Every module of ``shape_compliance`` and ``sim_bridge`` is parsed with ``ast`` (nothing is
+imported); module-level and function-local imports both count, relative imports are
+resolved. The layers, bottom up:
+
+- core: ``shape_compliance`` except ``nodes``, ``ros_common``, ``experiments``, ``recording``;
+  imports no ROS and nothing above it;
+- ``sim_bridge`` may import the core, never the controller's construction (the factory),
+  its nodes or the experiments, not even through another module;
+- ``nodes`` never import the experiments or the simulator;
+- only the experiments see both sides.
+"""
+
+import ast
+from pathlib import Path
+from typing import Dict, Iterator, List, Set, Tuple
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+PACKAGES = ('shape_compliance', 'sim_bridge')
+ABOVE_CORE = ('nodes', 'ros_common', 'experiments', 'recording')
+# Top-level names of ROS client libraries and interface packages.
+ROS = {'rclpy', 'rosidl_runtime_py', 'rosbag2_py', 'rclpy_message_converter', 'launch',
+       'launch_ros', 'ament_index_python', 'builtin_interfaces', 'std_msgs', 'sensor_msgs',
+       'geometry_msgs', 'diagnostic_msgs', 'rosgraph_msgs', 'rcl_interfaces',
+       'lifecycle_msgs', 'shape_compliance_msgs', 'tf2_ros', 'tf2_msgs'}
+
+
+def _module_name(path: Path) -> str:
+    parts = list(path.relative_to(ROOT).with_suffix('').parts)
+    if parts[-1] == '__init__':
+        parts.pop()
+    return '.'.join(parts)
+
+
+def modules() -> Dict[str, Path]:
+    """Every module of the two packages by dotted name."""
+    found = {}
+    for package in PACKAGES:
+        for path in sorted((ROOT / package).rglob('*.py')):
+            found[_module_name(path)] = path
+    return found
+
+
+def _imported(tree: ast.AST, name: str, is_package: bool) -> Iterator[Tuple[str, int]]:
+    """(absolute dotted target, line) of every import in `tree`, at any depth."""
+    package = name if is_package else name.rpartition('.')[0]
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Import):
+            for alias in node.names:
+                yield alias.name, node.lineno
+        elif isinstance(node, ast.ImportFrom):
+            if node.level:
+                base = package.split('.')
+                base = base[:len(base) - node.level + 1]
+                prefix = '.'.join(base + ([node.module] if node.module else []))
+            else:
+                prefix = node.module
+            for alias in node.names:
+                # `from pkg import mod` imports the submodule when there is one.
+                yield f'{prefix}.{alias.name}', node.lineno
+                yield prefix, node.lineno
+
+
+def import_graph() -> Dict[str, Dict[str, int]]:
+    """module -> {imported target (module of ours, or an external top-level name): line}."""
+    mods = modules()
+    graph: Dict[str, Dict[str, int]] = {}
+    for name, path in mods.items():
+        tree = ast.parse(path.read_text(encoding='utf-8'), str(path))
+        edges: Dict[str, int] = {}
+        for target, line in _imported(tree, name, path.name == '__init__.py'):
+            if target.split('.')[0] in PACKAGES:
+                # The longest prefix that is a module of ours (names inside it drop off).
+                while target and target not in mods:
+                    target = target.rpartition('.')[0]
+                if not target or target == name or name.startswith(target + '.') and \
+                        mods[target].name == '__init__.py':
+                    continue   # a package's own __init__ seen from inside is not an arrow
+            else:
+                target = target.split('.')[0]
+            edges.setdefault(target, line)
+        graph[name] = edges
+    return graph
+
+
+GRAPH = import_graph()
+
+
+def _layer(name: str) -> str:
+    parts = name.split('.')
+    if parts[0] == 'sim_bridge':
+        return 'sim_bridge'
+    if len(parts) > 1 and parts[1] in ABOVE_CORE:
+        return parts[1]
+    return 'core'
+
+
+def _edge(a: str, b: str) -> str:
+    return f'{a} -> {b} (line {GRAPH[a][b]})'
+
+
+def _cycles(graph: Dict[str, Set[str]]) -> List[List[str]]:
+    """Strongly connected components of more than one module (Tarjan)."""
+    index: Dict[str, int] = {}
+    low: Dict[str, int] = {}
+    stack: List[str] = []
+    on_stack: Set[str] = set()
+    found: List[List[str]] = []
+
+    def visit(v: str) -> None:
+        index[v] = low[v] = len(index)
+        stack.append(v)
+        on_stack.add(v)
+        for w in graph[v]:
+            if w not in index:
+                visit(w)
+                low[v] = min(low[v], low[w])
+            elif w in on_stack:
+                low[v] = min(low[v], index[w])
+        if low[v] == index[v]:
+            component = []
+            while True:
+                w = stack.pop()
+                on_stack.discard(w)
+                component.append(w)
+                if w == v:
+                    break
+            if len(component) > 1:
+                found.append(sorted(component))
+
+    for v in sorted(graph):
+        if v not in index:
+            visit(v)
+    return found
+
+
+def _internal() -> Dict[str, Set[str]]:
+    return {a: {b for b in edges if b in GRAPH} for a, edges in GRAPH.items()}
+
+
+def _reachable(start: str, graph: Dict[str, Set[str]]) -> Dict[str, str]:
+    """Every module reachable from `start`, with the module it was reached from."""
+    via = {start: ''}
+    todo = [start]
+    while todo:
+        a = todo.pop()
+        for b in sorted(graph[a]):
+            if b not in via:
+                via[b] = a
+                todo.append(b)
+    return via
+
+
+def _path(via: Dict[str, str], end: str) -> str:
+    chain = [end]
+    while via[chain[-1]]:
+        chain.append(via[chain[-1]])
+    return ' -> '.join(reversed(chain))
+
+
+def test_the_graph_sees_every_kind_of_import():
+    # Module level, function-local and relative imports: a parser that missed one would
+    # pass every rule below without looking.
+    assert 'shape_compliance.cpg' in GRAPH['shape_compliance.factory']
+    assert 'sim_bridge.faults' in GRAPH['sim_bridge.scenarios']          # from .faults import
+    assert 'ament_index_python' in GRAPH['sim_bridge.scenarios']         # inside a function
+    assert 'rclpy' in GRAPH['shape_compliance.nodes.controller_node']
+    assert len(GRAPH) > 50
+
+
+def test_no_import_cycle():
+    cycles = _cycles(_internal())
+    edges = [_edge(a, b) for c in cycles for a in c for b in sorted(GRAPH[a]) if b in c]
+    assert not cycles, 'import cycles:\n  ' + '\n  '.join(edges)
+
+
+def test_the_core_imports_no_ros_and_nothing_above_it():
+    bad = [_edge(a, b) for a, edges in sorted(GRAPH.items()) if _layer(a) == 'core'
+           for b in sorted(edges)
+           if b in ROS or (b in GRAPH and _layer(b) != 'core')]
+    assert not bad, 'the core imports against the arrow:\n  ' + '\n  '.join(bad)
+
+
+@pytest.mark.parametrize('forbidden', ['shape_compliance.factory', 'shape_compliance.nodes',
+                                       'shape_compliance.experiments'])
+def test_the_simulator_never_reaches_the_controllers_construction(forbidden):
+    graph = _internal()
+    bad = []
+    for a in sorted(m for m in GRAPH if _layer(m) == 'sim_bridge'):
+        via = _reachable(a, graph)
+        bad += [_path(via, b) for b in sorted(via)
+                if b == forbidden or b.startswith(forbidden + '.')]
+    assert not bad, f'sim_bridge reaches {forbidden}:\n  ' + '\n  '.join(sorted(set(bad)))
+
+
+def test_nodes_never_import_the_experiments_or_the_simulator():
+    bad = [_edge(a, b) for a, edges in sorted(GRAPH.items()) if _layer(a) == 'nodes'
+           for b in sorted(edges)
+           if b in GRAPH and _layer(b) in ('experiments', 'sim_bridge')]
+    assert not bad, 'nodes import against the arrow:\n  ' + '\n  '.join(bad)
