@@ -1,4 +1,4 @@
-"""Time one ShapeController.step: nine travelling windows vs the whole-body serpenoid.
+"""Time one controller step: nine travelling windows, the whole-body serpenoid, CPG with force.
 
 18 joints (9 in-plane driven), forcing from a measured effort every tick, Jacobian included.
 Prints median and 99th percentile over >= 20k steps; no assertions (goal: median <= 20 us).
@@ -25,6 +25,10 @@ SERPENOID = {
     'shape_family': 'serpenoid', 'amplitude': 1.0, 'spatial_frequency': 1.5,
     'temporal_frequency': 1.0, 'compliant_parameters': ['A1', 'A2'],
     'mass': [1.0], 'damping': [6.3], 'stiffness': [10.0],
+}
+CPG_FORCE = {
+    'shape_family': 'cpg_force', 'amplitude': 1.0, 'spatial_frequency': 1.5,
+    'temporal_frequency': 1.0, 'mass': [1.0], 'damping': [6.3], 'stiffness': [10.0],
 }
 
 
@@ -58,7 +62,8 @@ def main() -> None:
     parser.add_argument('--profile', action='store_true', help='cProfile the windows step')
     args = parser.parse_args()
     steps = max(args.steps, 20000)
-    for name, cfg in (('nine travelling windows', NINE_WINDOWS), ('serpenoid', SERPENOID)):
+    for name, cfg in (('nine travelling windows', NINE_WINDOWS), ('serpenoid', SERPENOID),
+                      ('CPG with force', CPG_FORCE)):
         t = time_steps(cfg, steps)
         print(f'{name:24s} median {np.median(t):6.2f} us   p99 {np.percentile(t, 99):6.2f} us'
               f'   ({steps} steps, {math.ceil(steps * 0.005)} s of control)')

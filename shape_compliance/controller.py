@@ -191,7 +191,9 @@ class ShapeController:
         self.sigma_0 = sigma_0
         command = self.hold.copy()
         command[self._active_index] = shape.evaluate(sigma_d, phase)
-        command = self._limit(command, dt)
+        command = self._limiter.limit(command, dt)
+        if command is None:
+            command = self._refused()
         if self._nominal_moves:
             rate = shape.nominal_phase_derivative(gait.current, phase) * \
                 gait.current.temporal_frequency
@@ -236,10 +238,8 @@ class ShapeController:
         self.e = x[:p]
         self.e_dot = x[p:]
 
-    def _limit(self, command: np.ndarray, dt: float) -> np.ndarray:
-        limited = self._limiter.limit(command, dt)
-        if limited is not None:
-            return limited
+    def _refused(self) -> np.ndarray:
+        """What goes out instead of a command that was not finite."""
         # Not finite: hold the previous command and restart the integrator from nominal.
         held = self._limiter.held(self.nominal_command)
         self.e[:] = 0.0

@@ -264,13 +264,13 @@ class CPGController:
         self.r = r
         command = self.hold.copy()
         command[self.active] = cur.offset + r * sin_phi
-        command = self._limit(command, dt)
+        command = self._limiter.limit(command, dt)
+        if command is None:
+            command = self._refused()
         return ControlOutput(command, nominal, r, self.r_dot, external, force, gait.phase)
 
-    def _limit(self, command: np.ndarray, dt: float) -> np.ndarray:
-        limited = self._limiter.limit(command, dt)
-        if limited is not None:
-            return limited
+    def _refused(self) -> np.ndarray:
+        """What goes out instead of a command that was not finite."""
         # Not finite: hold the previous command and put the amplitudes back at R, at rest.
         held = self._limiter.held(self.nominal_command)
         self.r = self.sigma_0.copy()
