@@ -24,9 +24,11 @@ from shape_compliance.gait import GaitRates, NominalGait
 from shape_compliance.limits import CommandLimits
 from shape_compliance.shapes.base import body_arc_length
 
-# Re-exported: callers build controllers and read the configuration's vocabulary here.
-__all__ = ['active_joint_indices', 'build_controller', 'ConfigError', 'CPG_FAMILIES',
-           'DEFAULTS', 'gait_from_config', 'SHAPE_FAMILIES', 'with_defaults']
+# The configuration's vocabulary is re-exported: callers build controllers and read it here.
+__all__ = ['active_joint_indices', 'adaptation_from_config', 'build_controller',
+           'build_cpg_controller', 'ConfigError', 'CPG_FAMILIES', 'DEFAULTS',
+           'effort_sign_from_config', 'forcing_from_config', 'gait_from_config',
+           'limits_from_config', 'nominal_gait_from_config', 'SHAPE_FAMILIES', 'with_defaults']
 
 
 def _per_item(cfg: Mapping[str, Any], key: str, n: int) -> np.ndarray:
