@@ -80,6 +80,9 @@ class NominalAdaptation:
         :param dt: tick [s].
         :return: the new delta.
         """
+        if not np.isfinite(shape_force).all():
+            # One corrupt reading must not poison the slow estimate for good: skip the tick.
+            return self.delta
         if dt != self._dt:
             # Exact discretisation of the first-order lag for a force held over the tick.
             self._gain = 1.0 - math.exp(-dt / self.time_constant)

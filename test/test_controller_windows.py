@@ -192,6 +192,26 @@ def test_adaptation_is_off_by_default_and_moves_the_nominal_slowly():
         NominalAdaptation(10.0, time_constant=5.0, n_params=3)
 
 
+def test_one_non_finite_effort_does_not_stop_an_adapting_controller_for_good():
+    cfg = {'shape_family': 'windows', 'window_centers': [math.pi / 3, math.pi, 5 * math.pi / 3],
+           'amplitude': 1.0, 'mass': [1.0], 'damping': [6.3], 'stiffness': [10.0],
+           'joint_velocity_limit': 100.0, 'adaptation_time_constant': 10.0}
+    ctl = build_controller(cfg)
+    effort = _constant_effort(8)
+    for _ in range(100):
+        ctl.step(0.005, effort)
+    before = ctl.adaptation.offset.copy()
+    bad = effort.copy()
+    bad[:] = math.nan
+    ctl.step(0.005, bad)
+    refused = ctl.rejected_commands
+    assert np.array_equal(ctl.adaptation.offset, before)
+    for _ in range(100):
+        out = ctl.step(0.005, effort)
+    assert ctl.rejected_commands == refused
+    assert np.all(np.isfinite(out.command)) and np.all(np.isfinite(ctl.adaptation.offset))
+
+
 @pytest.mark.parametrize('family', ['windows', 'cpg_force'])
 def test_live_swap_of_dynamics_forcing_and_limits(family):
     """The node tunes gains and limits by swapping these objects; the hot path follows."""
