@@ -10,6 +10,8 @@ setup(
     version='0.1.0',
     packages=find_packages(include=['shape_compliance', 'shape_compliance.*',
                                     'sim_bridge', 'sim_bridge.*']),
+    # Each node's parameter schema (shape_compliance.parameter_schema reads them).
+    package_data={'shape_compliance': ['schemas/*.yaml']},
     data_files=[
         ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
         ('share/' + package_name, ['package.xml']),

@@ -733,7 +733,7 @@ def main(args: Optional[Sequence[str]] = None) -> int:
     :param args: command line (default ``sys.argv``).
     :return: exit code: 0 on SIGINT/SIGTERM or when the run is over, 2 on bad parameters.
     """
-    from shape_compliance.nodes.spin import run
+    from shape_compliance.ros_common.spin import run
 
     def on_stop(node: SimBridgeNode) -> None:
         node.get_logger().info(node.summary())

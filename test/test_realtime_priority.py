@@ -5,7 +5,7 @@ import sys
 
 SCRIPT = """
 import os, sys
-from shape_compliance.nodes.spin import set_realtime_priority
+from shape_compliance.ros_common.spin import set_realtime_priority
 
 class Log:
     def info(self, text): print('info', text)

@@ -10,7 +10,7 @@ from typing import Optional
 from rclpy.node import Node
 
 from shape_compliance.nodes.controller_runtime import ControllerRuntime
-from shape_compliance.nodes.spin import run, StopFlag
+from shape_compliance.ros_common.spin import run, StopFlag
 
 
 class ControllerNode(Node):

@@ -35,7 +35,7 @@ from shape_compliance.factory import build_controller, DEFAULTS
 from shape_compliance.gait import GaitParameters
 from shape_compliance.loop_stats import LoopStats
 from shape_compliance.nodes.parameters import declare_all
-from shape_compliance.nodes.spin import set_realtime_priority
+from shape_compliance.ros_common.spin import set_realtime_priority
 from shape_compliance.tuning import TuningRamp
 
 _LOG_THROTTLE_S = 2.0

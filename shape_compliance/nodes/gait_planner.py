@@ -18,7 +18,7 @@ from rclpy.node import Node
 from shape_compliance_msgs.msg import GaitGoal, GaitGoalStatus
 import yaml
 
-from shape_compliance.nodes.spin import run, StopFlag
+from shape_compliance.ros_common.spin import run, StopFlag
 
 FIELDS = ('offset', 'amplitude', 'spatial_frequency', 'temporal_frequency')
 DEFAULT_GOAL = {'offset': 0.0, 'amplitude': 0.8, 'spatial_frequency': 1.5,

@@ -15,7 +15,7 @@ from typing import Optional
 from rclpy.lifecycle import LifecycleNode, LifecycleState, TransitionCallbackReturn
 
 from shape_compliance.nodes.controller_runtime import ControllerRuntime
-from shape_compliance.nodes.spin import run, StopFlag
+from shape_compliance.ros_common.spin import run, StopFlag
 
 
 class LifecycleControllerNode(LifecycleNode):

@@ -3,6 +3,9 @@
 rclpy's EventsExecutor is 2-4x faster than the default executors here but hangs when rclpy's
 own signal handlers fire, so rclpy is initialised without them, our handlers only set a
 flag, and the executor is spun in short slices until the flag or the node says stop.
+
+Exit codes of every node: 0 on a clean stop, 2 when the node cannot start (a bad parameter:
+one line on stderr naming it, no traceback), or what the node's ``on_stop`` returns.
 """
 
 import os
@@ -14,6 +17,7 @@ from typing import Callable, List, Optional
 import rclpy
 from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
+from rclpy.task import Future
 
 
 class StopFlag:
@@ -22,6 +26,10 @@ class StopFlag:
     def __init__(self) -> None:
         self.event = threading.Event()
         self.signal: Optional[int] = None
+        self.drain = True
+        # Completed by set() to end a spin slice at once; never from the signal handler,
+        # which may interrupt code that holds the future's lock.
+        self.wake = Future()
 
     def install(self) -> None:
         """Route SIGINT and SIGTERM to this flag."""
@@ -32,9 +40,16 @@ class StopFlag:
         self.signal = signum
         self.event.set()
 
-    def set(self) -> None:
-        """Ask the spin loop to stop."""
+    def set(self, drain: bool = True) -> None:
+        """Ask the spin loop to stop (from a callback or another thread, not a signal).
+
+        :param drain: still take what the middleware has delivered (see :func:`run`);
+            False stops at once, e.g. after a write error.
+        """
+        self.drain = self.drain and drain
         self.event.set()
+        if not self.wake.done():
+            self.wake.set_result(None)
 
     def __bool__(self) -> bool:
         return self.event.is_set()
@@ -73,13 +88,17 @@ def make_executor():
 
 
 def run(build: Callable[[StopFlag], Node], args: Optional[List[str]] = None,
-        on_stop: Optional[Callable[[Node], None]] = None, slice_s: float = 0.05) -> int:
+        on_stop: Optional[Callable[[Node], Optional[int]]] = None, slice_s: float = 0.05,
+        drain_s: float = 0.0) -> int:
     """Initialise rclpy, build a node, spin it until stopped, and shut down cleanly.
 
     :param build: makes the node; receives the stop flag so the node can end the run.
     :param args: command line (default sys.argv).
-    :param on_stop: called with the node after spinning ends, before it is destroyed.
+    :param on_stop: called with the node after spinning ends, before it is destroyed; a
+        number it returns is the exit code.
     :param slice_s: longest wait of one spin slice [s]; bounds the reaction to a signal.
+    :param drain_s: after a stop, keep taking what was already delivered for this long [s]
+        (unless the stop asked not to drain).
     :return: process exit code (0 on a clean stop, 2 if the node could not be built).
     """
     stop = StopFlag()
@@ -87,21 +106,27 @@ def run(build: Callable[[StopFlag], Node], args: Optional[List[str]] = None,
     rclpy.init(args=args if args is not None else sys.argv,
                signal_handler_options=SignalHandlerOptions.NO)
     node = None
+    executor = None
     try:
         try:
             node = build(stop)
         except (ValueError, OSError) as exc:
-            print(f'error: {exc}', file=sys.stderr)
+            # One line, no traceback: a ParameterError or ConfigError names the parameter.
+            print(f'error: {exc}', file=sys.stderr, flush=True)
             return 2
         executor = make_executor()
         executor.add_node(node)
+        # spin_until_future_complete handles every event of a slice in C++; a spin_once loop
+        # would come back to Python after every single message.
         while not stop and rclpy.ok():
-            executor.spin_once(timeout_sec=slice_s)
-        if on_stop is not None:
-            on_stop(node)
-        executor.remove_node(node)
-        return 0
+            executor.spin_until_future_complete(stop.wake, timeout_sec=slice_s)
+        if drain_s > 0.0 and stop.drain and rclpy.ok():
+            executor.spin_until_future_complete(Future(), timeout_sec=drain_s)
+        code = on_stop(node) if on_stop is not None else None
+        return 0 if code is None else int(code)
     finally:
+        if executor is not None:
+            executor.shutdown()
         if node is not None:
             node.destroy_node()
         rclpy.try_shutdown()
