@@ -6,7 +6,6 @@ every misconfiguration is reported here, with the name of the offending paramete
 anything runs. The shape function comes from :mod:`shape_compliance.families`.
 """
 
-import math
 from typing import Any, Mapping, Optional, Sequence, Union
 
 import numpy as np
@@ -56,8 +55,8 @@ def build_controller(config: Mapping[str, Any]) -> Union[ShapeController, CPGCon
     """
     cfg = with_defaults(config)
     names = list(cfg['joint_names'])
-    if len(names) < 2 or len(set(names)) != len(names) or not all(names):
-        raise ConfigError('joint_names', 'needs at least two distinct, non-empty names')
+    if not all(names):
+        raise ConfigError('joint_names', 'names must not be empty')
     family = cfg['shape_family']
     if family in CPG_FAMILIES:
         # The CPG baselines of Section VI are not shape controllers; same interface.
@@ -121,12 +120,8 @@ def build_cpg_controller(cfg: Mapping[str, Any]) -> CPGController:
         forcing = forcing_from_config(cfg, names, 'the CPG (amplitudes)')
     else:
         a = float(cfg['cpg_amplitude_rate'])
-        if not a > 0.0:
-            raise ConfigError('cpg_amplitude_rate', 'must be > 0')
         gains = ShapeGains.uniform(n, 1.0, a, a * a / 4.0)
         forcing = None
-    if not float(cfg['cpg_coupling']) > 0.0:
-        raise ConfigError('cpg_coupling', 'must be > 0')
     return CPGController(nominal_gait_from_config(cfg, n), n_joints, active, s, gains, forcing,
                          float(cfg['cpg_coupling']), limits_from_config(cfg, n),
                          effort_sign_from_config(cfg))
@@ -150,8 +145,6 @@ def adaptation_from_config(cfg: Mapping[str, Any], dynamics) -> Optional[Nominal
         raise ConfigError('adaptation_time_constant',
                           f'0 (off) or >= {MIN_TIME_CONSTANT:g} s, got {time_constant:g}')
     bound = float(cfg['adaptation_max_deviation'])
-    if not 0.0 <= bound < math.inf:
-        raise ConfigError('adaptation_max_deviation', f'must be >= 0, got {bound:g}')
     try:
         return NominalAdaptation.for_dynamics(dynamics, time_constant, bound)
     except ValueError as exc:
@@ -180,8 +173,6 @@ def forcing_from_config(cfg: Mapping[str, Any], names: Sequence[str], family: st
                               f'{sorted(unknown)} are not parameters of {family} '
                               f'({", ".join(names)})')
         compliant = np.array([n in cfg['compliant_parameters'] for n in names])
-    if cfg['compliance_sign'] not in (1.0, -1.0, 1, -1):
-        raise ConfigError('compliance_sign', 'must be 1 or -1')
     return ShapeForcing(p, float(cfg['compliance_sign']),
                         _optional_vector(cfg, 'friction_offset', p),
                         _optional_vector(cfg, 'gravity_feedforward', p), compliant)
@@ -203,8 +194,6 @@ def nominal_gait_from_config(cfg: Mapping[str, Any], n_params: int) -> NominalGa
     rates = GaitRates(*(float(cfg[k]) for k in (
         'ramp_offset_rate', 'ramp_amplitude_rate', 'ramp_spatial_frequency_rate',
         'ramp_temporal_frequency_rate')))
-    if min(rates.as_array()) <= 0.0:
-        raise ConfigError('ramp_amplitude_rate', 'every ramp rate must be > 0')
     return NominalGait(gait, rates)
 
 
@@ -215,9 +204,6 @@ def limits_from_config(cfg: Mapping[str, Any], n_params: int) -> CommandLimits:
     :param n_params: number of shape parameters (for sigma bounds).
     :return: the limits.
     """
-    for key in ('joint_position_limit', 'joint_velocity_limit'):
-        if not cfg[key] > 0.0:
-            raise ConfigError(key, 'must be > 0')
     limit = float(cfg['joint_position_limit'])
     lower = _optional_vector(cfg, 'sigma_lower', n_params)
     upper = _optional_vector(cfg, 'sigma_upper', n_params)
@@ -226,7 +212,5 @@ def limits_from_config(cfg: Mapping[str, Any], n_params: int) -> CommandLimits:
 
 
 def effort_sign_from_config(cfg: Mapping[str, Any]) -> float:
-    """effort_sign, checked to be +-1."""
-    if cfg['effort_sign'] not in (1.0, -1.0, 1, -1):
-        raise ConfigError('effort_sign', 'must be 1 or -1')
+    """effort_sign (+-1, by the schema)."""
     return float(cfg['effort_sign'])

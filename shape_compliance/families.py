@@ -45,12 +45,8 @@ def _build_windows(cfg: Mapping[str, Any], s: np.ndarray, torsional: bool) -> Sh
                                              int(cfg['window_count']), s)
         except ValueError as exc:
             raise ConfigError('window_layout', str(exc)) from exc
-    if float(cfg['window_spacing']) < 0.0:
-        raise ConfigError('window_spacing', 'must be >= 0')
     if float(cfg['window_spacing']) > 0.0:
         spacing = float(cfg['window_spacing'])
-    if not float(cfg['window_width']) > 0.0:
-        raise ConfigError('window_width', 'must be > 0')
     args = (s, centers, float(cfg['window_width']), eta, bool(cfg['window_travel']), spacing,
             bool(cfg['window_ghosts']), bool(cfg['window_normalize']))
     try:

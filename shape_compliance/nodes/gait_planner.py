@@ -18,6 +18,8 @@ from rclpy.node import Node
 from shape_compliance_msgs.msg import GaitGoal, GaitGoalStatus
 import yaml
 
+from shape_compliance.parameter_schema import load_schema
+from shape_compliance.ros_common.parameters import declare_parameters
 from shape_compliance.ros_common.spin import run, StopFlag
 
 FIELDS = ('offset', 'amplitude', 'spatial_frequency', 'temporal_frequency')
@@ -67,6 +69,8 @@ class GaitPlanner(Node):
 
     def __init__(self, plan: List[Dict[str, Any]], topic: str, stop: StopFlag) -> None:
         super().__init__('gait_planner')
+        # No parameters (the plan is on the command line); a stray one is still reported.
+        declare_parameters(self, load_schema('gait_planner'))
         self._plan = list(plan)
         self._stop = stop
         self._pending = len(plan)

@@ -18,27 +18,20 @@ fails later it closes what it has and exits 1. Killed outright, the bag loses at
 """
 
 import datetime
-import signal
 import sys
-import threading
 import time
-from typing import Callable, Dict, List, Optional, Set
+from typing import Any, Callable, Dict, List, Optional, Set
 
-import rclpy
 from rclpy.clock import Clock, ClockType
-from rclpy.exceptions import ParameterUninitializedException
 from rclpy.node import Node
-from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
-from rclpy.signals import SignalHandlerOptions
-from rclpy.task import Future
 
-from rcl_interfaces.msg import ParameterDescriptor
-
+from shape_compliance.parameter_schema import load_schema
 from shape_compliance.recording.bag_reader import get_message_type
-from shape_compliance.recording.bag_writer import (BagWriter, DEFAULT_CHUNK_INTERVAL,
-                                                   DEFAULT_CHUNK_SIZE)
+from shape_compliance.recording.bag_writer import BagWriter
 from shape_compliance.recording.schema import DefinitionNotFoundError
+from shape_compliance.ros_common.parameters import declare_parameters
+from shape_compliance.ros_common.spin import run, StopFlag
 
 __all__ = ['Recorder', 'main', 'subscription_qos']
 
@@ -46,6 +39,8 @@ SUBSCRIPTION_DEPTH = 1000
 DISCOVERY_PERIOD = 0.25  # s; cheap (a local graph query), and bounds what a new topic loses
 FLUSH_CHECK_PERIOD = 0.25
 SPIN_SLICE = 0.05
+#: The recorder's parameters (schemas/recorder.yaml).
+SCHEMA = load_schema('recorder')
 # After a stop request, keep taking what DDS already delivered for this long.
 DRAIN_TIME = 0.1
 
@@ -80,30 +75,30 @@ def _absolute(topic: str) -> str:
 class Recorder(Node):
     """Subscribes to topics as raw bytes and writes them to a :class:`BagWriter`.
 
-    :param request_stop: called when the recording should end (duration reached, write error)
+    :param request_stop: called when the recording should end: with ``drain=True`` when the
+        duration is reached, ``drain=False`` after a write error
     :param kwargs: passed to ``rclpy.node.Node``
     :raises OSError: if the bag cannot be created at ``output``
-    :raises ValueError: on invalid parameter values
+    :raises ValueError: on invalid parameter values (a ParameterError naming the parameter)
     """
 
-    def __init__(self, request_stop: Callable[[], None] = lambda: None, **kwargs) -> None:
+    def __init__(self, request_stop: Optional[Callable[..., None]] = None, **kwargs) -> None:
         super().__init__('recorder', **kwargs)
-        self._request_stop = request_stop
-        self._declare_parameters()
-        output = self.get_parameter('output').value or self._default_output()
-        topics = [_absolute(t) for t in self._string_array('topics') if t]
+        self._request_stop = request_stop if request_stop is not None else \
+            (lambda drain=True: None)
+        params: Dict[str, Any] = declare_parameters(self, SCHEMA)
+        output = params['output'] or self._default_output()
+        topics = [_absolute(t) for t in params['topics'] if t]
         self._wanted: Optional[Set[str]] = set(topics) or None
-        self._include_hidden = bool(self.get_parameter('include_hidden').value)
-        duration = self._number('duration')
-        if duration < 0.0:
-            raise ValueError(f'duration must be >= 0, got {duration}')
-        chunk_interval = self._number('chunk_interval')
-        compression = str(self.get_parameter('compression').value).lower()
+        self._include_hidden = params['include_hidden']
+        duration = params['duration']
+        chunk_interval = params['chunk_interval']
+        compression = params['compression']
         self._bag = BagWriter(
-            output, chunk_size=int(self.get_parameter('chunk_size').value),
+            output, chunk_size=params['chunk_size'],
             compression=None if compression == 'none' else compression,
             chunk_interval=chunk_interval if chunk_interval > 0.0 else None,
-            min_free_space=int(self.get_parameter('min_free_space_mb').value) * 2**20)
+            min_free_space=params['min_free_space_mb'] * 2**20)
         try:
             self._start(duration)
         except BaseException:
@@ -111,7 +106,6 @@ class Recorder(Node):
             raise
 
     def _start(self, duration: float) -> None:
-        self._deadline = time.monotonic() + duration if duration > 0.0 else None
         self._failure: Optional[BaseException] = None
         # Asking the clock per message costs a lock; use_sim_time rarely changes, so the flag
         # is refreshed with the periodic flush check instead.
@@ -127,45 +121,13 @@ class Recorder(Node):
         steady = Clock(clock_type=ClockType.STEADY_TIME)
         self.create_timer(DISCOVERY_PERIOD, self._discover, clock=steady)
         self.create_timer(FLUSH_CHECK_PERIOD, self._flush_if_due, clock=steady)
+        if duration > 0.0:
+            self._duration_timer = self.create_timer(duration, self._on_duration, clock=steady)
         self._discover()
 
-    def _declare_parameters(self) -> None:
-        self.declare_parameter('output', '', ParameterDescriptor(
-            description='Bag directory to create; must not exist or be empty. '
-                        'Default: runs/<YYYY_MM_DD-HH_MM_SS>.'))
-        self.declare_parameter('topics', Parameter.Type.STRING_ARRAY, ParameterDescriptor(
-            description='Topics to record. Empty: every topic with a publisher, '
-                        'looked for again every second.'))
-        self.declare_parameter('compression', 'none', ParameterDescriptor(
-            description="MCAP chunk compression: 'none', 'zstd' or 'lz4'."))
-        self.declare_parameter('duration', 0.0, ParameterDescriptor(
-            description='Stop after this many seconds (wall clock); 0 records until stopped.',
-            dynamic_typing=True))
-        self.declare_parameter('chunk_size', DEFAULT_CHUNK_SIZE, ParameterDescriptor(
-            description='Close an MCAP chunk once it holds this many bytes.'))
-        self.declare_parameter('chunk_interval', DEFAULT_CHUNK_INTERVAL, ParameterDescriptor(
-            description='Close an MCAP chunk once it is this many seconds old; bounds what a '
-                        'crash can lose. 0 disables the bound.', dynamic_typing=True))
-        self.declare_parameter('min_free_space_mb', 64, ParameterDescriptor(
-            description='Refuse to start with less free disk space than this [MiB].'))
-        self.declare_parameter('include_hidden', False, ParameterDescriptor(
-            description='Also record hidden topics (a name part starting with _) when '
-                        'recording all topics.'))
-
-    def _string_array(self, name: str) -> List[str]:
-        try:
-            value = self.get_parameter(name).value
-        except ParameterUninitializedException:
-            return []
-        return [str(v) for v in value or []]
-
-    def _number(self, name: str) -> float:
-        value = self.get_parameter(name).value
-        try:
-            return float(value or 0.0)
-        except (TypeError, ValueError):
-            raise ValueError(f'parameter {name} must be a number of seconds, got {value!r}') \
-                from None
+    def _on_duration(self) -> None:
+        self._duration_timer.cancel()
+        self._request_stop(drain=True)
 
     @staticmethod
     def _default_output() -> str:
@@ -180,15 +142,6 @@ class Recorder(Node):
     def failure(self) -> Optional[BaseException]:
         """Return the error that ended the recording, if any."""
         return self._failure
-
-    def should_stop(self) -> bool:
-        """Tell whether the recording has ended on its own (duration reached or failure).
-
-        :return: True if the spin loop should end
-        """
-        if self._failure is not None:
-            return True
-        return self._deadline is not None and time.monotonic() >= self._deadline
 
     def _discover(self) -> None:
         if self._bag.closed:
@@ -257,7 +210,7 @@ class Recorder(Node):
         if self._failure is None:
             self._failure = exc
             self.get_logger().error(f'writing {self._bag.path} failed: {exc}')
-            self._request_stop()
+            self._request_stop(drain=False)
 
     def close_bag(self) -> None:
         """Stop taking messages and close the bag complete; safe to call more than once."""
@@ -286,56 +239,22 @@ def main(args: Optional[List[str]] = None) -> int:
     :param args: command line, default ``sys.argv``
     :return: exit code: 0 on a clean stop, 1 if writing failed, 2 if recording could not start
     """
-    stop = threading.Event()
-    # Completed from callbacks (never from the signal handler, which may interrupt code holding
-    # the future's lock) to end a spin slice early.
-    wake = Future()
 
-    def on_signal(signum: int, frame: object) -> None:
-        stop.set()
-
-    def request_stop() -> None:
-        stop.set()
-        if not wake.done():
-            wake.set_result(None)
-
-    # Our own handlers that only set a flag: rclpy's would raise inside the EventsExecutor,
-    # which then hangs instead of returning.
-    for signum in (signal.SIGINT, signal.SIGTERM):
-        signal.signal(signum, on_signal)
-    rclpy.init(args=sys.argv if args is None else args,
-               signal_handler_options=SignalHandlerOptions.NO)
-    node: Optional[Recorder] = None
-    executor = None
-    try:
+    def build(stop: StopFlag) -> Recorder:
         try:
-            node = Recorder(request_stop)
-        except Exception as exc:  # any failure to start is reported the same way
-            print(f'recorder: cannot start recording: {exc}', file=sys.stderr, flush=True)
-            return 2
-        from rclpy.experimental import EventsExecutor
-        executor = EventsExecutor()
-        executor.add_node(node)
-        try:
-            # spin_until_future_complete handles all events of a slice in C++; a spin_once
-            # loop would come back to Python after every single message.
-            while not stop.is_set() and not node.should_stop() and rclpy.ok():
-                executor.spin_until_future_complete(wake, timeout_sec=SPIN_SLICE)
-            if node.failure is None and rclpy.ok():
-                executor.spin_until_future_complete(Future(), timeout_sec=DRAIN_TIME)
-        finally:
-            node.close_bag()
+            return Recorder(stop.set)
+        except (OSError, ValueError) as exc:
+            raise ValueError(f'recorder: cannot start recording: {exc}') from None
+
+    def finish(node: Recorder) -> Optional[int]:
+        node.close_bag()
         if node.failure is not None:
             print(f'recorder: recording stopped early: {node.failure}', file=sys.stderr,
                   flush=True)
             return 1
-        return 0
-    finally:
-        if executor is not None:
-            executor.shutdown()
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
+        return None
+
+    return run(build, args, on_stop=finish, slice_s=SPIN_SLICE, drain_s=DRAIN_TIME)
 
 
 if __name__ == '__main__':

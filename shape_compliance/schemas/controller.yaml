@@ -271,7 +271,8 @@ shape_controller:
     description: Nearest-neighbour phase coupling of the CPG [rad/s]
     read_only: true
     validation:
-      bounds<>: [0.0, 1000.0]
+      gt<>: [0.0]
+      lt_eq<>: [1000.0]
   rate:
     type: double
     default_value: 200.0
