@@ -112,8 +112,11 @@ class ParameterSpec:
         return None
 
     def rules(self) -> str:
-        """Return the rules in words, ``; ``-separated (empty when there are none)."""
-        return '; '.join(text for text, _ in self._rules())
+        """Return the schema's rules in words, ``; ``-separated (empty when there are none).
+
+        Finiteness, which every double must have, goes without saying here.
+        """
+        return '; '.join(text for text, _ in self._rules() if not text.endswith('finite'))
 
     def check(self, value: Any, exact: bool = False) -> Any:
         """Check one value and return it in its schema type (ints as floats for doubles).
@@ -305,7 +308,8 @@ class ParameterSchema:
         for s in self._specs.values():
             flags = ('read-only' if s.read_only else '')
             rules = '; '.join(r for r in (s.rules().replace('|', '\\|'), flags) if r)
-            default = _short(s.default, 40).replace('|', '\\|')
+            default = _short(list(s.default) if s.is_array else s.default, 40)
+            default = default.replace('|', '\\|')
             text = ' '.join(s.description.split()).replace('|', '\\|')
             rows.append(f'| `{s.name}` | {s.type} | `{default}` | {rules} | {text} |')
         return '\n'.join(rows) + '\n'

@@ -37,7 +37,9 @@ def call(probe, client, request, timeout=10.0):
     return future.result()
 
 
-@pytest.mark.parametrize('action', ['nominal', 'hold'])
+# The watchdog's rule (trip, nominal or hold, recover) is tested in-process in
+# test_supervision; 'nominal' across processes in test_hardening_faults. This is 'hold'.
+@pytest.mark.parametrize('action', ['hold'])
 def test_watchdog_trips_and_recovers(ros_env, tmp_path, action):
     with ProcessGroup(ros_env, tmp_path) as group:
         # 40 periods (200 ms): a stall of this test's own publishing loop on a loaded 2-core

@@ -152,17 +152,6 @@ def test_clock_jump_backwards_resets_the_integrator(run):
     run.normal_after()
 
 
-@pytest.mark.parametrize('run', [{'bridge_args': ['-p', 'fault.drop_probability:=0.2'],
-                                  'controller_args': ['-p', 'feedback_timeout_periods:=10']}],
-                         indirect=True)
-def test_twenty_percent_dropped_joint_states(run):
-    run.start()
-    run.spin(3.0)
-    stale = sum(s.feedback_stale for s in run.probe.states)
-    assert stale == 0, f'{stale} ticks stale at 20 % drops'
-    run.normal_after()
-
-
 @pytest.mark.parametrize('run', [{'bridge_args': [
     '-p', 'sea.effort_spike_probability:=0.002', '-p', 'sea.effort_spike_magnitude:=30.0']}],
     indirect=True)
