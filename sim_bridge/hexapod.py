@@ -38,13 +38,11 @@ from typing import Any, List, Mapping, Optional, Sequence, Tuple
 
 import numpy as np
 import pybullet
-from pybullet_utils import bullet_client
 
-from .faults import Stall, stalls_from_config, StallSchedule
-from .sea import SEAParams, SeriesElasticActuators
+from .faults import Stall, stalls_from_config
+from .sea import SEAParams
 from .simulator import _rotate, Push, pushes_from_config, SEARobotSimulator
-from .terrain import (build_ground, build_obstacles, build_pegs, Obstacle, obstacles_from_config,
-                      Peg, pegs_from_config, support_height)
+from .terrain import Obstacle, obstacles_from_config, Peg, pegs_from_config, support_height
 
 N_LEGS = 6
 LEFT_LEGS = (0, 2, 4)  # 0-based: legs 1, 3, 5
@@ -446,33 +444,10 @@ class HexapodSimulator(SEARobotSimulator):
     """
 
     def __init__(self, config: HexapodConfig = HexapodConfig()) -> None:
-        self.config = config
-        self.dt = 1.0 / config.physics_rate
         self.params = config.hexapod
-        self.n_joints = self.params.n_joints
-        self.n_bodies = self.params.n_bodies
-        self.joint_names = joint_names()
-        self.masses = self.params.body_masses
-        mode = pybullet.GUI if config.gui else pybullet.DIRECT
-        self._client = bullet_client.BulletClient(connection_mode=mode)
-        self.sea = SeriesElasticActuators(self.n_joints, config.sea, self.dt, config.seed)
-        c = self._client
-        self._get_joint_states = c.getJointStates
-        self._set_joint_array = c.setJointMotorControlArray
-        self._get_link_states = c.getLinkStates
-        self._get_base = c.getBasePositionAndOrientation
-        self._apply_force = c.applyExternalForce
-        self._step_sim = c.stepSimulation
-        self._joint_idx = list(range(self.n_joints))
-        self._link_idx = list(range(self.n_bodies - 1))
-        self._steps = 0
-        self._push_magnitudes = np.zeros(len(config.pushes))
-        self._stalls = StallSchedule(config.stalls, self.n_joints)
-        self.body = -1
-        self.ground = -1
+        super().__init__(config, self.params.n_joints, self.params.n_bodies, joint_names(),
+                         self.params.body_masses)
         self.platform = -1
-        self.pegs: List[int] = []
-        self.obstacles: List[int] = []
         self.reset()
 
     # ----------------------------------------------------------------------------- setup
@@ -487,22 +462,10 @@ class HexapodSimulator(SEARobotSimulator):
         """
         cfg = self.config
         c = self._client
-        c.resetSimulation()
-        c.setPhysicsEngineParameter(fixedTimeStep=self.dt,
-                                    numSolverIterations=cfg.solver_iterations,
-                                    deterministicOverlappingPairs=1)
-        c.setGravity(0.0, 0.0, -cfg.gravity)
-        self.ground = build_ground(c)
-        self.pegs = build_pegs(c, cfg.pegs, cfg.peg_friction)
-        self.obstacles = build_obstacles(c, cfg.obstacles)
+        # The platform after the ground, pegs and obstacles: the body ids stay as they were.
+        q0 = self._reset_world(initial_joint_positions)
         self.platform = -1 if cfg.platform is None else build_platform(c, cfg.platform,
                                                                        self.ground)
-        q0 = initial_joint_positions
-        if q0 is None:
-            q0 = cfg.initial_joint_positions
-        q0 = np.zeros(self.n_joints) if q0 is None else np.asarray(q0, dtype=float)
-        if q0.shape != (self.n_joints,) or not np.all(np.isfinite(q0)):
-            raise ValueError(f'initial_joint_positions needs {self.n_joints} finite values')
         pos = base_position if base_position is not None else cfg.base_position
         pos = (0.0, 0.0) if pos is None else tuple(float(v) for v in pos)
         yaw = cfg.base_yaw if base_yaw is None else float(base_yaw)
@@ -510,12 +473,7 @@ class HexapodSimulator(SEARobotSimulator):
             pos = (pos[0], pos[1], self.standing_height(q0, pos, yaw))
         orn = c.getQuaternionFromEuler([0.0, 0.0, yaw])
         self.body = build_hexapod(c, self.params, pos, orn, visual=cfg.gui)
-        for j, angle in enumerate(q0):
-            c.resetJointState(self.body, j, float(angle), 0.0)
-        self.sea.reset(q0)
-        self._stalls.reset()
-        self._steps = 0
-        self._push_magnitudes[:] = 0.0
+        self._place(q0)
 
     def standing_height(self, q: Sequence[float], xy: Sequence[float], yaw: float) -> float:
         """Body height that puts the lowest foot ``FOOT_CLEARANCE`` above its support.
@@ -543,18 +501,10 @@ class HexapodSimulator(SEARobotSimulator):
 
         :param n_substeps: number of physics steps.
         """
-        body, idx, n = self.body, self._joint_idx, self.n_joints
-        stalls = self._stalls if self._stalls.stalls else None
         plat = self.config.platform
         for _ in range(n_substeps):
             t = self._steps * self.dt
-            if stalls is not None and stalls.changed(t):
-                self.sea.set_stalled(stalls.mask(t))
-            states = self._get_joint_states(body, idx)
-            q = np.fromiter((s[0] for s in states), float, n)
-            qd = np.fromiter((s[1] for s in states), float, n)
-            tau = self.sea.update(q, qd)
-            self._set_joint_array(body, idx, pybullet.TORQUE_CONTROL, forces=tau.tolist())
+            self._sea_torques(t)
             if plat is not None:
                 self._drive_platform(plat, t)
             if self.config.pushes:

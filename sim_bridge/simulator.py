@@ -192,10 +192,95 @@ class SimConfig:
 class SEARobotSimulator:
     """What the PyBullet robots made of SEA modules share: commands, time, joint state, poses.
 
-    Subclasses (:class:`SnakeSimulator`, :class:`sim_bridge.hexapod.HexapodSimulator`) build
-    the robot and its world and set ``_client``, ``body``, ``sea``, ``config``, ``dt``,
-    ``n_joints``, ``_steps``, ``_push_magnitudes`` and the cached PyBullet calls.
+    Subclasses (:class:`SnakeSimulator`, :class:`sim_bridge.hexapod.HexapodSimulator`) call
+    :meth:`__init__` with their robot's sizes, build the robot in :meth:`reset` (starting with
+    :meth:`_reset_world`) and step it.
+
+    :param config: the run's configuration (a :class:`SimConfig` or
+        :class:`sim_bridge.hexapod.HexapodConfig`).
+    :param n_joints: joints of the robot.
+    :param n_bodies: bodies of the robot (base first).
+    :param names: joint names, in joint order.
+    :param masses: mass of every body [kg], base first.
     """
+
+    def __init__(self, config: Any, n_joints: int, n_bodies: int, names: Sequence[str],
+                 masses: np.ndarray) -> None:
+        self.config = config
+        self.dt = 1.0 / config.physics_rate
+        self.n_joints = n_joints
+        self.n_bodies = n_bodies
+        self.joint_names = list(names)
+        self.masses = masses
+        mode = pybullet.GUI if config.gui else pybullet.DIRECT
+        self._client = bullet_client.BulletClient(connection_mode=mode)
+        self.sea = SeriesElasticActuators(n_joints, config.sea, self.dt, config.seed)
+        # BulletClient builds a functools.partial on every attribute access; bind the
+        # functions of the per-step path once.
+        c = self._client
+        self._get_joint_states = c.getJointStates
+        self._set_joint_array = c.setJointMotorControlArray
+        self._get_link_states = c.getLinkStates
+        self._get_base = c.getBasePositionAndOrientation
+        self._apply_force = c.applyExternalForce
+        self._step_sim = c.stepSimulation
+        self._joint_idx = list(range(n_joints))
+        self._link_idx = list(range(n_bodies - 1))
+        self._steps = 0
+        self._push_magnitudes = np.zeros(len(config.pushes))
+        self._stalls = StallSchedule(config.stalls, n_joints)
+        self.body = -1
+        self.ground = -1
+        self.pegs: List[int] = []
+        self.obstacles: List[int] = []
+
+    def _reset_world(self, initial_joint_positions: Optional[Sequence[float]]) -> np.ndarray:
+        """Empty the world and rebuild its ground, pegs and obstacles; check the start angles.
+
+        :param initial_joint_positions: joint angles [rad]; the config's when ``None``.
+        :return: the joint angles to start from (n_joints,) [rad].
+        :raises ValueError: on a wrong length or a non-finite angle.
+        """
+        cfg = self.config
+        c = self._client
+        c.resetSimulation()
+        c.setPhysicsEngineParameter(fixedTimeStep=self.dt,
+                                    numSolverIterations=cfg.solver_iterations,
+                                    deterministicOverlappingPairs=1)
+        c.setGravity(0.0, 0.0, -cfg.gravity)
+        self.ground = build_ground(c)
+        self.pegs = build_pegs(c, cfg.pegs, cfg.peg_friction)
+        self.obstacles = build_obstacles(c, cfg.obstacles)
+        q0 = initial_joint_positions
+        if q0 is None:
+            q0 = cfg.initial_joint_positions
+        q0 = np.zeros(self.n_joints) if q0 is None else np.asarray(q0, dtype=float)
+        if q0.shape != (self.n_joints,) or not np.all(np.isfinite(q0)):
+            raise ValueError(f'initial_joint_positions needs {self.n_joints} finite values')
+        return q0
+
+    def _place(self, q0: np.ndarray) -> None:
+        """Set the built robot's joints to ``q0`` at rest, motors holding them; time to 0."""
+        c = self._client
+        for j, angle in enumerate(q0):
+            c.resetJointState(self.body, j, float(angle), 0.0)
+        self.sea.reset(q0)
+        self._stalls.reset()
+        self._steps = 0
+        self._push_magnitudes[:] = 0.0
+
+    def _sea_torques(self, t: float) -> None:
+        """One physics step's SEA update: stalls at ``t``, spring torques onto the joints."""
+        stalls = self._stalls
+        if stalls.stalls and stalls.changed(t):
+            self.sea.set_stalled(stalls.mask(t))
+        states = self._get_joint_states(self.body, self._joint_idx)
+        n = self.n_joints
+        q = np.fromiter((s[0] for s in states), float, n)
+        qd = np.fromiter((s[1] for s in states), float, n)
+        tau = self.sea.update(q, qd)
+        self._set_joint_array(self.body, self._joint_idx, pybullet.TORQUE_CONTROL,
+                              forces=tau.tolist())
 
     def close(self) -> None:
         """Disconnect from PyBullet."""
@@ -299,34 +384,9 @@ class SnakeSimulator(SEARobotSimulator):
     """
 
     def __init__(self, config: SimConfig = SimConfig()) -> None:
-        self.config = config
-        self.dt = 1.0 / config.physics_rate
-        self.n_joints = config.snake.n_joints
-        self.n_bodies = config.snake.n_bodies
-        self.joint_names = joint_names(self.n_joints)
-        self.masses = config.snake.body_masses
-        mode = pybullet.GUI if config.gui else pybullet.DIRECT
-        self._client = bullet_client.BulletClient(connection_mode=mode)
-        self.sea = SeriesElasticActuators(self.n_joints, config.sea, self.dt, config.seed)
-        # BulletClient builds a functools.partial on every attribute access; bind the
-        # functions of the per-step path once.
-        c = self._client
-        self._get_joint_states = c.getJointStates
-        self._set_joint_array = c.setJointMotorControlArray
-        self._get_link_states = c.getLinkStates
-        self._get_base = c.getBasePositionAndOrientation
-        self._apply_force = c.applyExternalForce
-        self._step_sim = c.stepSimulation
-        self._joint_idx = list(range(self.n_joints))
-        self._link_idx = list(range(self.n_bodies - 1))
-        self._steps = 0
-        self._push_magnitudes = np.zeros(len(config.pushes))
+        super().__init__(config, config.snake.n_joints, config.snake.n_bodies,
+                         joint_names(config.snake.n_joints), config.snake.body_masses)
         self._init_push_rows(config.pushes)
-        self._stalls = StallSchedule(config.stalls, self.n_joints)
-        self.body = -1
-        self.ground = -1
-        self.pegs: List[int] = []
-        self.obstacles: List[int] = []
         self.reset()
 
     # ----------------------------------------------------------------------------- setup
@@ -342,35 +402,17 @@ class SnakeSimulator(SEARobotSimulator):
         :param base_yaw: heading of the head module [rad]; the config's when ``None``.
         """
         cfg = self.config
-        c = self._client
-        c.resetSimulation()
-        c.setPhysicsEngineParameter(fixedTimeStep=self.dt,
-                                    numSolverIterations=cfg.solver_iterations,
-                                    deterministicOverlappingPairs=1)
-        c.setGravity(0.0, 0.0, -cfg.gravity)
-        self.ground = build_ground(c)
-        self.pegs = build_pegs(c, cfg.pegs, cfg.peg_friction)
-        self.obstacles = build_obstacles(c, cfg.obstacles)
-        q0 = initial_joint_positions
-        if q0 is None:
-            q0 = cfg.initial_joint_positions
-        q0 = np.zeros(self.n_joints) if q0 is None else np.asarray(q0, dtype=float)
-        if q0.shape != (self.n_joints,) or not np.all(np.isfinite(q0)):
-            raise ValueError(f'initial_joint_positions needs {self.n_joints} finite values')
+        q0 = self._reset_world(initial_joint_positions)
         pos = base_position if base_position is not None else cfg.base_position
         if pos is None:
             # Half a millimetre of clearance so the first contact is not a penetration.
             pos = (0.0, 0.0, cfg.snake.module_radius + 5e-4)
         yaw = cfg.base_yaw if base_yaw is None else float(base_yaw)
+        c = self._client
         orn = c.getQuaternionFromEuler([0.0, 0.0, yaw])
         self.body = build_snake(c, cfg.snake, pos, orn, fixed_base=cfg.fixed_base,
                                 visual=cfg.gui)
-        for j, angle in enumerate(q0):
-            c.resetJointState(self.body, j, float(angle), 0.0)
-        self.sea.reset(q0)
-        self._stalls.reset()
-        self._steps = 0
-        self._push_magnitudes[:] = 0.0
+        self._place(q0)
 
     # ----------------------------------------------------------------------------- stepping
     def step(self, n_substeps: int = 1) -> None:
@@ -378,16 +420,8 @@ class SnakeSimulator(SEARobotSimulator):
 
         :param n_substeps: number of physics steps.
         """
-        body, idx, n = self.body, self._joint_idx, self.n_joints
-        stalls = self._stalls if self._stalls.stalls else None
         for _ in range(n_substeps):
-            if stalls is not None and stalls.changed(self._steps * self.dt):
-                self.sea.set_stalled(stalls.mask(self._steps * self.dt))
-            states = self._get_joint_states(body, idx)
-            q = np.fromiter((s[0] for s in states), float, n)
-            qd = np.fromiter((s[1] for s in states), float, n)
-            tau = self.sea.update(q, qd)
-            self._set_joint_array(body, idx, pybullet.TORQUE_CONTROL, forces=tau.tolist())
+            self._sea_torques(self._steps * self.dt)
             if self.config.pushes:
                 self._apply_pushes(self._steps * self.dt)
             self._step_sim()
