@@ -56,12 +56,9 @@ and ``balance`` (bool: cancel the net force and yaw moment of all balanced pushe
 see :class:`sim_bridge.simulator.Push`.
 """
 
-from collections import deque
-from dataclasses import fields, replace
-import math
+from dataclasses import fields
 import sys
-import time
-from typing import Any, Deque, Dict, List, Optional, Sequence, Tuple, Union
+from typing import Any, Dict, Optional, Sequence, Tuple
 
 from builtin_interfaces.msg import Time as TimeMsg
 from geometry_msgs.msg import Pose, PoseArray
@@ -74,20 +71,14 @@ from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPo
 from rosgraph_msgs.msg import Clock as ClockMsg
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Bool, Float64MultiArray
-import yaml
 
-from .faults import BridgeFaults, FAULT_STREAM, Stall
-from .hexapod import HexapodConfig, HexapodSimulator, joint_names as hexapod_joint_names
-from .metrics import convex_hull, front_half_outside
-from .scenarios import load_scenario, Scenario
+from .bridge_run import BridgeRun, TickState
+from .pacing import LOCKSTEP_IDLE_PERIOD
+from .plant_config import plant_from_parameters, ROBOT_DEFAULT
 from .sea import SEAParams
-from .simulator import config_from_dict, SimConfig, SnakeSimulator
-from .snake import joint_names as snake_joint_names, SnakeParams
+from .snake import SnakeParams
 
-MAX_CATCHUP_TICKS = 5
-LOCKSTEP_IDLE_PERIOD = 0.05  # s wall: republish period before the first command
 WARN_THROTTLE = 2.0  # s wall
-METRICS_RATE = 50.0  # Hz sim: how often the front-half rule is checked without poses
 
 # name -> (default, description, (low, high) or None)
 TOP_PARAMETERS: Dict[str, Tuple[Any, str, Optional[Tuple[float, float]]]] = {
@@ -130,9 +121,6 @@ TOP_PARAMETERS: Dict[str, Tuple[Any, str, Optional[Tuple[float, float]]]] = {
     'peg_friction': (1.0, 'Peg friction (multiplied with the snake friction)', (0.0, 10.0)),
     'solver_iterations': (50, 'PyBullet solver iterations', (1, 1000)),
 }
-
-# sea.control_strategy's default: whatever the robot's modules run.
-ROBOT_DEFAULT = ''
 
 SEA_DOC = {
     'control_strategy': ("Module firmware: 'strategy3' (position PID on the output into the "
@@ -202,8 +190,6 @@ FAULT_PARAMETERS: Dict[str, Tuple[Any, str, Optional[Tuple[float, float]]]] = {
                    '0 = never', (0.0, 1e9)),
 }
 
-Simulator = Union[SnakeSimulator, HexapodSimulator]
-
 
 def _descriptor(text: str, default: Any, bounds) -> ParameterDescriptor:
     # Everything is read at start-up only, so changing it later would silently do nothing.
@@ -225,12 +211,6 @@ def _plain(value: Any) -> Any:
     return value if isinstance(value, (str, bool, int, float)) else list(value)
 
 
-def _joint_names(cfg: Union[SimConfig, HexapodConfig]) -> List[str]:
-    if isinstance(cfg, HexapodConfig):
-        return hexapod_joint_names()
-    return snake_joint_names(cfg.snake.n_joints)
-
-
 def _stamp(ns: int) -> TimeMsg:
     return TimeMsg(sec=ns // 1_000_000_000, nanosec=ns % 1_000_000_000)
 
@@ -240,7 +220,7 @@ def _stamp_ns(stamp: TimeMsg) -> int:
 
 
 class SimBridgeNode(Node):
-    """The bridge node.
+    """The bridge node: parameters in, messages out; the run is a :class:`BridgeRun`.
 
     :param stop: an object with ``set()``; called when the run is over (``duration``
         reached, or the snake left the pegs with ``stop_when_out_of_pegs``).
@@ -255,56 +235,24 @@ class SimBridgeNode(Node):
         except ParameterException as exc:
             # e.g. [0, 0, ...] in YAML is an integer array where doubles are declared.
             raise ValueError(f'bad parameter: {exc}') from exc
-        self.mode = p['mode']
-        if self.mode not in ('realtime', 'lockstep'):
-            raise ValueError(f"parameter 'mode': must be 'realtime' or 'lockstep', got "
-                             f'{self.mode!r}')
-        self.scenario: Optional[Scenario] = None
-        config, self.faults, self.duration, stop_out = self._build_config(p)
-        self.sim: Simulator = (HexapodSimulator(config) if isinstance(config, HexapodConfig)
-                               else SnakeSimulator(config))
-        self.seed = int(config.seed)
-        self.n = self.sim.n_joints
+        plant = plant_from_parameters(p)
+        if plant.ignored:
+            self.get_logger().warn(f'scenario {plant.scenario.name!r} given: ignoring '
+                                   f'{list(plant.ignored)}')
+        self.plant = plant
+        self.scenario = plant.scenario
+        self.sim = plant.make_simulator()
+        self.run = BridgeRun(self.sim, plant, self, mode=p['mode'],
+                             publish_rate=p['publish_rate'], pose_rate=p['pose_rate'],
+                             lockstep_timeout=p['lockstep_timeout'],
+                             on_finish=self._on_finish)
+        self.seed = int(plant.config.seed)
         self.names = list(self.sim.joint_names)
-        self._index = {name: i for i, name in enumerate(self.names)}
-        self._order_cache: Dict[Tuple[str, ...], Tuple[np.ndarray, np.ndarray]] = {}
-        self._command = np.asarray(self.sim.sea.command)
-
-        rate = config.physics_rate
-        self.substeps = max(1, int(round(rate / p['publish_rate'])))
-        self.tick_rate = rate / self.substeps
-        if abs(self.tick_rate - p['publish_rate']) > 1e-9 * rate:
+        rate = plant.config.physics_rate
+        if abs(self.run.tick_rate - p['publish_rate']) > 1e-9 * rate:
             self.get_logger().warn(f'publish_rate {p["publish_rate"]} Hz does not divide '
-                                   f'physics_rate {rate} Hz; publishing at {self.tick_rate} Hz')
-        self.pose_every = 0 if p['pose_rate'] <= 0.0 else \
-            max(1, int(round(self.tick_rate / p['pose_rate'])))
-        self.lockstep_timeout = p['lockstep_timeout']
-        self.ticks = 0
-        self.misses = 0
-        self.dropped_ticks = 0
-        self.rejected: Dict[str, int] = {}
-        self.commands_received = 0
-        self._held_stamp = -1
-        self._done = False
-        # Faults: one generator of their own, so that switching one on moves no other draw.
-        self._fault_rng = np.random.default_rng([self.seed, FAULT_STREAM])
-        self._delayed: Deque[JointState] = deque()
-        self._epoch = 0  # counts simulation restarts
-        self.restarts = 0
-        self.dropped_states = 0
-        # Per tick: (epoch, steps) -> the joint state sent (None: dropped or still delayed).
-        self._tick_key: Optional[Tuple[int, int]] = None
-        self._tick_msg: Optional[JointState] = None
-        self._expected_stamp: Optional[int] = None
-        # Ground truth of the peg runs.
-        pegs = list(config.pegs)
-        hull = convex_hull([(q.x, q.y) for q in pegs]) if pegs else np.zeros((0, 2))
-        self._hull = hull if len(hull) >= 3 else None
-        self.stop_when_out_of_pegs = bool(stop_out)
-        self.left_pegs_at: Optional[float] = None
-        self.head_path = 0.0
-        self._head_prev: Optional[np.ndarray] = None
-        self._check_every = self.pose_every or max(1, int(round(self.tick_rate / METRICS_RATE)))
+                                   f'physics_rate {rate} Hz; publishing at '
+                                   f'{self.run.tick_rate} Hz')
 
         qos = QoSProfile(depth=10, history=HistoryPolicy.KEEP_LAST,
                          reliability=ReliabilityPolicy.RELIABLE)
@@ -316,32 +264,30 @@ class SimBridgeNode(Node):
                              reliability=ReliabilityPolicy.RELIABLE,
                              durability=DurabilityPolicy.TRANSIENT_LOCAL)
         self._left_pub = self.create_publisher(Bool, '/sim/left_pegs', latched) \
-            if self._hull is not None else None
+            if self.run.pegs.has_pegs else None
         self.create_subscription(JointState, p['command_topic'], self._on_command, qos)
         # Wall-clock timers even when use_sim_time is set: this node is the one making /clock.
         steady = Clock(clock_type=ClockType.STEADY_TIME)
-        if self.mode == 'realtime':
-            self.create_timer(1.0 / self.tick_rate, self._on_realtime_timer, clock=steady)
-        else:
-            self.create_timer(LOCKSTEP_IDLE_PERIOD, self._on_lockstep_timer, clock=steady)
+        period = 1.0 / self.run.tick_rate if self.run.mode == 'realtime' \
+            else LOCKSTEP_IDLE_PERIOD
+        self.create_timer(period, self._on_timer, clock=steady)
         self._wait_for = p['wait_for_subscribers']
         self._wait_topics = p['wait_for_topics'].split()
         self._pose_msg: Optional[PoseArray] = None
-        # Wall-clock span of the run, for the summary's real-time factor.
-        self._run_started: Optional[float] = None
-        self._run_ended: Optional[float] = None
+        self._state: Optional[TickState] = None
+        self._state_msg: Optional[JointState] = None
         if self._left_pub is not None:
             self._left_pub.publish(Bool(data=False))
         self._start_clock()
-        robot = 'hexapod' if isinstance(self.sim, HexapodSimulator) else 'snake'
         where = f'scenario {self.scenario.name!r}, ' if self.scenario is not None else ''
-        faults = f', faults {self.faults}' if self.faults.any else ''
+        faults = f', faults {plant.faults}' if plant.faults.any else ''
         sea = self.sim.sea
         self.get_logger().info(
-            f'{where}{self.n}-joint SEA {robot} ({sea.params.control_strategy}, k '
-            f'{np.median(sea.stiffness):g} N m/rad), {self.mode}, physics {rate:g} Hz, joint '
-            f'states {self.tick_rate:g} Hz ({self.substeps} steps/tick), commands on '
-            f'{p["command_topic"]}, duration {self.duration:g} s, seed {self.seed}{faults}')
+            f'{where}{self.sim.n_joints}-joint SEA {plant.robot} ({sea.params.control_strategy}'
+            f', k {np.median(sea.stiffness):g} N m/rad), {self.run.mode}, physics {rate:g} Hz, '
+            f'joint states {self.run.tick_rate:g} Hz ({self.run.substeps} steps/tick), commands '
+            f'on {p["command_topic"]}, duration {self.run.duration:g} s, seed {self.seed}'
+            f'{faults}')
 
     # ----------------------------------------------------------------------------- parameters
     def _declare_parameters(self) -> Dict[str, Any]:
@@ -368,322 +314,74 @@ class SimBridgeNode(Node):
             values[name] = self.get_parameter(name).value
         return values
 
-    @staticmethod
-    def _changed(p: Dict[str, Any], prefix: str) -> Dict[str, Any]:
-        """The ``prefix.*`` parameters that differ from their declared defaults."""
-        defaults = {'sea': SEAParams(), 'snake': SnakeParams()}[prefix]
-        out = {}
-        for key, value in p.items():
-            if key.startswith(prefix + '.'):
-                name = key.split('.', 1)[1]
-                if _plain(value) not in (_plain(getattr(defaults, name)), ROBOT_DEFAULT):
-                    out[name] = value
-        return out
-
-    def _faults(self, p: Dict[str, Any], base: BridgeFaults) -> BridgeFaults:
-        kw = {}
-        for name in ('drop_probability', 'delay_ticks', 'restart_at'):
-            value = p[f'fault.{name}']
-            if value != FAULT_PARAMETERS[name][0]:
-                kw[name] = value
-        return replace(base, **kw)
-
-    def _stalls(self, p: Dict[str, Any], names: List[str]) -> List[Stall]:
-        joint = p['fault.stall_joint']
-        if not joint:
-            return []
-        if joint not in names:
-            raise ValueError(f"parameter 'fault.stall_joint': unknown joint {joint!r}")
-        start, end = p['fault.stall_start'], p['fault.stall_end']
-        return [Stall(names.index(joint), start, end if end > start else math.inf)]
-
-    def _build_config(self, p: Dict[str, Any]):
-        """(simulator config, bridge faults, duration, stop_when_out_of_pegs)."""
-        if not p['scenario']:
-            cfg = self._sim_config(p)
-            stalls = self._stalls(p, _joint_names(cfg))
-            cfg = replace(cfg, stalls=tuple(stalls))
-            return cfg, self._faults(p, BridgeFaults()), p['duration'], \
-                p['stop_when_out_of_pegs']
-        try:
-            sc = load_scenario(p['scenario'], seed=None if p['seed'] < 0 else p['seed'])
-        except FileNotFoundError as exc:
-            raise ValueError(f"parameter 'scenario': {exc}") from exc
-        self.scenario = sc
-        cfg = sc.config
-        ignored = [name for name in ('initial_joint_positions', 'base_pose', 'pushes', 'pegs')
-                   if p[name] != TOP_PARAMETERS[name][0]]
-        if ignored:
-            self.get_logger().warn(f'scenario {sc.name!r} given: ignoring {ignored}')
-        over: Dict[str, Any] = {}
-        sea = self._changed(p, 'sea')
-        if sea:
-            over['sea'] = replace(cfg.sea, **sea)
-        snake = self._changed(p, 'snake')
-        if snake:
-            if sc.robot != 'snake':
-                raise ValueError(f'snake.* parameters {sorted(snake)} for a {sc.robot}')
-            over['snake'] = replace(cfg.snake, **snake)
-        for name in ('physics_rate', 'gravity', 'solver_iterations', 'peg_friction'):
-            if p[name] != TOP_PARAMETERS[name][0]:
-                over[name] = p[name]
-        if p['gui']:
-            over['gui'] = True
-        stalls = self._stalls(p, _joint_names(cfg))
-        if stalls:
-            over['stalls'] = tuple(cfg.stalls) + tuple(stalls)
-        try:
-            cfg = replace(cfg, **over)
-        except TypeError as exc:
-            raise ValueError(str(exc)) from exc
-        duration = p['duration'] if p['duration'] > 0.0 else sc.duration
-        return cfg, self._faults(p, sc.faults), duration, \
-            p['stop_when_out_of_pegs'] or sc.stop_when_out_of_pegs
-
-    def _sim_config(self, p: Dict[str, Any]) -> SimConfig:
-        data: Dict[str, Any] = {'sea': {}, 'snake': {}}
-        for key, value in p.items():
-            if key.startswith(('sea.', 'snake.')) and value != ROBOT_DEFAULT:
-                prefix, field_name = key.split('.', 1)
-                data[prefix][field_name] = value
-        for key in ('pushes', 'pegs'):
-            try:
-                data[key] = yaml.safe_load(p[key]) or []
-            except yaml.YAMLError as exc:
-                raise ValueError(f"parameter '{key}': not valid YAML: {exc}") from exc
-            if not isinstance(data[key], list):
-                raise ValueError(f"parameter '{key}': must be a YAML list")
-        base = list(p['base_pose'])
-        if len(base) != 3 or not all(math.isfinite(v) for v in base):
-            raise ValueError("parameter 'base_pose': needs [x, y, yaw]")
-        radius = SnakeParams().module_radius
-        data.update(physics_rate=p['physics_rate'], gravity=p['gravity'], gui=p['gui'],
-                    seed=max(0, p['seed']), peg_friction=p['peg_friction'],
-                    solver_iterations=p['solver_iterations'],
-                    initial_joint_positions=list(p['initial_joint_positions']),
-                    base_position=(base[0], base[1], radius + 5e-4), base_yaw=base[2])
-        return config_from_dict(data)
-
-    # ----------------------------------------------------------------------------- commands
-    def _reject(self, reason: str, text: str) -> None:
-        self.rejected[reason] = self.rejected.get(reason, 0) + 1
-        self.get_logger().warn(f'command rejected ({reason}): {text}',
-                               throttle_duration_sec=WARN_THROTTLE)
-
-    def _parse_command(self, msg: JointState) -> Optional[np.ndarray]:
-        """Command vector from a message, or None (and a warning) when it is unusable."""
-        n_pos = len(msg.position)
-        if not msg.name:
-            if n_pos != self.n:
-                self._reject('bad_length', f'{n_pos} positions without names')
-                return None
-            values = np.asarray(msg.position, dtype=float)
-            if not np.all(np.isfinite(values)):
-                self._reject('non_finite', 'non-finite position')
-                return None
-            return values
-        if n_pos != len(msg.name):
-            self._reject('bad_length', f'{n_pos} positions for {len(msg.name)} names')
-            return None
-        key = tuple(msg.name)
-        order = self._order_cache.get(key)
-        if order is None:
-            src = [i for i, name in enumerate(key) if name in self._index]
-            dst = [self._index[key[i]] for i in src]
-            order = (np.array(src, dtype=int), np.array(dst, dtype=int))
-            if len(self._order_cache) < 64:
-                self._order_cache[key] = order
-        src, dst = order
-        if src.size == 0:
-            self._reject('unknown_names', f'no known joint in {list(key)[:4]}...')
-            return None
-        values = np.asarray(msg.position, dtype=float)[src]
-        if not np.all(np.isfinite(values)):
-            self._reject('non_finite', 'non-finite position')
-            return None
-        command = self._command.copy()
-        command[dst] = values
-        return command
-
-    def _on_command(self, msg: JointState) -> None:
-        # A malformed message must never take the simulation down.
-        try:
-            command = self._parse_command(msg)
-        except (TypeError, ValueError) as exc:
-            self._reject('malformed', str(exc))
-            return
-        if command is None or self._done:
-            return
-        self.commands_received += 1
-        if self.mode == 'realtime':
-            self._set_command(command)
-            return
-        stamp = _stamp_ns(msg.header.stamp)
-        if stamp == self._expected_stamp:
-            self._set_command(command)
-            self._held_stamp = stamp
-            self._advance()
-        elif self._held_stamp < stamp <= self.sim.time_ns:
-            # A late answer to an earlier tick is still the freshest intent for the fallback;
-            # a duplicate of an applied tick is not and is dropped, and so is one from before
-            # a restart (stamped later than the restarted clock).
-            self._set_command(command)
-            self._held_stamp = stamp
-
-    def _set_command(self, command: np.ndarray) -> None:
-        self._command = command
-        self.sim.set_command(command)
-
-    # ----------------------------------------------------------------------------- pacing
+    # ----------------------------------------------------------------------------- the run
     def _start_clock(self) -> None:
         if self._wait_for and (self._js_pub.get_subscription_count() < self._wait_for or any(
                 self.count_subscribers(topic) == 0 for topic in self._wait_topics)):
             return
         self._wait_for = 0
-        self._wall0 = self._run_started = time.monotonic()
-        self._published_at = self._wall0
-        self._publish()
-        if self.mode == 'lockstep' and self._expected_stamp is None:
-            self._advance()
+        self.run.start()
 
-    def _on_realtime_timer(self) -> None:
+    def _on_timer(self) -> None:
         if self._wait_for:
             self._start_clock()
-        if self._done or self._wait_for:
-            return
-        due = int((time.monotonic() - self._wall0) * self.tick_rate) - self.ticks
-        if due <= 0:
-            return
-        if due > MAX_CATCHUP_TICKS:
-            self.dropped_ticks += due - MAX_CATCHUP_TICKS
-            self._wall0 += (due - MAX_CATCHUP_TICKS) / self.tick_rate
-            self.get_logger().warn(f'running late: {self.dropped_ticks} ticks dropped so far',
-                                   throttle_duration_sec=WARN_THROTTLE)
-            due = MAX_CATCHUP_TICKS
-        for _ in range(due):
-            if not self._step_tick():
-                break
-        self._publish()
+        self.run.on_timer()
 
-    def _on_lockstep_timer(self) -> None:
-        if self._wait_for:
-            self._start_clock()
-        if self._done or self._wait_for:
-            return
-        if self._expected_stamp is None:
-            self._advance()  # nothing was sent for this tick: nobody will answer it
-            return
-        if self.commands_received == 0:
-            self._publish()  # the controller may not be up yet: say the tick again
-            return
-        if time.monotonic() - self._published_at > self.lockstep_timeout:
-            self.misses += 1
-            self.get_logger().warn(f'no command for t = {self.sim.time:.3f} s within '
-                                   f'{self.lockstep_timeout:g} s; advancing with the last one '
-                                   f'({self.misses} misses)', throttle_duration_sec=WARN_THROTTLE)
-            self._advance()
+    def _on_command(self, msg: JointState) -> None:
+        self.run.on_command(msg.name, msg.position, _stamp_ns(msg.header.stamp))
 
-    def _advance(self) -> None:
-        # In lockstep a tick whose joint state was dropped (or is still in the delay line)
-        # has no answer to wait for: go on with the last command at once.
-        while not self._done:
-            self._step_tick()
-            self._publish()
-            if self.mode != 'lockstep' or self._expected_stamp is not None:
-                break
-
-    def _step_tick(self) -> bool:
-        """Advance one tick; False (and stop) once the run is over."""
-        self.sim.step(self.substeps)
-        self.ticks += 1
-        restart = self.faults.restart_at
-        pending = restart > 0.0 and not self.restarts
-        if pending and self.sim.time >= restart - 0.5 * self.sim.dt:
-            self._restart()
-            pending = False
-        if self.ticks % self._check_every == 0:
-            self._check_metrics()
-        # With a restart to come, the duration counts from the restart.
-        if not pending and self.duration > 0.0 and \
-                self.sim.time >= self.duration - 0.5 * self.sim.dt:
-            self._finish()
-        return not self._done
-
-    def _restart(self) -> None:
-        self.get_logger().warn(f'fault injection: restarting the simulation at '
-                               f't = {self.sim.time:.3f} s; sim time jumps back to 0')
-        self.sim.reset()
-        self.restarts += 1
-        self._epoch += 1
-        self._delayed.clear()
-        self._held_stamp = -1
-        self._command = np.asarray(self.sim.sea.command)
-        self._head_prev = None
-
-    def _finish(self) -> None:
-        self._done = True
-        self._run_ended = time.monotonic()
+    def _on_finish(self) -> None:
         if self._stop is not None:
             self._stop.set()
 
-    def _check_metrics(self, positions: Optional[np.ndarray] = None) -> None:
-        pos = self.sim.link_positions() if positions is None else positions
-        head = pos[0, :2]
-        if self._head_prev is not None:
-            self.head_path += float(np.linalg.norm(head - self._head_prev))
-        self._head_prev = head
-        if self._hull is None or self.left_pegs_at is not None:
-            return
-        if front_half_outside(pos, self._hull):
-            self.left_pegs_at = self.sim.time
-            self._left_pub.publish(Bool(data=True))
-            self.get_logger().info(f'the front half left the pegs at t = {self.sim.time:.3f} s '
-                                   f'(head path {self.head_path:.3f} m)')
-            if self.stop_when_out_of_pegs:
-                self._finish()
+    # ----------------------------------------------------------------------------- RunOutput
+    def joint_state(self, state: TickState) -> None:
+        """Publish a joint state (the run's :class:`RunOutput`).
 
-    # ----------------------------------------------------------------------------- output
-    def _tick_state(self) -> Optional[JointState]:
-        """The joint state to send for the current tick (built and faulted once per tick)."""
-        key = (self._epoch, self.sim.steps)
-        if key == self._tick_key:
-            return self._tick_msg
-        q, qd, effort = self.sim.joint_state()
-        js = JointState()
-        js.header.stamp = _stamp(self.sim.time_ns)
-        js.name = self.names
-        js.position = q.tolist()
-        js.velocity = qd.tolist()
-        js.effort = effort.tolist()
-        f = self.faults
-        if f.delay_ticks:
-            self._delayed.append(js)
-            js = self._delayed.popleft() if len(self._delayed) > f.delay_ticks else None
-        if f.drop_probability > 0.0 and self._fault_rng.random() < f.drop_probability:
-            if js is not None:
-                self.dropped_states += 1
-            js = None
-        self._tick_key, self._tick_msg = key, js
-        return js
+        :param state: the state.
+        """
+        if state is not self._state:
+            # A tick said again is the very same message.
+            js = JointState()
+            js.header.stamp = _stamp(state.stamp_ns)
+            js.name = self.names
+            js.position = state.position
+            js.velocity = state.velocity
+            js.effort = state.effort
+            self._state, self._state_msg = state, js
+        self._js_pub.publish(self._state_msg)
 
-    def _publish(self) -> None:
-        # The joint state first: the controller starts working while the rest goes out.
-        # Republishing a tick (lockstep, before the first command) sends the very same state,
-        # so that sensor noise is drawn once per tick and a run does not depend on how long
-        # the controller took to start.
-        js = self._tick_state()
-        if js is not None:
-            self._js_pub.publish(js)
-            self._expected_stamp = _stamp_ns(js.header.stamp)
-        else:
-            self._expected_stamp = None
-        stamp = _stamp(self.sim.time_ns)
+    def tick(self, time_ns: int, poses: bool) -> None:
+        """Publish the tick's /clock and external force, and the body poses.
+
+        :param time_ns: sim time [ns].
+        :param poses: whether to publish the body poses too.
+        """
+        stamp = _stamp(time_ns)
         self._clock_pub.publish(ClockMsg(clock=stamp))
         total, per_push = self.sim.external_force()
         self._force_pub.publish(Float64MultiArray(data=[total] + per_push.tolist()))
-        if self.pose_every and self.ticks % self.pose_every == 0:
+        if poses:
             self._pose_pub.publish(self._poses(stamp))
-        self._published_at = time.monotonic()
+
+    def left_pegs(self) -> None:
+        """Publish that the front half has left the pegs."""
+        if self._left_pub is not None:
+            self._left_pub.publish(Bool(data=True))
+
+    def log(self, level: str, text: str, throttle: bool = False) -> None:
+        """Log a line of the run.
+
+        :param level: 'info' or 'warn'.
+        :param text: the line.
+        :param throttle: at most one such line per ``WARN_THROTTLE`` seconds.
+        """
+        logger = self.get_logger()
+        write = logger.warn if level == 'warn' else logger.info
+        if throttle:
+            write(text, throttle_duration_sec=WARN_THROTTLE)
+        else:
+            write(text)
 
     def _poses(self, stamp: TimeMsg) -> PoseArray:
         pos, orn = self.sim.body_poses()
@@ -705,21 +403,7 @@ class SimBridgeNode(Node):
 
         :return: the line.
         """
-        extra = ''
-        if self.faults.any:
-            extra += (f', {self.dropped_states} joint states dropped, {self.restarts} '
-                      f'restarts')
-        if self._hull is not None:
-            left = 'never' if self.left_pegs_at is None else f't = {self.left_pegs_at:.3f} s'
-            extra += f', left the pegs: {left}'
-        if self._run_started is not None:
-            wall = (self._run_ended or time.monotonic()) - self._run_started
-            sim_s = self.ticks * self.substeps * self.sim.dt
-            extra += f', wall {wall:.3f} s, real-time factor {sim_s / max(wall, 1e-9):.3f}'
-        return (f'sim_bridge: {self.ticks} ticks, t = {self.sim.time:.3f} s, '
-                f'{self.commands_received} commands, {self.misses} lockstep misses, '
-                f'{self.dropped_ticks} dropped ticks, head path {self.head_path:.3f} m, '
-                f'rejected {self.rejected}{extra}')
+        return self.run.summary()
 
     def destroy_node(self) -> None:
         """Close the simulator, then destroy the node."""

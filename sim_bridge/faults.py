@@ -11,14 +11,17 @@ Where each fault lives:
   which exercises the controller's clock-jump handling.
 """
 
+from collections import deque
 from dataclasses import dataclass, fields
 import math
-from typing import Any, Iterable, List, Mapping, Optional, Sequence
+from typing import Any, Deque, Generic, Iterable, List, Mapping, Optional, Sequence, TypeVar
 
 import numpy as np
 
 # Stream of the bridge's fault generator, so that it never shares draws with sensor noise.
 FAULT_STREAM = 0xFA17
+
+State = TypeVar('State')
 
 
 @dataclass(frozen=True)
@@ -173,3 +176,44 @@ def bridge_faults_from_config(data: Optional[Mapping[str, Any]]) -> BridgeFaults
         return BridgeFaults(**data)
     except TypeError as exc:
         raise ValueError(str(exc)) from exc
+
+
+class FeedbackFaults(Generic[State]):
+    """The joint states' way to the controller under :class:`BridgeFaults`: delays and drops.
+
+    Call :meth:`send` once per tick with the tick's state; it returns what reaches the
+    controller this tick. The drop draws come from a generator of their own (seed and
+    :data:`FAULT_STREAM`), so that switching a fault on moves no other draw.
+
+    :param faults: the faults.
+    :param seed: the run's seed.
+    """
+
+    def __init__(self, faults: BridgeFaults, seed: int) -> None:
+        self.faults = faults
+        self._rng = np.random.default_rng([int(seed), FAULT_STREAM])
+        self._delayed: Deque[State] = deque()
+        self.dropped = 0
+
+    def send(self, state: State) -> Optional[State]:
+        """The state that goes out this tick.
+
+        :param state: the state measured this tick.
+        :return: the state ``delay_ticks`` ticks old (``None`` while the line fills), or
+            ``None`` when the tick's message is dropped.
+        """
+        f = self.faults
+        out: Optional[State] = state
+        if f.delay_ticks:
+            self._delayed.append(state)
+            out = self._delayed.popleft() if len(self._delayed) > f.delay_ticks else None
+        # One draw per tick, whether or not a state is due, so the drops follow the seed.
+        if f.drop_probability > 0.0 and self._rng.random() < f.drop_probability:
+            if out is not None:
+                self.dropped += 1
+            out = None
+        return out
+
+    def restart(self) -> None:
+        """The simulation restarted: what was still on its way is lost."""
+        self._delayed.clear()

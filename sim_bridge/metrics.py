@@ -10,7 +10,7 @@
 
 from fractions import Fraction
 import math
-from typing import Iterable, Sequence
+from typing import Iterable, Optional, Sequence
 
 import numpy as np
 
@@ -104,6 +104,54 @@ def front_half_outside(link_positions: np.ndarray, hull: np.ndarray,
     """
     centroid = np.asarray(link_positions, dtype=float)[:front_bodies, :2].mean(axis=0)
     return not bool(points_in_hull(centroid[None, :], hull)[0])
+
+
+class PegCrossing:
+    """A peg run as it happens: the head's path and when the front half left the pegs.
+
+    Feed it the body positions every few ticks (:meth:`update`). With fewer than three pegs,
+    or collinear ones, there is no hull and the rule never fires.
+
+    :param peg_xy: peg centres (n, >=2) [m].
+    :param front_bodies: how many bodies, from the head, make the front half.
+    """
+
+    def __init__(self, peg_xy: Iterable[Sequence[float]],
+                 front_bodies: int = FRONT_BODIES) -> None:
+        pts = [tuple(p) for p in peg_xy]
+        hull = convex_hull(pts) if pts else np.zeros((0, 2))
+        self.hull: Optional[np.ndarray] = hull if len(hull) >= 3 else None
+        self.front_bodies = int(front_bodies)
+        self.head_path = 0.0
+        self.left_at: Optional[float] = None
+        self._head_prev: Optional[np.ndarray] = None
+
+    @property
+    def has_pegs(self) -> bool:
+        """Whether there is a hull to leave."""
+        return self.hull is not None
+
+    def update(self, t: float, link_positions: np.ndarray) -> bool:
+        """Take the body positions at sim time ``t``.
+
+        :param t: sim time [s].
+        :param link_positions: body positions (n, >=2), head first.
+        :return: True the one time the front half is found outside the hull.
+        """
+        head = np.array(link_positions[0, :2], dtype=float)  # a copy: the caller may reuse
+        if self._head_prev is not None:
+            self.head_path += float(np.linalg.norm(head - self._head_prev))
+        self._head_prev = head
+        if self.hull is None or self.left_at is not None:
+            return False
+        if front_half_outside(link_positions, self.hull, self.front_bodies):
+            self.left_at = t
+            return True
+        return False
+
+    def restart(self) -> None:
+        """The robot was put back: the path goes on from its new head position."""
+        self._head_prev = None
 
 
 def arc_length_travelled(head_positions: np.ndarray) -> float:

@@ -93,8 +93,9 @@ def test_an_experiment_reruns_on_another_plant():
     """The experiment key 'sea' reaches the simulator of every run, fast and nodes mode."""
     from shape_compliance.experiments import fig10
     from shape_compliance.experiments.configs import controller_dict
-    from shape_compliance.experiments.lockstep import make_simulator, sim_config_from_bridge
+    from shape_compliance.experiments.lockstep import make_simulator
     from shape_compliance.experiments.run_spec import scenario_specs
+    from sim_bridge.plant_config import plant_from_parameters
     cfg = dict(experiment_config('fig6'), sea={'control_strategy': 'motor_servo',
                                                'stiffness': 7.0})
     spec = scenario_specs('fig6', cfg, seed=0)[0]
@@ -113,7 +114,7 @@ def test_an_experiment_reruns_on_another_plant():
     cfg10 = dict(experiment_config('fig10'), sea={'stiffness': 23.0})
     entry = cfg10['controllers'][0]
     trial = fig10.trial_spec(entry, controller_dict(entry['config']), cfg10, seed=0, index=0)
-    assert sim_config_from_bridge(trial.bridge).sea.stiffness == 23.0
+    assert plant_from_parameters(trial.bridge).config.sea.stiffness == 23.0
     calibration = fig10.calibration_spec(entry, controller_dict(entry['config']), cfg10)
     assert calibration.bridge['sea'] == {'stiffness': 23.0}
     with pytest.raises(ValueError, match='sea'):

@@ -1,4 +1,8 @@
-"""The bridge node as a separate process, seen from ROS: topics, commands, pacing, exit."""
+"""The bridge node as a separate process, seen from ROS: the wiring of topics and exit.
+
+The run's logic (pacing, faults, commands, peg metrics) is tested in-process in
+test_sim_bridge_run.py; these tests check that the node carries it to and from ROS.
+"""
 
 from dataclasses import fields
 import math
@@ -181,24 +185,6 @@ def test_lockstep_waits_for_stamped_commands_and_exits_at_duration(ros):
     assert states[-1].position[0] == pytest.approx(0.2, abs=0.05)
 
 
-def test_lockstep_times_out_and_advances_with_the_last_command(ros):
-    node, executor = ros
-    qos = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
-    pub = node.create_publisher(JointState, CMD_TOPIC, qos)
-    proc = start_bridge('mode:=lockstep', 'duration:=0.05', 'publish_rate:=100.0',
-                        'lockstep_timeout:=0.1')
-    try:
-        # Only ever answer tick 0; the repeats are duplicates the bridge must not re-apply.
-        end = time.monotonic() + 25.0
-        while time.monotonic() < end and proc.poll() is None:
-            pub.publish(command([0.1] * 18))
-            spin_until(executor, lambda: False, 0.05)
-        assert proc.poll() == 0, stop(proc)
-    finally:
-        out = stop(proc)
-    assert '5 ticks' in out and '4 lockstep misses' in out, out
-
-
 def test_scenario_left_pegs_topic_and_stop_when_out_of_pegs(ros, tmp_path):
     from rclpy.qos import DurabilityPolicy
     from std_msgs.msg import Bool
@@ -224,29 +210,3 @@ def test_scenario_left_pegs_topic_and_stop_when_out_of_pegs(ros, tmp_path):
         out = stop(proc)
     assert 'the front half left the pegs at t = 0.020 s' in out, out
     assert 'left the pegs: t = 0.020 s' in out and left[-1] is True
-
-
-def test_hexapod_scenario_through_the_bridge(ros):
-    node, executor = ros
-    states = []
-    qos = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
-    node.create_subscription(JointState, '/joint_states', states.append, qos)
-    pub = node.create_publisher(JointState, CMD_TOPIC, qos)
-    proc = start_bridge('scenario:=fig9_platform', 'duration:=0.3', 'mode:=lockstep',
-                        'publish_rate:=100.0')
-    names = [f'leg{i}_{j}' for i in range(1, 7) for j in ('yaw', 'pitch1', 'pitch2')]
-    nominal = [0.0, -0.6, 0.6] * 6
-
-    def answer():
-        if states:
-            pub.publish(command(nominal, names=names, stamp=states[-1].header.stamp))
-        return proc.poll() is not None
-
-    try:
-        assert spin_until(executor, answer, 20.0), stop(proc)
-        assert proc.returncode == 0
-    finally:
-        out = stop(proc)
-    assert "scenario 'fig9_platform', 18-joint SEA hexapod" in out, out
-    assert list(states[-1].name) == names
-    assert states[-1].position == pytest.approx(nominal, abs=0.1)

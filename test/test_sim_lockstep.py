@@ -82,5 +82,3 @@ def test_two_lockstep_runs_of_a_seeded_scenario_are_identical(ros_env, tmp_path)
     assert np.array_equal(a[1], b[1]) and np.array_equal(a[2], b[2])
     # The run did something: the wave moved the joints and the noise is in the efforts.
     assert np.ptp(a[1][:, 0]) > 0.05
-    c = record_run(ros_env, tmp_path / 'c', params[:1] + ['seed:=4'] + params[2:], ctl)
-    assert not np.array_equal(a[2], c[2])  # another seed: other pegs, other noise

@@ -8,14 +8,12 @@ period and starts from the measured joint positions. The simulator comes from th
 """
 
 import contextlib
-from dataclasses import replace
 import os
 from pathlib import Path
 import sys
 import time
-from typing import Any, Callable, Dict, Mapping, Optional
+from typing import Any, Callable, Optional
 
-import yaml
 
 from shape_compliance.experiments.configs import write_bridge_yaml, write_controller_yaml
 from shape_compliance.experiments.progress import Progress
@@ -81,21 +79,15 @@ def run_lockstep(controller, sim, duration: float, control_rate: float = 200.0,
 
 
 def make_simulator(spec: RunSpec):
-    """The simulator a run spec asks for (see :class:`RunSpec`'s ``sim``).
+    """The simulator of a run: the plant the bridge node builds from ``spec.bridge``.
 
     :param spec: the run spec.
     :return: a simulator (close it when done).
     """
+    from sim_bridge.plant_config import plant_from_parameters
+    plant = plant_from_parameters(spec.bridge)
     with quiet_stdout():    # PyBullet prints its build time and argv on every connect
-        if spec.sim == 'scenario':
-            from sim_bridge.scenarios import load_scenario
-            scenario = load_scenario(spec.scenario, int(spec.seed))
-            sea = spec.bridge.get('sea')
-            if not sea:
-                return scenario.make_simulator()
-            return scenario.make_simulator(sea=replace(scenario.config.sea, **sea))
-        from sim_bridge.simulator import SnakeSimulator
-        return SnakeSimulator(sim_config_from_bridge(spec.bridge))
+        return plant.make_simulator()
 
 
 @contextlib.contextmanager
@@ -114,38 +106,6 @@ def quiet_stdout():
     finally:
         os.dup2(saved, 1)
         os.close(saved)
-
-
-def sim_config_from_bridge(params: Mapping[str, Any]):
-    """The :class:`SimConfig` the bridge node builds from these parameters.
-
-    Mirrors ``SimBridgeNode._sim_config``: ``pushes``/``pegs`` are YAML strings (or lists),
-    ``base_pose`` is ``[x, y, yaw]`` with the head module resting on the ground, ``snake``
-    and ``sea`` are mappings. Node-only keys (mode, rates of publishing, duration, ...) are
-    ignored.
-
-    :param params: bridge parameters.
-    :return: the simulator configuration.
-    """
-    from sim_bridge.simulator import config_from_dict
-    from sim_bridge.snake import SnakeParams
-    data: Dict[str, Any] = {'sea': dict(params.get('sea', {})),
-                            'snake': dict(params.get('snake', {}))}
-    for key in ('pushes', 'pegs'):
-        value = params.get(key, '[]')
-        data[key] = (yaml.safe_load(value) if isinstance(value, str) else value) or []
-    for key in ('physics_rate', 'gravity', 'seed', 'peg_friction', 'solver_iterations'):
-        if key in params:
-            data[key] = params[key]
-    if 'initial_joint_positions' in params:
-        data['initial_joint_positions'] = list(params['initial_joint_positions'])
-    base = list(params.get('base_pose', [0.0, 0.0, 0.0]))
-    radius = float(data['snake'].get('module_radius', SnakeParams().module_radius))
-    data['base_position'] = (float(base[0]), float(base[1]), radius + 5e-4)
-    data['base_yaw'] = float(base[2])
-    if 'fixed_base' in params:
-        data['fixed_base'] = bool(params['fixed_base'])
-    return config_from_dict(data)
 
 
 def run_fast(spec: RunSpec, progress=None) -> Trace:

@@ -1,0 +1,414 @@
+# The sim_bridge node's parameters, in generate_parameter_library's YAML form: type,
+# default_value, description, read_only and validation (bounds<>: [low, high] inclusive,
+# one_of<>: [[choices]]). Nested mappings are the dotted groups (sea.stiffness, ...). The
+# node declares its parameters from this file and checks them before it builds anything; the
+# sea.* and snake.* defaults are those of sim_bridge.sea.SEAParams and
+# sim_bridge.snake.SnakeParams (a test keeps them equal). Everything is read at start only.
+sim_bridge:
+  scenario:
+    type: string
+    default_value: ''
+    description: 'Scenario YAML (a path, or a name in config/scenarios); empty: the simulation is described
+      by the parameters below'
+    read_only: true
+  physics_rate:
+    type: double
+    default_value: 1000.0
+    description: 'Physics steps per simulated second [Hz] (explicit SEA spring: >= 500)'
+    read_only: true
+    validation:
+      bounds<>: [500.0, 20000.0]
+  publish_rate:
+    type: double
+    default_value: 200.0
+    description: Joint-state ticks per simulated second [Hz]; physics_rate / publish_rate steps per
+      tick
+    read_only: true
+    validation:
+      bounds<>: [1.0, 2000.0]
+  pose_rate:
+    type: double
+    default_value: 50.0
+    description: /sim/body_poses rate [Hz, sim time]; 0 = off
+    read_only: true
+    validation:
+      bounds<>: [0.0, 2000.0]
+  mode:
+    type: string
+    default_value: realtime
+    description: '''realtime'' (wall-clock paced) or ''lockstep'' (wait for the command stamped like
+      the last joint state)'
+    read_only: true
+    validation:
+      one_of<>: [[realtime, lockstep]]
+  lockstep_timeout:
+    type: double
+    default_value: 1.0
+    description: 'Lockstep: wall seconds to wait for a command before advancing with the last one'
+    read_only: true
+    validation:
+      bounds<>: [0.001, 3600.0]
+  command_topic:
+    type: string
+    default_value: /shape_controller/joint_commands
+    description: sensor_msgs/JointState commands (positions by joint name) [rad]
+    read_only: true
+  duration:
+    type: double
+    default_value: 0.0
+    description: Simulated seconds to run, then exit with code 0; 0 = forever (or the scenario's duration)
+    read_only: true
+    validation:
+      bounds<>: [0.0, 1000000000.0]
+  stop_when_out_of_pegs:
+    type: bool
+    default_value: false
+    description: End the run (exit 0) once the front half of the snake has left the pegs' convex hull
+      (Fig. 10)
+    read_only: true
+  wait_for_subscribers:
+    type: int
+    default_value: 0
+    description: 'Publish nothing until /joint_states has this many subscribers (e.g. 2: controller
+      and recorder), so that a recorded run starts at its first tick'
+    read_only: true
+    validation:
+      bounds<>: [0, 100]
+  wait_for_topics:
+    type: string
+    default_value: ''
+    description: 'With wait_for_subscribers: also wait until each of these topics (space-separated,
+      e.g. "/sim/body_poses /clock") has a subscriber, for a recorder that finds the bridge''s other
+      topics after it starts'
+    read_only: true
+  gui:
+    type: bool
+    default_value: false
+    description: Open the PyBullet GUI
+    read_only: true
+  seed:
+    type: int
+    default_value: -1
+    description: 'Seed of every random draw (sensor noise, faults, random terrain); -1: the scenario''s
+      seed, or 0'
+    read_only: true
+    validation:
+      bounds<>: [-1, 2147483647]
+  gravity:
+    type: double
+    default_value: 9.81
+    description: Gravitational acceleration [m/s^2], toward -z
+    read_only: true
+    validation:
+      bounds<>: [0.0, 100.0]
+  initial_joint_positions:
+    type: double_array
+    default_value: [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]
+    description: Joint angles at start, head first [rad]
+    read_only: true
+  base_pose:
+    type: double_array
+    default_value: [0.0, 0.0, 0.0]
+    description: 'Head module at start: [x m, y m, yaw rad], on the ground'
+    read_only: true
+  pushes:
+    type: string
+    default_value: '[]'
+    description: Scripted forces, YAML list of {links, start, end, force [N], mode ('flatten'|'world'),
+      direction, ramp [s], line ('head_tail'|'principal'), balance (bool)}; links are body indices
+      0 (head) .. 18 (tail cap)
+    read_only: true
+  pegs:
+    type: string
+    default_value: '[]'
+    description: Static cylinders, YAML list of {x, y, radius[, height]} or [x, y, radius] [m]
+    read_only: true
+  peg_friction:
+    type: double
+    default_value: 1.0
+    description: Peg friction (multiplied with the snake friction)
+    read_only: true
+    validation:
+      bounds<>: [0.0, 10.0]
+  solver_iterations:
+    type: int
+    default_value: 50
+    description: PyBullet solver iterations
+    read_only: true
+    validation:
+      bounds<>: [1, 1000]
+  sea:
+    control_strategy:
+      type: string
+      default_value: ''
+      description: 'Module firmware: ''strategy3'' (position PID on the output into the PWM), ''strategy4''
+        (position PID into a torque loop), ''motor_servo'' (motor angle servoed, the first model);
+        empty: the robot''s default (snake strategy3, hexapod strategy4)'
+      read_only: true
+      validation:
+        one_of<>: [['', strategy3, strategy4, motor_servo]]
+    stiffness:
+      type: double
+      default_value: 10.0
+      description: Spring stiffness k [N m/rad]
+      read_only: true
+      validation:
+        bounds<>: [0.01, 10000.0]
+    stiffnesses:
+      type: double_array
+      default_value: []
+      description: 'Per-module stiffnesses [N m/rad], one per joint, head first; empty: stiffness (or
+        its spread) for all'
+      read_only: true
+    stiffness_spread:
+      type: bool
+      default_value: false
+      description: Draw each module's stiffness (seeded) with the spread of the lab's logs around stiffness
+      read_only: true
+    damping:
+      type: double
+      default_value: 0.05
+      description: Damping on the spring deflection rate [N m s/rad]
+      read_only: true
+      validation:
+        bounds<>: [0.0, 100.0]
+    hysteresis_torque:
+      type: double
+      default_value: 0.0
+      description: 'Half-height of the rubber''s hysteresis loop [N m]; 0: off'
+      read_only: true
+      validation:
+        bounds<>: [0.0, 100.0]
+    hysteresis_deflection:
+      type: double
+      default_value: 0.02
+      description: Deflection over which the hysteresis builds up [rad]
+      read_only: true
+      validation:
+        bounds<>: [1.0e-06, 1.0]
+    torque_limit:
+      type: double
+      default_value: 7.0
+      description: Peak motor torque, also the stall torque at full PWM [N m]
+      read_only: true
+      validation:
+        bounds<>: [0.01, 1000.0]
+    no_load_speed:
+      type: double
+      default_value: 3.4557519189487724
+      description: Output speed at full PWM without load [rad/s]
+      read_only: true
+      validation:
+        bounds<>: [0.01, 1000.0]
+    motor_inertia:
+      type: double
+      default_value: 0.0005
+      description: Rotor and gear inertia at the output [kg m^2]
+      read_only: true
+      validation:
+        bounds<>: [1.0e-09, 10.0]
+    strategy3_kp:
+      type: double
+      default_value: 5.0
+      description: strategy3 position gain [PWM/rad]
+      read_only: true
+      validation:
+        bounds<>: [0.0, 10000.0]
+    strategy3_ki:
+      type: double
+      default_value: 2.0
+      description: strategy3 integral gain [PWM/(rad s)]
+      read_only: true
+      validation:
+        bounds<>: [0.0, 10000.0]
+    strategy3_kd:
+      type: double
+      default_value: 1.0
+      description: strategy3 derivative gain [PWM s/rad]
+      read_only: true
+      validation:
+        bounds<>: [0.0, 10000.0]
+    strategy3_i_clamp:
+      type: double
+      default_value: 0.5
+      description: strategy3 bound of the integral term [PWM]
+      read_only: true
+      validation:
+        bounds<>: [0.0, 1.0]
+    strategy4_kp:
+      type: double
+      default_value: 10.0
+      description: strategy4 position gain, the virtual stiffness [N m/rad]
+      read_only: true
+      validation:
+        bounds<>: [0.0, 10000.0]
+    strategy4_kd:
+      type: double
+      default_value: 0.03
+      description: strategy4 derivative gain [N m s/rad]
+      read_only: true
+      validation:
+        bounds<>: [0.0, 10000.0]
+    strategy4_max_effort:
+      type: double
+      default_value: 12.0
+      description: strategy4 bound of the effort target [N m]
+      read_only: true
+      validation:
+        bounds<>: [0.01, 1000.0]
+    torque_kp:
+      type: double
+      default_value: 0.2
+      description: strategy4 torque-loop gain [PWM/(N m)]
+      read_only: true
+      validation:
+        bounds<>: [0.0, 10000.0]
+    torque_kd:
+      type: double
+      default_value: 0.025
+      description: strategy4 torque-loop derivative gain [PWM s/(N m)]
+      read_only: true
+      validation:
+        bounds<>: [0.0, 10000.0]
+    torque_ff:
+      type: double
+      default_value: 0.15
+      description: strategy4 effort feed-forward [PWM/(N m)]
+      read_only: true
+      validation:
+        bounds<>: [0.0, 10000.0]
+    torque_lowpass:
+      type: double
+      default_value: 0.0035
+      description: strategy4 time constant of the torque loop's output filter [s]
+      read_only: true
+      validation:
+        bounds<>: [0.0, 10.0]
+    motor_gain:
+      type: double
+      default_value: 60.0
+      description: 'motor_servo: motor position-loop gain [1/s] (gain / physics_rate < 1)'
+      read_only: true
+      validation:
+        bounds<>: [0.1, 10000.0]
+    motor_max_velocity:
+      type: double
+      default_value: 3.0
+      description: 'motor_servo: motor speed limit [rad/s]'
+      read_only: true
+      validation:
+        bounds<>: [0.01, 1000.0]
+    joint_limit:
+      type: double
+      default_value: 1.5707963267948966
+      description: Commands are clipped to +-joint_limit [rad]
+      read_only: true
+      validation:
+        bounds<>: [0.01, 3.15]
+    effort_noise_std:
+      type: double
+      default_value: 0.001
+      description: 'Gaussian noise on the reported effort [N m]: 0.001 the sensor''s, larger a fault'
+      read_only: true
+      validation:
+        bounds<>: [0.0, 100.0]
+    effort_bias:
+      type: double
+      default_value: 0.0
+      description: Offset on the reported effort [N m]
+      read_only: true
+      validation:
+        bounds<>: [-100.0, 100.0]
+    effort_spike_probability:
+      type: double
+      default_value: 0.0
+      description: 'Fault: probability per joint and tick of a spike on the reported effort'
+      read_only: true
+      validation:
+        bounds<>: [0.0, 1.0]
+    effort_spike_magnitude:
+      type: double
+      default_value: 0.0
+      description: 'Fault: size of an effort spike, random sign [N m]'
+      read_only: true
+      validation:
+        bounds<>: [0.0, 1000.0]
+  snake:
+    friction_mode:
+      type: string
+      default_value: isotropic
+      description: '''isotropic'' (braided sleeve) or ''anisotropic'' (low axial, high lateral)'
+      read_only: true
+      validation:
+        one_of<>: [[isotropic, anisotropic]]
+    friction:
+      type: double
+      default_value: 0.2
+      description: Isotropic snake-ground friction coefficient
+      read_only: true
+      validation:
+        bounds<>: [0.0, 10.0]
+    friction_axial:
+      type: double
+      default_value: 0.1
+      description: 'Anisotropic: nominal coefficient along the body axis'
+      read_only: true
+      validation:
+        bounds<>: [0.0, 10.0]
+    friction_lateral:
+      type: double
+      default_value: 0.6
+      description: 'Anisotropic: nominal coefficient sideways'
+      read_only: true
+      validation:
+        bounds<>: [0.0, 10.0]
+    self_collision:
+      type: bool
+      default_value: false
+      description: Collide non-adjacent modules with each other
+      read_only: true
+  fault:
+    drop_probability:
+      type: double
+      default_value: 0.0
+      description: Probability that a tick's joint state is not published (in lockstep the bridge then
+        advances at once with the last command)
+      read_only: true
+      validation:
+        bounds<>: [0.0, 1.0]
+    delay_ticks:
+      type: int
+      default_value: 0
+      description: Joint states reach the controller this many ticks late (stamped with their measurement
+        time; /clock is not delayed)
+      read_only: true
+      validation:
+        bounds<>: [0, 10000]
+    stall_joint:
+      type: string
+      default_value: ''
+      description: 'Name of a joint whose motor stops following commands from stall_start to stall_end;
+        empty: none'
+      read_only: true
+    stall_start:
+      type: double
+      default_value: 0.0
+      description: Stall begins [s, sim time]
+      read_only: true
+      validation:
+        bounds<>: [0.0, 1000000000.0]
+    stall_end:
+      type: double
+      default_value: 0.0
+      description: 'Stall ends [s, sim time]; <= stall_start: never'
+      read_only: true
+      validation:
+        bounds<>: [0.0, 1000000000.0]
+    restart_at:
+      type: double
+      default_value: 0.0
+      description: Reset the simulation once at this sim time [s] (time jumps back to 0, the robot
+        to its start pose; duration then counts from the restart); 0 = never
+      read_only: true
+      validation:
+        bounds<>: [0.0, 1000000000.0]
