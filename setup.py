@@ -11,7 +11,8 @@ setup(
     packages=find_packages(include=['shape_compliance', 'shape_compliance.*',
                                     'sim_bridge', 'sim_bridge.*']),
     # Each node's parameter schema (shape_compliance.parameter_schema reads them).
-    package_data={'shape_compliance': ['schemas/*.yaml']},
+    package_data={'shape_compliance': ['schemas/*.yaml'],
+                  'sim_bridge': ['bridge_parameters.yaml']},
     data_files=[
         ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
         ('share/' + package_name, ['package.xml']),

@@ -1,8 +1,11 @@
 """ROS 2 node ``sim_bridge``: the simulated SEA snake (or hexapod) behind ROS topics.
 
-Thin by design: it declares parameters, turns them (or a scenario file) into a simulator
-configuration, and translates messages; the physics is
-:class:`sim_bridge.simulator.SnakeSimulator` / :class:`sim_bridge.hexapod.HexapodSimulator`.
+Thin by design: it declares its parameters from ``bridge_parameters.yaml`` (a bad one ends
+the start in one line naming it and its rule, exit code 2), turns them into the plant
+(:func:`sim_bridge.plant_config.plant_from_parameters`) and translates messages to and from
+the run (:class:`sim_bridge.bridge_run.BridgeRun`: pacing, faults, commands, peg metrics);
+the physics is :class:`sim_bridge.simulator.SnakeSimulator` /
+:class:`sim_bridge.hexapod.HexapodSimulator`.
 
 Topics (defaults)::
 
@@ -56,159 +59,26 @@ and ``balance`` (bool: cancel the net force and yaw moment of all balanced pushe
 see :class:`sim_bridge.simulator.Push`.
 """
 
-from dataclasses import fields
 import sys
-from typing import Any, Dict, Optional, Sequence, Tuple
+from typing import Optional, Sequence
 
 from builtin_interfaces.msg import Time as TimeMsg
 from geometry_msgs.msg import Pose, PoseArray
 import numpy as np
-from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
 from rclpy.clock import Clock, ClockType
-from rclpy.exceptions import ParameterException
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rosgraph_msgs.msg import Clock as ClockMsg
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Bool, Float64MultiArray
 
+from shape_compliance.ros_common.parameters import declare_parameters
+
 from .bridge_run import BridgeRun, TickState
 from .pacing import LOCKSTEP_IDLE_PERIOD
-from .plant_config import plant_from_parameters, ROBOT_DEFAULT
-from .sea import SEAParams
-from .snake import SnakeParams
+from .plant_config import bridge_schema, plant_from_parameters
 
 WARN_THROTTLE = 2.0  # s wall
-
-# name -> (default, description, (low, high) or None)
-TOP_PARAMETERS: Dict[str, Tuple[Any, str, Optional[Tuple[float, float]]]] = {
-    'scenario': ('', 'Scenario YAML (a path, or a name in config/scenarios); empty: the '
-                 'simulation is described by the parameters below', None),
-    'physics_rate': (1000.0, 'Physics steps per simulated second [Hz] (explicit SEA spring: '
-                     '>= 500)', (500.0, 20000.0)),
-    'publish_rate': (200.0, 'Joint-state ticks per simulated second [Hz]; physics_rate / '
-                     'publish_rate steps per tick', (1.0, 2000.0)),
-    'pose_rate': (50.0, '/sim/body_poses rate [Hz, sim time]; 0 = off', (0.0, 2000.0)),
-    'mode': ('realtime', "'realtime' (wall-clock paced) or 'lockstep' (wait for the command "
-             'stamped like the last joint state)', None),
-    'lockstep_timeout': (1.0, 'Lockstep: wall seconds to wait for a command before advancing '
-                         'with the last one', (0.001, 3600.0)),
-    'command_topic': ('/shape_controller/joint_commands', 'sensor_msgs/JointState commands '
-                      '(positions by joint name) [rad]', None),
-    'duration': (0.0, 'Simulated seconds to run, then exit with code 0; 0 = forever (or the '
-                 "scenario's duration)", (0.0, 1e9)),
-    'stop_when_out_of_pegs': (False, 'End the run (exit 0) once the front half of the snake '
-                              "has left the pegs' convex hull (Fig. 10)", None),
-    'wait_for_subscribers': (0, 'Publish nothing until /joint_states has this many '
-                             'subscribers (e.g. 2: controller and recorder), so that a '
-                             'recorded run starts at its first tick', (0, 100)),
-    'wait_for_topics': ('', 'With wait_for_subscribers: also wait until each of these topics '
-                        '(space-separated, e.g. "/sim/body_poses /clock") has a subscriber, '
-                        'for a recorder that finds the bridge\'s other topics after it starts',
-                        None),
-    'gui': (False, 'Open the PyBullet GUI', None),
-    'seed': (-1, 'Seed of every random draw (sensor noise, faults, random terrain); -1: the '
-             "scenario's seed, or 0", (-1, 2 ** 31 - 1)),
-    'gravity': (9.81, 'Gravitational acceleration [m/s^2], toward -z', (0.0, 100.0)),
-    'initial_joint_positions': ([0.0] * 18, 'Joint angles at start, head first [rad]', None),
-    'base_pose': ([0.0, 0.0, 0.0], 'Head module at start: [x m, y m, yaw rad], on the ground',
-                  None),
-    'pushes': ('[]', 'Scripted forces, YAML list of {links, start, end, force [N], mode '
-               "('flatten'|'world'), direction, ramp [s], line ('head_tail'|'principal'), "
-               'balance (bool)}; links are body indices 0 (head) .. 18 (tail cap)', None),
-    'pegs': ('[]', 'Static cylinders, YAML list of {x, y, radius[, height]} or [x, y, radius] '
-             '[m]', None),
-    'peg_friction': (1.0, 'Peg friction (multiplied with the snake friction)', (0.0, 10.0)),
-    'solver_iterations': (50, 'PyBullet solver iterations', (1, 1000)),
-}
-
-SEA_DOC = {
-    'control_strategy': ("Module firmware: 'strategy3' (position PID on the output into the "
-                         "PWM), 'strategy4' (position PID into a torque loop), 'motor_servo' "
-                         "(motor angle servoed, the first model); empty: the robot's default "
-                         '(snake strategy3, hexapod strategy4)', None),
-    'stiffness': ('Spring stiffness k [N m/rad]', (0.01, 1e4)),
-    'stiffnesses': ('Per-module stiffnesses [N m/rad], one per joint, head first; empty: '
-                    'stiffness (or its spread) for all', None),
-    'stiffness_spread': ("Draw each module's stiffness (seeded) with the spread of the lab's "
-                         'logs around stiffness', None),
-    'damping': ('Damping on the spring deflection rate [N m s/rad]', (0.0, 100.0)),
-    'hysteresis_torque': ("Half-height of the rubber's hysteresis loop [N m]; 0: off",
-                          (0.0, 100.0)),
-    'hysteresis_deflection': ('Deflection over which the hysteresis builds up [rad]',
-                              (1e-6, 1.0)),
-    'torque_limit': ('Peak motor torque, also the stall torque at full PWM [N m]',
-                     (0.01, 1e3)),
-    'no_load_speed': ('Output speed at full PWM without load [rad/s]', (0.01, 1e3)),
-    'motor_inertia': ('Rotor and gear inertia at the output [kg m^2]', (1e-9, 10.0)),
-    'strategy3_kp': ('strategy3 position gain [PWM/rad]', (0.0, 1e4)),
-    'strategy3_ki': ('strategy3 integral gain [PWM/(rad s)]', (0.0, 1e4)),
-    'strategy3_kd': ('strategy3 derivative gain [PWM s/rad]', (0.0, 1e4)),
-    'strategy3_i_clamp': ('strategy3 bound of the integral term [PWM]', (0.0, 1.0)),
-    'strategy4_kp': ('strategy4 position gain, the virtual stiffness [N m/rad]', (0.0, 1e4)),
-    'strategy4_kd': ('strategy4 derivative gain [N m s/rad]', (0.0, 1e4)),
-    'strategy4_max_effort': ('strategy4 bound of the effort target [N m]', (0.01, 1e3)),
-    'torque_kp': ('strategy4 torque-loop gain [PWM/(N m)]', (0.0, 1e4)),
-    'torque_kd': ('strategy4 torque-loop derivative gain [PWM s/(N m)]', (0.0, 1e4)),
-    'torque_ff': ('strategy4 effort feed-forward [PWM/(N m)]', (0.0, 1e4)),
-    'torque_lowpass': ("strategy4 time constant of the torque loop's output filter [s]",
-                       (0.0, 10.0)),
-    'motor_gain': ('motor_servo: motor position-loop gain [1/s] (gain / physics_rate < 1)',
-                   (0.1, 1e4)),
-    'motor_max_velocity': ('motor_servo: motor speed limit [rad/s]', (0.01, 1e3)),
-    'joint_limit': ('Commands are clipped to +-joint_limit [rad]', (0.01, 3.15)),
-    'effort_noise_std': ("Gaussian noise on the reported effort [N m]: 0.001 the sensor's, "
-                         'larger a fault', (0.0, 100.0)),
-    'effort_bias': ('Offset on the reported effort [N m]', (-100.0, 100.0)),
-    'effort_spike_probability': ('Fault: probability per joint and tick of a spike on the '
-                                 'reported effort', (0.0, 1.0)),
-    'effort_spike_magnitude': ('Fault: size of an effort spike, random sign [N m]',
-                               (0.0, 1e3)),
-}
-
-SNAKE_DOC = {
-    'friction_mode': ("'isotropic' (braided sleeve) or 'anisotropic' (low axial, high "
-                      'lateral)', None),
-    'friction': ('Isotropic snake-ground friction coefficient', (0.0, 10.0)),
-    'friction_axial': ('Anisotropic: nominal coefficient along the body axis', (0.0, 10.0)),
-    'friction_lateral': ('Anisotropic: nominal coefficient sideways', (0.0, 10.0)),
-    'self_collision': ('Collide non-adjacent modules with each other', None),
-}
-
-FAULT_PARAMETERS: Dict[str, Tuple[Any, str, Optional[Tuple[float, float]]]] = {
-    'drop_probability': (0.0, 'Probability that a tick\'s joint state is not published (in '
-                         'lockstep the bridge then advances at once with the last command)',
-                         (0.0, 1.0)),
-    'delay_ticks': (0, 'Joint states reach the controller this many ticks late (stamped with '
-                    'their measurement time; /clock is not delayed)', (0, 10000)),
-    'stall_joint': ('', 'Name of a joint whose motor stops following commands from '
-                    'stall_start to stall_end; empty: none', None),
-    'stall_start': (0.0, 'Stall begins [s, sim time]', (0.0, 1e9)),
-    'stall_end': (0.0, 'Stall ends [s, sim time]; <= stall_start: never', (0.0, 1e9)),
-    'restart_at': (0.0, 'Reset the simulation once at this sim time [s] (time jumps back to '
-                   '0, the robot to its start pose; duration then counts from the restart); '
-                   '0 = never', (0.0, 1e9)),
-}
-
-
-def _descriptor(text: str, default: Any, bounds) -> ParameterDescriptor:
-    # Everything is read at start-up only, so changing it later would silently do nothing.
-    # An empty list has no element type to declare: let the parameter file give doubles.
-    desc = ParameterDescriptor(description=text, read_only=True,
-                               dynamic_typing=isinstance(default, list) and not default)
-    if bounds is None or isinstance(default, bool):
-        return desc
-    if isinstance(default, int):
-        desc.integer_range = [IntegerRange(from_value=int(bounds[0]), to_value=int(bounds[1]))]
-    elif isinstance(default, float):
-        desc.floating_point_range = [FloatingPointRange(from_value=float(bounds[0]),
-                                                        to_value=float(bounds[1]))]
-    return desc
-
-
-def _plain(value: Any) -> Any:
-    """A parameter value as ROS gives it: tuples (and ROS arrays) as lists."""
-    return value if isinstance(value, (str, bool, int, float)) else list(value)
 
 
 def _stamp(ns: int) -> TimeMsg:
@@ -230,11 +100,8 @@ class SimBridgeNode(Node):
     def __init__(self, stop=None) -> None:
         super().__init__('sim_bridge')
         self._stop = stop
-        try:
-            p = self._declare_parameters()
-        except ParameterException as exc:
-            # e.g. [0, 0, ...] in YAML is an integer array where doubles are declared.
-            raise ValueError(f'bad parameter: {exc}') from exc
+        # A bad value ends the start in one ParameterError line naming it and its rule.
+        p = declare_parameters(self, bridge_schema())
         plant = plant_from_parameters(p)
         if plant.ignored:
             self.get_logger().warn(f'scenario {plant.scenario.name!r} given: ignoring '
@@ -288,31 +155,6 @@ class SimBridgeNode(Node):
             f'joint states {self.run.tick_rate:g} Hz ({self.run.substeps} steps/tick), commands '
             f'on {p["command_topic"]}, duration {self.run.duration:g} s, seed {self.seed}'
             f'{faults}')
-
-    # ----------------------------------------------------------------------------- parameters
-    def _declare_parameters(self) -> Dict[str, Any]:
-        values = {}
-        for name, (default, text, bounds) in TOP_PARAMETERS.items():
-            self.declare_parameter(name, default, _descriptor(text, default, bounds))
-            values[name] = self.get_parameter(name).value
-        for prefix, cls, doc in (('sea', SEAParams, SEA_DOC), ('snake', SnakeParams, SNAKE_DOC)):
-            defaults = cls()
-            for f in fields(cls):
-                if f.name not in doc:
-                    continue
-                text, bounds = doc[f.name]
-                default = ROBOT_DEFAULT if f.name == 'control_strategy' else \
-                    _plain(getattr(defaults, f.name))
-                name = f'{prefix}.{f.name}'
-                self.declare_parameter(name, default, _descriptor(text, default, bounds))
-                value = self.get_parameter(name).value
-                # An empty array comes back unset.
-                values[name] = default if value is None else value
-        for field_name, (default, text, bounds) in FAULT_PARAMETERS.items():
-            name = f'fault.{field_name}'
-            self.declare_parameter(name, default, _descriptor(text, default, bounds))
-            values[name] = self.get_parameter(name).value
-        return values
 
     # ----------------------------------------------------------------------------- the run
     def _start_clock(self) -> None:

@@ -21,6 +21,7 @@ import math
 from pathlib import Path
 from typing import Any, Dict, List, Mapping, Optional, Tuple, Union
 
+from shape_compliance.parameter_schema import ParameterSchema
 import yaml
 
 from .faults import BridgeFaults, Stall
@@ -116,28 +117,21 @@ def flat_parameters(params: Mapping[str, Any]) -> Dict[str, Any]:
     return out
 
 
+@functools.lru_cache(maxsize=None)
+def bridge_schema() -> ParameterSchema:
+    """The bridge node's parameter schema (read once).
+
+    :return: the schema of :data:`BRIDGE_SCHEMA`.
+    """
+    return ParameterSchema.from_file(BRIDGE_SCHEMA)
+
+
 def bridge_defaults() -> Dict[str, Any]:
     """Every bridge parameter's default, flat, from :data:`BRIDGE_SCHEMA`.
 
     :return: name -> default (a fresh dict).
     """
-    return dict(_schema_defaults())
-
-
-@functools.lru_cache(maxsize=None)
-def _schema_defaults() -> Dict[str, Any]:
-    tree = yaml.safe_load(BRIDGE_SCHEMA.read_text())['sim_bridge']
-    out: Dict[str, Any] = {}
-
-    def walk(node: Mapping[str, Any], prefix: str) -> None:
-        for key, value in node.items():
-            if 'type' in value:
-                out[prefix + key] = value['default_value']
-            else:
-                walk(value, f'{prefix}{key}.')
-
-    walk(tree, '')
-    return out
+    return bridge_schema().defaults()
 
 
 def plant_from_parameters(params: Mapping[str, Any],
@@ -153,7 +147,9 @@ def plant_from_parameters(params: Mapping[str, Any],
     given = flat_parameters(params)
     unknown = sorted(set(given) - set(defaults))
     if unknown:
-        raise ValueError(f"parameter '{unknown[0]}': not a parameter of the bridge")
+        near = bridge_schema().nearest(unknown[0])
+        hint = f"; did you mean '{near}'?" if near else ''
+        raise ValueError(f"parameter '{unknown[0]}': not a parameter of the bridge{hint}")
     p = {**defaults, **given}
     if not p['scenario']:
         cfg = _snake_config(p)

@@ -4,7 +4,6 @@ The run's logic (pacing, faults, commands, peg metrics) is tested in-process in
 test_sim_bridge_run.py; these tests check that the node carries it to and from ROS.
 """
 
-from dataclasses import fields
 import math
 import os
 from pathlib import Path
@@ -32,20 +31,18 @@ CMD_TOPIC = '/shape_controller/joint_commands'
 CONFIG = Path(__file__).resolve().parents[1] / 'config' / 'sim_snake.yaml'
 
 
-def test_default_config_file_matches_declared_defaults():
-    from sim_bridge.bridge_node import (_plain, FAULT_PARAMETERS, ROBOT_DEFAULT, SEA_DOC,
-                                        SNAKE_DOC, TOP_PARAMETERS)
-    from sim_bridge.sea import SEAParams
-    from sim_bridge.snake import SnakeParams
-
-    params = yaml.safe_load(CONFIG.read_text())['/sim_bridge']['ros__parameters']
-    expected = {name: spec[0] for name, spec in TOP_PARAMETERS.items()}
-    expected['sea'] = {name: _plain(getattr(SEAParams(), name)) for name in SEA_DOC}
-    expected['sea']['control_strategy'] = ROBOT_DEFAULT
-    expected['snake'] = {name: getattr(SnakeParams(), name) for name in SNAKE_DOC}
-    expected['fault'] = {name: spec[0] for name, spec in FAULT_PARAMETERS.items()}
-    assert params == expected
-    assert set(SEA_DOC) == {f.name for f in fields(SEAParams)}
+@pytest.mark.parametrize('param, line', [
+    ('physics_rate:=-5.0', "parameter 'physics_rate': must be in [500, 20000]"),
+    ('mode:=fast', "parameter 'mode': must be one of 'realtime', 'lockstep'"),
+    ('seed:=abc', "parameter 'seed': must be an integer"),
+])
+def test_a_bad_parameter_ends_the_start_in_one_line_with_exit_code_2(param, line):
+    proc = start_bridge(param)
+    out, _ = proc.communicate(timeout=30)
+    assert proc.returncode == 2, out
+    errors = [text for text in out.splitlines() if text.startswith('error:')]
+    assert len(errors) == 1 and line in errors[0], out
+    assert 'Traceback' not in out
 
 
 @pytest.fixture
