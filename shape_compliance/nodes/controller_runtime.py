@@ -27,6 +27,7 @@ from rcl_interfaces.msg import SetParametersResult
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.subscription import Subscription
 from rclpy.time import Time
 from sensor_msgs.msg import JointState
 from shape_compliance_msgs.msg import GaitGoal, GaitGoalStatus, ShapeState
@@ -36,7 +37,7 @@ from shape_compliance.factory import build_controller, SCHEMA
 from shape_compliance.gait import GaitParameters
 from shape_compliance.loop_stats import LoopStats
 from shape_compliance.parameter_schema import ParameterError
-from shape_compliance.ros_common.parameters import declare_parameters
+from shape_compliance.ros_common.parameters import declare_parameters, plain_value
 from shape_compliance.ros_common.spin import set_realtime_priority
 from shape_compliance.supervision.goal_envelope import GoalEnvelope
 from shape_compliance.supervision.input_gate import JointStateGate
@@ -56,11 +57,6 @@ LOOP_PARAMETERS = frozenset((
     'max_temporal_frequency', 'input_queue_depth', 'allow_extra_joints', 'thread_priority'))
 
 
-def _plain(value: Any) -> Any:
-    return value.tolist() if hasattr(value, 'tolist') else \
-        list(value) if isinstance(value, (list, tuple)) else value
-
-
 class ControllerRuntime:
     """Everything between a ShapeController and the ROS graph, for one node."""
 
@@ -77,7 +73,7 @@ class ControllerRuntime:
         set_realtime_priority(self.config['thread_priority'], node.get_logger())
         self.family = self.config['shape_family']
         self.joint_names: List[str] = list(self.config['joint_names'])
-        self._n_windows = getattr(self.controller.shape, 'n_windows', 0)
+        self._n_windows = self.controller.shape.n_windows
         self.gate = JointStateGate(self.joint_names, self.config['allow_extra_joints'],
                                    self._log_rejection)
         self.watchdog = FeedbackWatchdog(self.config['feedback_timeout_periods'],
@@ -181,9 +177,10 @@ class ControllerRuntime:
                 node.destroy_timer(timer)
         self._timer = self._diag_timer = None
         for entity in self._interfaces:
-            destroy = node.destroy_subscription if hasattr(entity, 'topic_name') and \
-                not hasattr(entity, 'publish') else node.destroy_publisher
-            destroy(entity)
+            if isinstance(entity, Subscription):
+                node.destroy_subscription(entity)
+            else:
+                node.destroy_publisher(entity)
         self._interfaces = []
 
     def activate(self) -> None:
@@ -247,7 +244,7 @@ class ControllerRuntime:
     def _on_set_parameters(self, params) -> SetParametersResult:
         # Gains, forcing terms and limits are checked by building a controller from them;
         # _after_set_parameters reaches them over tuning_ramp_time so the command does not jump.
-        changes = {p.name: _plain(p.value) for p in params if p.name in SCHEMA}
+        changes = {p.name: plain_value(p.value) for p in params if p.name in SCHEMA}
         try:
             changes = SCHEMA.validate(changes)
         except ParameterError as exc:
@@ -263,7 +260,7 @@ class ControllerRuntime:
         return SetParametersResult(successful=True)
 
     def _after_set_parameters(self, params) -> None:
-        changes = SCHEMA.validate({p.name: _plain(p.value) for p in params
+        changes = SCHEMA.validate({p.name: plain_value(p.value) for p in params
                                    if p.name in SCHEMA})
         if not changes:
             return

@@ -82,7 +82,12 @@ def unknown_overrides(schema: ParameterSchema, overrides: Iterable[str]) -> List
     return lines
 
 
-def _plain(value: Any) -> Any:
+def plain_value(value: Any) -> Any:
+    """A parameter value as plain Python: ROS arrays and tuples become lists.
+
+    :param value: the value rclpy gives.
+    :return: the same value, lists for sequences.
+    """
     return value.tolist() if hasattr(value, 'tolist') else \
         list(value) if isinstance(value, (list, tuple)) else value
 
@@ -108,7 +113,7 @@ def declare_parameters(node: Node, schema: ParameterSchema) -> Dict[str, Any]:
         if name not in schema or value is None:
             continue
         spec = schema.spec(name)
-        checked = spec.check(_plain(value))
+        checked = spec.check(plain_value(value))
         if spec.element_type == 'double' and store[name].type_ in integers:
             # ROS would refuse 500 for a double; take it as 500.0, as a reader would.
             store[name] = Parameter(name, ROS_TYPES[spec.type], checked)
@@ -133,7 +138,7 @@ def declare_parameters(node: Node, schema: ParameterSchema) -> Dict[str, Any]:
             value = None
         if value is None:
             value = list(spec.default) if spec.is_array else spec.default
-        values[name] = spec.check(_plain(value))
+        values[name] = spec.check(plain_value(value))
     node.add_on_set_parameters_callback(set_parameters_check(schema))
     return values
 
@@ -151,7 +156,7 @@ def set_parameters_check(schema: ParameterSchema
             if param.name not in schema:
                 continue
             try:
-                schema.spec(param.name).check(_plain(param.value))
+                schema.spec(param.name).check(plain_value(param.value))
             except ParameterError as exc:
                 return SetParametersResult(successful=False, reason=str(exc))
         return SetParametersResult(successful=True)
