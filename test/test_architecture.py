@@ -201,3 +201,10 @@ def test_nodes_never_import_the_experiments_or_the_simulator():
            for b in sorted(edges)
            if b in GRAPH and _layer(b) in ('experiments', 'sim_bridge')]
     assert not bad, 'nodes import against the arrow:\n  ' + '\n  '.join(bad)
+
+
+def test_every_module_imports():
+    """What the graph names exists: a moved name fails here, not first in a node's process."""
+    import importlib
+    for name in sorted(modules()):
+        importlib.import_module(name)

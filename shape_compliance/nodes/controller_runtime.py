@@ -33,7 +33,8 @@ from sensor_msgs.msg import JointState
 from shape_compliance_msgs.msg import GaitGoal, GaitGoalStatus, ShapeState
 from std_msgs.msg import Float64MultiArray
 
-from shape_compliance.factory import build_controller, SCHEMA
+from shape_compliance.configuration import SCHEMA
+from shape_compliance.factory import build_controller
 from shape_compliance.gait import GaitParameters
 from shape_compliance.loop_stats import LoopStats
 from shape_compliance.parameter_schema import ParameterError
