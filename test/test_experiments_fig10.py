@@ -104,3 +104,44 @@ def test_trial_specs_share_layouts_across_controllers_and_start_on_the_nominal_s
     assert isinstance(a.stop, HullExit) and len(a.stop.hull) >= 3
     assert a.bridge['snake']['friction_mode'] == 'isotropic'
     assert len(a.bridge['initial_joint_positions']) == 18
+
+
+def _per(values_by_label):
+    # cycles per metre = cycles / distance: a distance of 1 / v gives v (0: a stall, inf).
+    return {label: {seed: fig10.TrialMetric(60.0, 1.0, (1.0 / v) if math.isfinite(v) else 0.0,
+                                            1.0, 1.0, False)
+                    for seed, v in enumerate(values)}
+            for label, values in values_by_label.items()}
+
+
+def test_claims_are_computed_supported_refuted_or_undecided():
+    cfg = experiment_config('fig10')
+    entries = cfg['controllers']
+    rng = np.random.default_rng(0)
+    layout = np.exp(rng.normal(1.5, 0.8, 30))       # how hard each layout is
+    noise = np.exp(rng.normal(0.0, 0.05, (6, 30)))
+    factor = {'Single Amplitude': 4.0, 'Three Windows': 2.0, 'Six Windows': 1.5,
+              'Nine Windows': 1.0, 'CPG': 8.0, 'CPG with force': 6.0}
+    values = {e['label']: layout * factor[e['label']] * noise[i] for i, e in enumerate(entries)}
+    values['Nine Windows'][3] = math.inf          # one stall does not break the statistics
+    verdicts = {v.name: v for v in fig10.claims(cfg, _per(values), entries)}
+    assert [v.verdict for v in verdicts.values()] == ['supported'] * 3
+    chain = verdicts['more windows help (nine < six < three < single)']
+    assert [(c.a, c.b) for c in chain.links] == [
+        ('Nine Windows', 'Six Windows'), ('Six Windows', 'Three Windows'),
+        ('Three Windows', 'Single Amplitude')]
+    assert chain.links[0].wins == 29 and chain.links[0].ratio == pytest.approx(1 / 1.5, rel=0.05)
+    # The CPG's force made things worse: refuted; six and three windows alike: undecided.
+    values['CPG with force'] = values['CPG'] * 1.5
+    values['Six Windows'] = layout * 2.0 * noise[2]
+    verdicts = {v.name: v for v in fig10.claims(cfg, _per(values), entries)}
+    assert verdicts['the force improves the CPG (CPG with force < CPG)'].verdict == \
+        'not supported'
+    chain = verdicts['more windows help (nine < six < three < single)']
+    assert chain.link_verdicts[1] == 'undecided' and chain.verdict == 'undecided'
+    # Holm over the eight links: each adjusted p-value is at least its raw one.
+    for v in verdicts.values():
+        assert all(p >= c.test.p_two_sided for p, c in zip(v.adjusted, v.links))
+    # Five layouts cannot decide anything at 0.05 two-sided (the smallest p is 1/16).
+    few = {k: v[:5] for k, v in values.items()}
+    assert {v.verdict for v in fig10.claims(cfg, _per(few), entries)} == {'undecided'}

@@ -132,9 +132,10 @@ def test_bootstrap_intervals_are_seeded_cover_the_statistic_and_survive_inf():
 
 
 def test_verdicts_of_single_and_chained_claims():
-    assert st.verdict(0.01, 0.99) == st.SUPPORTED
-    assert st.verdict(0.99, 0.01) == st.NOT_SUPPORTED
-    assert st.verdict(0.2, 0.8) == st.UNDECIDED
+    assert st.verdict(0.01, True) == st.SUPPORTED
+    assert st.verdict(0.01, False) == st.NOT_SUPPORTED
+    assert st.verdict(0.2, True) == st.verdict(0.05, False) == st.UNDECIDED
+    assert st.verdict(0.04, True, level=0.01) == st.UNDECIDED
     assert st.combine([st.SUPPORTED, st.SUPPORTED]) == st.SUPPORTED
     assert st.combine([st.SUPPORTED, st.UNDECIDED]) == st.UNDECIDED
     assert st.combine([st.UNDECIDED, st.NOT_SUPPORTED]) == st.NOT_SUPPORTED

@@ -8,7 +8,8 @@ controllers:                       # left to right as in the paper's chart
   - {label: Nine Windows, config: fig10_nine_windows}
   - {label: CPG, config: fig10_cpg}
   - {label: CPG with force, config: fig10_cpg_force}
-trials: 5                          # per controller; trial i uses seed + i for layout and pose
+trials: 30                         # per controller; trial i uses seed + i for layout and pose
+                                   # (the documented protocol; `--trials 5` is the old one)
 duration: 120.0                    # s, or until the front half leaves the pegs' convex hull
 control_rate: 200.0                # Hz
 physics_rate: 1000.0               # Hz: the modules' firmware loop (sim_bridge/sea.py) needs 1 kHz
@@ -31,3 +32,20 @@ calibration:
   skip_periods: 1                  # ... after this many (the start from rest)
 compliance_scale: 1.0              # investigation knob: M, B, K of every force-driven
                                    # controller divided by this (1: the configs as they are)
+# The paper's claims (Section VI), each a chain of "left beats right" links by controller config
+# (lower cycles per metre is better). Every link is a paired test over the shared layouts; the
+# verdicts are computed by fig10.claims at `statistics.level`, Holm-corrected over all links.
+claims:
+  - name: more windows help (nine < six < three < single)
+    links: [[fig10_nine_windows, fig10_six_windows], [fig10_six_windows, fig10_three_windows],
+            [fig10_three_windows, fig10_single_amplitude]]
+  - name: every windowed controller < CPG with force
+    links: [[fig10_single_amplitude, fig10_cpg_force], [fig10_three_windows, fig10_cpg_force],
+            [fig10_six_windows, fig10_cpg_force], [fig10_nine_windows, fig10_cpg_force]]
+  - name: the force improves the CPG (CPG with force < CPG)
+    links: [[fig10_cpg_force, fig10_cpg]]
+statistics:
+  level: 0.05                      # family-wise, Holm over every link of every claim
+  interval: 0.95                   # bootstrap intervals (median, geometric mean), Wilson (exits)
+  resamples: 10000                 # bootstrap resamples
+  seed: 0                          # bootstrap generator: the same trials give the same intervals

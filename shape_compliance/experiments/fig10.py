@@ -37,6 +37,15 @@ Protocol (every number in config/experiments/fig10.yaml; see docs/results/README
   which removes the head's side-to-side swing and keeps its progress, so that thrashing in
   place scores high and smooth travel low, as the paper intends. The raw arc length of the
   head and the net displacement are reported alongside.
+* **Statistics** (``statistics`` in the config; :mod:`shape_compliance.experiments.statistics`).
+  Per controller the median and the geometric mean with seeded bootstrap intervals and the
+  share of trials that left the hull with a Wilson interval; per pair of controllers, on the
+  layouts both ran, the wins, ties and losses and the Wilcoxon signed-rank test of the paired
+  log ratios (``fig10_pairs_<mode>.csv``). The paper's claims (``claims``) are chains of
+  links "a beats b"; every link's two-sided p-value is Holm-corrected over all links of all
+  claims, and a link is *supported* (the correction rejects and the data lean its way), *not
+  supported* (it rejects the other way) or *undecided*; a claim is supported when every link
+  is, not supported when any link is, else undecided.
 """
 
 from dataclasses import dataclass
@@ -47,6 +56,7 @@ from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple
 import numpy as np
 import yaml
 
+from shape_compliance.experiments import statistics as st
 from shape_compliance.experiments.configs import controller_dict, with_plant
 from shape_compliance.experiments.plotting import pyplot, save_figure
 from shape_compliance.experiments.run_spec import HullExit, RunSpec
@@ -328,7 +338,7 @@ def run(cfg: Dict[str, Any], seed: int, trials: int, execute, out: Path, mode: s
     offsets: Dict[str, List[float]] = {}
     to_calibrate = calibration_specs(cfg)
     if to_calibrate:
-        cal_exec = type(execute)('fast', execute.jobs, execute.run_root, execute.label)
+        cal_exec = execute.sibling('fast')
         for spec, trace in cal_exec(to_calibrate, 'F_offset calibration'):
             offsets[spec.controller_name] = offset_from_trace(trace, spec.controller, cfg)
         execute.failures.extend(cal_exec.failures)
@@ -368,26 +378,153 @@ def needs_offset(params: Mapping[str, Any], cfg: Mapping[str, Any]) -> bool:
     return not len(params.get('friction_offset', []))
 
 
-def metrics(runs: Sequence[Tuple[Mapping[str, Any], Trace]]) -> Dict[str, List[TrialMetric]]:
-    """Per-controller trial metrics.
+def seeded_metrics(runs: Sequence[Tuple[Mapping[str, Any], Trace]]
+                   ) -> Dict[str, Dict[int, TrialMetric]]:
+    """Per-controller trial metrics by layout seed (the pairing of the paired tests).
 
     :param runs: [(spec, trace)].
-    :return: variant label -> metrics in trial order.
+    :return: variant label -> {seed: metric}, seeds ascending.
     """
-    out: Dict[str, List[Tuple[int, TrialMetric]]] = {}
+    out: Dict[str, Dict[int, TrialMetric]] = {}
     for spec, trace in runs:
         omega = float(spec.controller.get('temporal_frequency', 1.0))
         duration = float(trace.meta.get('duration', trace.t[-1] if trace.t.size else 0.0))
         m = trial_metric(trace.pose_t, trace.positions[:, 0, :2], omega, duration,
                          bool(trace.meta.get('stopped_early', False)))
-        out.setdefault(spec.variant, []).append((int(spec.seed), m))
-    return {k: [m for _, m in sorted(v, key=lambda x: x[0])] for k, v in out.items()}
+        out.setdefault(spec.variant, {})[int(spec.seed)] = m
+    return {k: dict(sorted(v.items())) for k, v in out.items()}
+
+
+def metrics(runs: Sequence[Tuple[Mapping[str, Any], Trace]]) -> Dict[str, List[TrialMetric]]:
+    """Per-controller trial metrics.
+
+    :param runs: [(spec, trace)].
+    :return: variant label -> metrics in trial (seed) order.
+    """
+    return {k: list(v.values()) for k, v in seeded_metrics(runs).items()}
+
+
+def statistics_config(cfg: Mapping[str, Any]) -> Dict[str, float]:
+    """The experiment's statistics settings, with the defaults of config/experiments/fig10.yaml.
+
+    :param cfg: the experiment config.
+    :return: level, interval, resamples, seed.
+    """
+    given = dict(cfg.get('statistics') or {})
+    return {'level': float(given.get('level', 0.05)),
+            'interval': float(given.get('interval', 0.95)),
+            'resamples': int(given.get('resamples', 10000)), 'seed': int(given.get('seed', 0))}
+
+
+def controller_summary(values: Sequence[TrialMetric], stats: Mapping[str, float]
+                       ) -> Dict[str, Any]:
+    """One controller's statistics over its trials.
+
+    :param values: its trial metrics.
+    :param stats: :func:`statistics_config`.
+    :return: n, median, median_ci, geometric_mean, geometric_ci, mean, sd (of the finite
+        trials), exited, exit_ci.
+    """
+    cpm = np.array([m.cycles_per_metre for m in values])
+    out = st.summary(cpm, stats['interval'], stats['resamples'], stats['seed'])
+    finite = cpm[np.isfinite(cpm)]
+    out['mean'] = float(np.mean(finite)) if finite.size else math.inf
+    out['sd'] = float(np.std(finite, ddof=1)) if finite.size > 1 else 0.0
+    out['exited'] = int(sum(m.exited for m in values))
+    out['exit_ci'] = st.wilson_interval(out['exited'], len(values), stats['interval'])
+    return out
+
+
+@dataclass(frozen=True)
+class PairComparison:
+    """Controller a against controller b on the layouts both ran (lower is better)."""
+
+    a: str
+    b: str
+    layouts: int
+    wins: int            # layouts where a has fewer cycles per metre
+    ties: int
+    losses: int
+    ratio: float         # median over the layouts of a / b
+    test: st.SignedRankResult   # of log(a) - log(b)
+
+
+def compare(a: str, b: str, per: Mapping[str, Mapping[int, TrialMetric]]) -> PairComparison:
+    """The paired comparison of two controllers over their shared layouts.
+
+    :param a: variant label.
+    :param b: variant label.
+    :param per: :func:`seeded_metrics`.
+    :return: the comparison.
+    """
+    seeds = sorted(set(per[a]) & set(per[b]))
+    x = [per[a][s].cycles_per_metre for s in seeds]
+    y = [per[b][s].cycles_per_metre for s in seeds]
+    d = st.paired_differences(x, y, log=True)
+    wins, ties, losses = st.win_share(x, y)
+    ratio = float(np.exp(np.median(d))) if d.size else math.nan
+    return PairComparison(a, b, len(seeds), wins, ties, losses, ratio,
+                          st.wilcoxon_signed_rank(d))
+
+
+@dataclass(frozen=True)
+class ClaimVerdict:
+    """A paper's claim, its links' comparisons and verdicts, and its own verdict."""
+
+    name: str
+    links: Tuple[PairComparison, ...]
+    adjusted: Tuple[float, ...]      # Holm-adjusted two-sided p-values of the links
+    link_verdicts: Tuple[str, ...]
+    verdict: str
+
+
+def claims(cfg: Mapping[str, Any], per: Mapping[str, Mapping[int, TrialMetric]],
+           entries: Sequence[Mapping[str, str]]) -> List[ClaimVerdict]:
+    """The verdicts of the paper's claims (``cfg['claims']``) on these trials.
+
+    Claims whose controllers did not all run (``only``) are left out; the Holm correction
+    runs over the links of the claims that remain.
+
+    :param cfg: the experiment config (claims, statistics).
+    :param per: :func:`seeded_metrics`.
+    :param entries: the controllers (config -> label).
+    :return: one verdict per claim.
+    """
+    label = {e['config']: e['label'] for e in entries}
+    stats = statistics_config(cfg)
+    wanted = []
+    for claim in cfg.get('claims') or []:
+        links = [(label.get(a), label.get(b)) for a, b in claim['links']]
+        if all(a in per and b in per for a, b in links):
+            wanted.append((claim['name'], [compare(a, b, per) for a, b in links]))
+    pvalues = [c.test.p_two_sided for _, links in wanted for c in links]
+    adjusted = iter(st.holm(pvalues)) if pvalues else iter(())
+    out = []
+    for name, links in wanted:
+        adj = tuple(next(adjusted) for _ in links)
+        verdicts = tuple(st.verdict(p, c.test.p_less < c.test.p_greater, stats['level'])
+                         for p, c in zip(adj, links))
+        out.append(ClaimVerdict(name, tuple(links), adj, verdicts, st.combine(verdicts)))
+    return out
+
+
+def _interval(ci: Sequence[float]) -> str:
+    return f'[{ci[0]:.2f}, {ci[1]:.2f}]'
+
+
+def _link_text(c: PairComparison, adjusted: float, verdict: str) -> str:
+    return (f'{c.a} < {c.b}: {verdict} (better on {c.wins} of {c.layouts} layouts, '
+            f'{c.ties} ties; median ratio {c.ratio:.2f}; p = {c.test.p_two_sided:.3g}, '
+            f'Holm {adjusted:.3g})')
 
 
 def report(cfg: Mapping[str, Any], runs: list, out: Path, mode: str,
            offsets: Optional[Mapping[str, Sequence[float]]] = None,
            entries: Optional[List[Dict[str, str]]] = None) -> list:
-    """Bar chart like Fig. 10, per-trial CSV, and one results row per controller.
+    """Chart like Fig. 10 with intervals, per-trial and per-pair CSVs, and the results rows.
+
+    Rows: one per controller (mean +- sd as before; median, geometric mean and exits with
+    their intervals in the details), then one per paper's claim with its computed verdict.
 
     :param cfg: the experiment config.
     :param runs: [(spec, trace)] of the trials.
@@ -398,38 +535,45 @@ def report(cfg: Mapping[str, Any], runs: list, out: Path, mode: str,
     :return: results rows.
     """
     entries = entries or _controllers(cfg)
-    per = metrics(runs)
+    per = seeded_metrics(runs)
+    stats = statistics_config(cfg)
     out = Path(out)
     lines = ['controller,seed,duration_s,exited,cycles,distance_m,head_arc_m,displacement_m,'
              'cycles_per_metre']
-    seeds: Dict[str, List[int]] = {}
-    for spec, _ in runs:
-        seeds.setdefault(spec.variant, []).append(int(spec.seed))
-    for label, values in per.items():
-        for s, m in zip(sorted(seeds[label]), values):
+    for label, by_seed in per.items():
+        for s, m in by_seed.items():
             lines.append(f'{label},{s},{m.duration:.2f},{int(m.exited)},{m.cycles:.3f},'
                          f'{m.distance:.4f},{m.head_arc:.4f},{m.displacement:.4f},'
                          f'{m.cycles_per_metre:.4f}')
     (out / f'fig10_trials_{mode}.csv').write_text('\n'.join(lines) + '\n')
-    plot(per, [e['label'] for e in entries if e['label'] in per], out / f'fig10_{mode}.png',
-         cfg)
+    order = [e['label'] for e in entries if e['label'] in per]
+    pairs = ['a,b,layouts,a_better,ties,b_better,median_ratio,T_plus,p_two_sided']
+    for i, a in enumerate(order):
+        for b in order[i + 1:]:
+            c = compare(a, b, per)
+            pairs.append(f'{a},{b},{c.layouts},{c.wins},{c.ties},{c.losses},{c.ratio:.4g},'
+                         f'{c.test.statistic:g},{c.test.p_two_sided:.4g}')
+    (out / f'fig10_pairs_{mode}.csv').write_text('\n'.join(pairs) + '\n')
+    summaries = {label: controller_summary(list(per[label].values()), stats)
+                 for label in order}
+    verdicts = claims(cfg, per, entries)
+    plot(per, order, out / f'fig10_{mode}.png', cfg, summaries, verdicts)
     rows = []
+    level = f"{100 * stats['interval']:g} %"
     for e in entries:
-        values = per.get(e['label'])
-        if not values:
+        if e['label'] not in per:
             continue
-        cpm = np.array([m.cycles_per_metre for m in values])
-        finite = cpm[np.isfinite(cpm)]
-        mean = float(np.mean(finite)) if finite.size else math.inf
-        sd = float(np.std(finite, ddof=1)) if finite.size > 1 else 0.0
+        values = list(per[e['label']].values())
+        sm = summaries[e['label']]
+        cpm = [m.cycles_per_metre for m in values]
         offset = (offsets or {}).get(e['config'])
         # Median and geometric mean too: one stalled trial (D -> 0, cycles per metre -> inf)
-        # dominates a mean of five, and trials span two decades.
-        median = float(np.median(cpm)) if cpm.size else math.inf
-        geometric = float(np.exp(np.mean(np.log(cpm)))) if cpm.size else math.inf
-        details = (f'median {median:.2f}, geometric mean {geometric:.2f}; '
+        # dominates a mean, and trials span two decades.
+        details = (f"median {sm['median']:.2f} {_interval(sm['median_ci'])}, geometric mean "
+                   f"{sm['geometric_mean']:.2f} {_interval(sm['geometric_ci'])} ({level} "
+                   f"bootstrap); exited hull {sm['exited']}/{len(values)} "
+                   f"{_interval(sm['exit_ci'])} (Wilson); "
                    f'per trial {", ".join(f"{v:.2f}" for v in cpm)}; '
-                   f'exited hull {sum(m.exited for m in values)}/{len(values)}; '
                    f'mean T {np.mean([m.duration for m in values]):.0f} s, '
                    f'D {np.mean([m.distance for m in values]):.2f} m, '
                    f'raw head arc {np.mean([m.head_arc for m in values]):.2f} m')
@@ -437,36 +581,58 @@ def report(cfg: Mapping[str, Any], runs: list, out: Path, mode: str,
             details += f'; F_offset [{", ".join(f"{v:.2f}" for v in offset)}]'
         rows.append({'experiment': 'fig10', 'mode': mode, 'variant': e['label'],
                      'trials': len(values), 'metric': 'cycles per metre (mean +- sd)',
-                     'value': f'{mean:.2f} +- {sd:.2f}', 'check': '', 'details': details})
+                     'value': f"{sm['mean']:.2f} +- {sm['sd']:.2f}", 'check': '',
+                     'details': details})
+    for v in verdicts:
+        rows.append({'experiment': 'fig10', 'mode': mode, 'variant': f'claim: {v.name}',
+                     'trials': min(c.layouts for c in v.links),
+                     'metric': (f"paired Wilcoxon signed-rank of log cycles per metre, Holm "
+                                f"{stats['level']:g}"),
+                     'value': v.verdict, 'check': '',
+                     'details': '; '.join(_link_text(c, p, lv) for c, p, lv in
+                                          zip(v.links, v.adjusted, v.link_verdicts))})
     return rows
 
 
-def plot(per: Mapping[str, List[TrialMetric]], order: Sequence[str], path: Path,
-         cfg: Optional[Mapping[str, Any]] = None) -> Path:
-    """Fig. 10's chart: each trial a black bar, the mean a red bar, +-1 sd error bars.
+def plot(per: Mapping[str, Mapping[int, TrialMetric]], order: Sequence[str], path: Path,
+         cfg: Optional[Mapping[str, Any]] = None,
+         summaries: Optional[Mapping[str, Mapping[str, Any]]] = None,
+         verdicts: Sequence[ClaimVerdict] = ()) -> Path:
+    """Fig. 10's chart: trials, mean, and the median and geometric mean with their intervals.
 
-    :param per: variant -> trial metrics.
+    :param per: variant -> {seed: trial metric}.
     :param order: variants left to right.
     :param path: PNG to write.
-    :param cfg: the experiment config (for the caption).
+    :param cfg: the experiment config (caption, statistics).
+    :param summaries: variant -> :func:`controller_summary` (computed when not given).
+    :param verdicts: the claims' verdicts, listed under the chart.
     :return: `path`.
     """
     plt = pyplot()
-    fig, ax = plt.subplots(figsize=(8, 4.5))
+    stats = statistics_config(cfg or {})
+    fig, ax = plt.subplots(figsize=(9, 5.2 + 0.22 * len(verdicts)))
     for i, label in enumerate(order):
-        cpm = np.array([m.cycles_per_metre for m in per[label]])
+        values = list(per[label].values())
+        sm = (summaries or {}).get(label) or controller_summary(values, stats)
+        cpm = np.array([m.cycles_per_metre for m in values])
         finite = cpm[np.isfinite(cpm)]
         for v in finite:
-            ax.hlines(v, i - 0.3, i + 0.3, colors='k', lw=1.5)
+            ax.hlines(v, i - 0.3, i + 0.3, colors='k', lw=1, alpha=0.6, zorder=3)
         if finite.size:
-            mean = float(np.mean(finite))
-            sd = float(np.std(finite, ddof=1)) if finite.size > 1 else 0.0
-            ax.hlines(mean, i - 0.38, i + 0.38, colors='r', lw=3)
-            # +-1 sd, clipped at the smallest trial: the axis is logarithmic.
-            ax.errorbar(i, mean, yerr=[[min(sd, mean - 0.9 * finite.min())], [sd]],
-                        color='r', capsize=6, lw=1.5)
-            ax.hlines(float(np.median(finite)), i - 0.38, i + 0.38, colors='C0', lw=2,
-                      linestyles=':')
+            ax.hlines(sm['mean'], i - 0.38, i + 0.38, colors='r', lw=2.5)
+        # The intervals' ends may be inf (stalled trials): draw them to the axis's top.
+        for offset, key, ci, colour in ((-0.12, 'median', 'median_ci', 'C0'),
+                                        (0.12, 'geometric_mean', 'geometric_ci', 'C2')):
+            centre = sm[key]
+            if not math.isfinite(centre):
+                continue
+            low, high = sm[ci]
+            high = high if math.isfinite(high) else 10 * max(finite.max(), centre)
+            ax.errorbar(i + offset, centre, yerr=[[centre - low], [high - centre]], fmt='o',
+                        color=colour, capsize=5, lw=1.8, ms=5)
+        ax.annotate(f"exit {sm['exited']}/{len(values)}", (i, 1.0), ha='center',
+                    xycoords=('data', 'axes fraction'), fontsize=7, xytext=(0, -10),
+                    textcoords='offset points')
         if finite.size < cpm.size:
             ax.annotate(f'{cpm.size - finite.size} x no progress', (i, 0), ha='center',
                         xycoords=('data', 'axes fraction'), fontsize=7, xytext=(0, 4),
@@ -477,12 +643,22 @@ def plot(per: Mapping[str, List[TrialMetric]], order: Sequence[str], path: Path,
     # Trials span two decades (a stalled trial has D -> 0): a log axis shows them all.
     ax.set_yscale('log')
     ax.grid(True, axis='y', alpha=0.3)
-    text = ('Randomised peg array (paper Fig. 10): black = trials, red = mean +- sd, '
-            'blue dotted = median')
-    if cfg is not None:
+    n = max((len(per[label]) for label in order), default=0)
+    text = (f'Randomised peg array (paper Fig. 10), {n} layouts: black = trials, red = mean,\n'
+            f"blue = median, green = geometric mean, with {100 * stats['interval']:g} % "
+            'bootstrap intervals')
+    if cfg is not None and 'pegs' in cfg:
         pc = cfg['pegs']
         text += (f"\n{pc['density']} pegs/m², r = {pc['radius']} m, friction "
                  f"{cfg['friction']}, eta = 1.5, A0 = 1, omega = 1")
     ax.set_title(text, fontsize=9)
-    fig.tight_layout()
+    if verdicts:
+        caption = '\n'.join(f'{v.name}: {v.verdict.upper()} (links: '
+                            + ', '.join(lv for lv in v.link_verdicts) + ')'
+                            for v in verdicts)
+        fig.text(0.01, 0.01, f"Paired Wilcoxon, Holm {stats['level']:g}:\n{caption}",
+                 fontsize=6.5, va='bottom', ha='left')
+        fig.tight_layout(rect=(0, 0.03 + 0.035 * len(verdicts), 1, 1))
+    else:
+        fig.tight_layout()
     return save_figure(fig, path)

@@ -95,6 +95,14 @@ class Executor:
             Path(run_root), label
         self.failures: List[str] = []
 
+    def sibling(self, mode: str) -> 'Executor':
+        """An executor like this one for another mode (Fig. 10 calibrates in fast mode).
+
+        :param mode: 'fast' or 'nodes'.
+        :return: the executor.
+        """
+        return Executor(mode, self.jobs, self.run_root, self.label)
+
     def __call__(self, specs: Sequence[RunSpec], what: str = 'runs'
                  ) -> List[Tuple[RunSpec, Trace]]:
         """Run every spec; [(spec, trace)] in the order given (failed runs left out).

@@ -304,20 +304,21 @@ def win_share(x: Sequence[float], y: Sequence[float],
     return int(np.sum(d < 0)), int(np.sum(d == 0)), int(np.sum(d > 0))
 
 
-def verdict(p_supported: float, p_contradicted: float, level: float = 0.05) -> str:
-    """Three-way verdict of a directional claim from two (corrected) one-sided p-values.
+def verdict(p_adjusted: float, favours_claim: bool, level: float = 0.05) -> str:
+    """Three-way verdict of a directional claim from its (corrected) two-sided p-value.
 
-    :param p_supported: p-value of the test whose alternative is the claim.
-    :param p_contradicted: p-value of the test whose alternative is the claim's reverse.
+    :param p_adjusted: the two-sided p-value of the paired test, after the family's
+        correction (:func:`holm`).
+    :param favours_claim: whether the data lean the claim's way (its one-sided p-value is the
+        smaller of the two).
     :param level: the significance level.
-    :return: :data:`SUPPORTED` when the claim's test rejects, :data:`NOT_SUPPORTED` when the
-        reverse's does (the data show the opposite), :data:`UNDECIDED` otherwise.
+    :return: :data:`UNDECIDED` when the test does not reject at `level`; otherwise
+        :data:`SUPPORTED` when the data lean the claim's way, :data:`NOT_SUPPORTED` (the data
+        show the opposite) when they do not.
     """
-    if p_supported < level:
-        return SUPPORTED
-    if p_contradicted < level:
-        return NOT_SUPPORTED
-    return UNDECIDED
+    if not p_adjusted < level:
+        return UNDECIDED
+    return SUPPORTED if favours_claim else NOT_SUPPORTED
 
 
 def combine(verdicts: Sequence[str]) -> str:
