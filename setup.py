@@ -21,6 +21,8 @@ setup(
          glob('config/scenarios/*.yaml')),
     ],
     install_requires=['setuptools', 'numpy', 'PyYAML', 'pybullet', 'mcap', 'matplotlib'],
+    # Only `experiment --engine dask` / `--scheduler` needs it (imported there).
+    extras_require={'dask': ['distributed']},
     zip_safe=True,
     maintainer='shape_compliance maintainers',
     maintainer_email='maintainers@shape-compliance.invalid',

@@ -127,12 +127,22 @@ def run_fast(spec: RunSpec, progress=None) -> Trace:
     trace.meta['wall'] = time.monotonic() - started
     trace.meta['mode'] = 'fast'
     if spec.trace_path:
-        folder = Path(spec.trace_path).parent
-        folder.mkdir(parents=True, exist_ok=True)
-        trace.save(Path(spec.trace_path))
-        # The parameter files the nodes would get: the run can be repeated through them.
-        write_controller_yaml(folder / 'controller.yaml', spec.controller_parameters())
-        if spec.bridge:
-            write_bridge_yaml(folder / 'sim_bridge.yaml', dict(spec.bridge,
-                                                               duration=spec.duration))
+        save_run(spec, trace)
     return trace
+
+
+def save_run(spec: RunSpec, trace: Trace) -> Path:
+    """Write a fast run's trace and the parameter files the nodes would get.
+
+    :param spec: the run spec (``trace_path`` set).
+    :param trace: its trace.
+    :return: the run's folder.
+    """
+    folder = Path(spec.trace_path).parent
+    folder.mkdir(parents=True, exist_ok=True)
+    trace.save(Path(spec.trace_path))
+    # The parameter files the nodes would get: the run can be repeated through them.
+    write_controller_yaml(folder / 'controller.yaml', spec.controller_parameters())
+    if spec.bridge:
+        write_bridge_yaml(folder / 'sim_bridge.yaml', dict(spec.bridge, duration=spec.duration))
+    return folder
