@@ -71,19 +71,22 @@ def client(scheduler: Optional[str] = None, workers: int = 1) -> Iterator['objec
 class DaskExecutor(Executor):
     """The runner's executor on a Dask cluster (fast mode)."""
 
-    def __init__(self, dask_client, mode: str, run_root, label: str) -> None:
+    def __init__(self, dask_client, mode: str, run_root, label: str,
+                 timeout: Optional[float] = None) -> None:
         """Prepare.
 
         :param dask_client: a connected ``distributed.Client``.
         :param mode: 'fast' (nodes mode runs ROS processes and is not sent to a cluster).
         :param run_root: where per-run data goes (written by this process).
         :param label: progress-line label.
+        :param timeout: longest wall time for one batch of runs [s] (None: no limit).
         """
         if mode != 'fast':
             raise ValueError('the Dask executor runs fast mode only; nodes mode runs locally')
         workers = len(dask_client.scheduler_info().get('workers', {})) or 1
         super().__init__(mode, workers, run_root, label)
         self.client = dask_client
+        self.timeout = timeout
 
     def sibling(self, mode: str) -> 'Executor':
         """An executor on the same cluster (or a local one for nodes mode).
@@ -93,7 +96,7 @@ class DaskExecutor(Executor):
         """
         if mode != 'fast':
             return Executor(mode, 1, self.run_root, self.label)
-        return DaskExecutor(self.client, mode, self.run_root, self.label)
+        return type(self)(self.client, mode, self.run_root, self.label, self.timeout)
 
     def _execute(self, specs: List[RunSpec], bar: Progress, out: List[Optional[Trace]]
                  ) -> None:
@@ -108,7 +111,7 @@ class DaskExecutor(Executor):
                                         key=f'trial-{spec.label}-{batch}',
                                         priority=len(specs) - rank)
             futures[future] = i
-        for future in as_completed(list(futures)):
+        for future in as_completed(list(futures), timeout=self.timeout):
             i = futures.pop(future)
             spec = specs[i]
             try:

@@ -321,6 +321,26 @@ def specs(cfg: Mapping[str, Any], seed: int, trials: int,
     return out
 
 
+def run_trials(cfg: Mapping[str, Any], seed: int, trials: int, execute
+               ) -> Tuple[list, Dict[str, List[float]]]:
+    """Calibrate F_offset per controller (fast mode), then run the trials in `execute`'s mode.
+
+    :param cfg: config/experiments/fig10.yaml (with overrides).
+    :param seed: base seed; trial i uses seed + i.
+    :param trials: trials per controller.
+    :param execute: the runner's executor.
+    :return: ([(spec, trace)] of the trials that succeeded, controller config -> F_offset).
+    """
+    offsets: Dict[str, List[float]] = {}
+    to_calibrate = calibration_specs(cfg)
+    if to_calibrate:
+        cal_exec = execute.sibling('fast')
+        for spec, trace in cal_exec(to_calibrate, 'F_offset calibration'):
+            offsets[spec.controller_name] = offset_from_trace(trace, spec.controller, cfg)
+        execute.failures.extend(cal_exec.failures)
+    return execute(specs(cfg, seed, trials, offsets), 'trials'), offsets
+
+
 def run(cfg: Dict[str, Any], seed: int, trials: int, execute, out: Path, mode: str) -> list:
     """The whole protocol: calibrate F_offset per controller, run the trials, report.
 
@@ -333,17 +353,30 @@ def run(cfg: Dict[str, Any], seed: int, trials: int, execute, out: Path, mode: s
     :param execute: the runner's executor (runs specs in parallel).
     :param out: results directory.
     :param mode: 'fast' or 'nodes'.
-    :return: results rows, one per controller.
+    :return: results rows, one per controller and one per paper's claim.
     """
-    offsets: Dict[str, List[float]] = {}
-    to_calibrate = calibration_specs(cfg)
-    if to_calibrate:
-        cal_exec = execute.sibling('fast')
-        for spec, trace in cal_exec(to_calibrate, 'F_offset calibration'):
-            offsets[spec.controller_name] = offset_from_trace(trace, spec.controller, cfg)
-        execute.failures.extend(cal_exec.failures)
-    runs = execute(specs(cfg, seed, trials, offsets), 'trials')
+    runs, offsets = run_trials(cfg, seed, trials, execute)
     return report(cfg, runs, out, mode, offsets, _controllers(cfg))
+
+
+#: What a sweep point reports per controller: this metric per trial (lower is better) and
+#: whether the trial left the hull.
+SWEEP_METRIC = ('cycles per metre', 'exited hull')
+
+
+def sweep_trials(cfg: Mapping[str, Any], seed: int, trials: int, execute
+                 ) -> Dict[str, Dict[int, Tuple[float, bool]]]:
+    """One sweep point: the protocol's trials, as (cycles per metre, exited) per layout.
+
+    :param cfg: the experiment config of the point.
+    :param seed: base seed.
+    :param trials: trials per controller.
+    :param execute: the runner's executor.
+    :return: variant label -> {seed: (value, event)}.
+    """
+    runs, _ = run_trials(cfg, seed, trials, execute)
+    return {label: {s: (m.cycles_per_metre, m.exited) for s, m in by_seed.items()}
+            for label, by_seed in seeded_metrics(runs).items()}
 
 
 def scaled_compliance(params: Dict[str, Any], scale: float) -> Dict[str, Any]:
