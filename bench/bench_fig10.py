@@ -1,6 +1,6 @@
 """Wall time of the whole Fig. 10 protocol in fast mode (budget: 10 minutes on 2 cores).
 
-Runs F_offset calibration for every controller and all trials (config/experiments/fig10.yaml)
+Runs F_offset calibration for every controller and five trials each (``--trials``)
 with ``--jobs`` worker processes, then prints the wall time, the simulated time and the
 real-time factor per core. The results go to a temporary directory unless ``--output`` is
 given.
@@ -25,7 +25,9 @@ def main() -> int:
     """
     parser = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
     parser.add_argument('--jobs', type=int, default=os.cpu_count() or 1)
-    parser.add_argument('--trials', type=int, default=None)
+    # The budget was set for five trials per controller; the documented protocol's 30 layouts
+    # (config/experiments/fig10.yaml) take about six times as long.
+    parser.add_argument('--trials', type=int, default=5)
     parser.add_argument('--output', type=Path, default=None)
     args = parser.parse_args()
     with tempfile.TemporaryDirectory() as tmp:

@@ -21,6 +21,7 @@ QUICK_ARGS = {
     'bench_sim.py': ['--seconds', '2'],
     'bench_lockstep.py': ['--seconds', '3'],
     'bench_fig10.py': ['--trials', '1'],
+    'bench_engine.py': ['--trials', '4', '--duration', '4'],
 }
 #: Further runs of a benchmark with other arguments (the first run has none).
 VARIANTS = {

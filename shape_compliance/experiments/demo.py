@@ -1,20 +1,27 @@
-"""The README's main job: the snake crossing a randomised peg array, through the real nodes.
+"""The README's main job: what compliance buys a snake crossing a peg array, through the nodes.
 
-One trial of the Fig. 10 protocol (config/experiments/fig10.yaml): the SEA snake on an
-isotropic low-friction floor, so that the pegs are its only propulsion, under windowed shape
-compliance (default: nine travelling activation windows, ``config/fig10_nine_windows.yaml``).
-First the controller's friction offset F_offset is measured in a short free run without pegs
-(in this process, as the protocol does once per controller); then recorder, controller and
-PyBullet bridge run as separate processes on a private ROS domain in lockstep, and the bag is
-read back for the plot: the peg array seen from above with the body every few seconds and
-the head's path, and the window amplitudes sigma_d against their nominal values.
+One layout of the Fig. 10 protocol (config/experiments/fig10.yaml): the SEA snake on an
+isotropic low-friction floor, so that the pegs are its only propulsion. The same seeded
+layout and start pose are crossed twice: under windowed shape compliance (default: nine
+travelling activation windows, ``config/fig10_nine_windows.yaml``) and under the same gait
+held rigid (compliance off: F_sigma = 0, the nominal shape commanded). First the compliant
+controller's friction offset F_offset is measured in a short free run without pegs (in this
+process, as the protocol does once per controller); then each crossing runs recorder,
+controller and PyBullet bridge as separate processes on a private ROS domain in lockstep,
+and the bags are read back for the plot: the peg array from above with both head paths and
+both bodies at the end, the distance of each, and the compliant window amplitudes sigma_d
+against their nominal values.
+
+The default layout is seed 0: trial 0 of the documented Fig. 10 protocol, the first of its
+layouts, fixed before any crossing was run (``--seed`` picks another).
 """
 
 import argparse
 from datetime import datetime
+from dataclasses import replace
 from pathlib import Path
 import sys
-from typing import Any, Mapping, Optional, Sequence
+from typing import Any, Mapping, Optional, Sequence, Tuple
 
 import numpy as np
 import yaml
@@ -62,48 +69,59 @@ def bad_commands(bag: Path, limit: float) -> int:
 
 
 def plot(trace: Trace, spec: RunSpec, path: Path,
-         snapshots: Sequence[float] = ()) -> Path:
-    """Top view of the crossing and the window amplitudes.
+         rigid: Optional[Tuple[Trace, 'fig10.TrialMetric']] = None,
+         metric: Optional['fig10.TrialMetric'] = None) -> Path:
+    """Top view of both crossings and the compliant window amplitudes.
 
-    :param trace: the run (read from its bag).
+    :param trace: the compliant run (read from its bag).
     :param spec: the trial spec (pegs, hull).
     :param path: PNG to write.
-    :param snapshots: times [s] at which to draw the body (default every 10 s).
+    :param rigid: the rigid run and its metric, drawn beside the compliant one.
+    :param metric: the compliant run's metric (for the legend).
     :return: `path`.
     """
     plt = pyplot()
     fig, (ax, ax_a) = plt.subplots(2, 1, figsize=(8, 8), gridspec_kw={'height_ratios': [3, 2]})
     pegs = np.asarray(yaml.safe_load(spec.bridge['pegs']), dtype=float)
     for x, y, r in pegs:
-        ax.add_patch(plt.Circle((x, y), r, color='0.55', lw=0))
+        ax.add_patch(plt.Circle((x, y), r, color='0.6', lw=0))
     hull = np.asarray(spec.stop.hull)
     ax.plot(*np.vstack([hull, hull[:1]]).T, color='0.7', ls='--', lw=1, label='peg hull')
-    end = float(trace.pose_t[-1])
-    times = snapshots or np.arange(0.0, end + 1e-9, 10.0)
-    colours = plt.cm.viridis(np.linspace(0, 1, len(times)))
-    for t, colour in zip(times, colours):
-        k = int(np.searchsorted(trace.pose_t, t).clip(0, len(trace.pose_t) - 1))
-        body = trace.positions[k]
-        ax.plot(body[:, 0], body[:, 1], '-o', color=colour, ms=3, lw=2,
-                label=f't = {trace.pose_t[k]:.0f} s')
-        ax.plot(body[0, 0], body[0, 1], 'o', color=colour, ms=6)
-    ax.plot(trace.positions[:, 0, 0], trace.positions[:, 0, 1], color='C3', lw=0.8,
-            label='head path')
+    start = trace.positions[0]
+    ax.plot(start[:, 0], start[:, 1], '-', color='0.3', lw=3, alpha=0.6, label='start')
+    runs = [('compliant', trace, metric, 'C3', '-')]
+    if rigid is not None:
+        runs.append(('rigid (compliance off)', rigid[0], rigid[1], 'C0', '--'))
+    for name, run, m, colour, style in runs:
+        text = name if m is None else (f'{name}: {m.distance:.2f} m in {m.duration:.0f} s, '
+                                       f'{m.cycles_per_metre:.2f} cycles/m')
+        ax.plot(run.positions[:, 0, 0], run.positions[:, 0, 1], color=colour, lw=1,
+                ls=style, label=f'head path, {text}')
+        end = run.positions[-1]
+        ax.plot(end[:, 0], end[:, 1], '-o', color=colour, ms=3, lw=2, ls=style)
+        ax.plot(end[0, 0], end[0, 1], 'o', color=colour, ms=7)
     ax.set_aspect('equal')
     ax.set_xlabel('x [m]')
     ax.set_ylabel('y [m]')
-    ax.legend(loc='upper left', fontsize=7, ncol=2)
-    ax.set_title(f"{spec.variant} crossing a randomised peg array (seed {spec.seed}), "
-                 'recorded through the nodes', fontsize=10)
+    ax.legend(loc='upper left', fontsize=7)
+    ax.set_title(f'{spec.variant}: compliant and rigid on the same peg array (seed '
+                 f'{spec.seed}), recorded through the nodes; bodies at the end', fontsize=9)
     for i, name in enumerate(trace.names):
         ax_a.plot(trace.t, trace.desired[:, i], lw=1, label=name)
-    ax_a.plot(trace.t, trace.nominal[:, 0], 'k--', lw=1, label='nominal')
+    ax_a.plot(trace.t, trace.nominal[:, 0], 'k--', lw=1, label='nominal (= rigid)')
     ax_a.set_xlabel('time [s]')
-    ax_a.set_ylabel(r'window amplitudes $\sigma_d$ [rad]')
+    ax_a.set_ylabel(r'compliant window amplitudes $\sigma_d$ [rad]')
     ax_a.grid(True, alpha=0.3)
     ax_a.legend(loc='lower left', fontsize=7, ncol=5)
     fig.tight_layout()
     return save_figure(fig, path)
+
+
+def _metric(trace: Trace, params: Mapping[str, Any]) -> 'fig10.TrialMetric':
+    return fig10.trial_metric(trace.pose_t, trace.positions[:, 0, :2],
+                              float(params.get('temporal_frequency', 1.0)),
+                              float(trace.meta['duration']),
+                              bool(trace.meta.get('stopped_early', False)))
 
 
 def main(argv: Optional[Sequence[str]] = None) -> int:
@@ -117,7 +135,8 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     parser.add_argument('--output', type=Path, help='run directory (default runs/demo-<time>)')
     parser.add_argument('--controller', default=CONTROLLER,
                         help=f'controller config in config/ (default {CONTROLLER})')
-    parser.add_argument('--seed', type=int, default=0, help='peg layout and start pose')
+    parser.add_argument('--seed', type=int, default=0,
+                        help='peg layout and start pose (default 0: trial 0 of the protocol)')
     parser.add_argument('--duration', type=float, default=40.0,
                         help='simulated seconds (the trial may end earlier, at the hull)')
     parser.add_argument('--domain-id', type=int, default=None)
@@ -138,28 +157,37 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     entry = {'label': args.controller.replace('fig10_', '').replace('_', ' '),
              'config': args.controller}
     spec = fig10.trial_spec(entry, params, cfg, args.seed, 0)
+    # The same layout, start pose and gait with compliance off (F_sigma = 0).
+    rigid_spec = replace(spec, open_loop=True, label=f'{spec.label}-rigid')
     domain = args.domain_id if args.domain_id is not None else default_domain()
     pegs = len(yaml.safe_load(spec.bridge['pegs']))
-    print(f'running {args.duration:g} s through recorder, controller and sim_bridge on ROS '
-          f'domain {domain} (lockstep), {pegs} pegs ...', flush=True)
-    trace = run_spec(spec, out, domain)
-    codes = trace.meta['codes']
-    metric = fig10.trial_metric(trace.pose_t, trace.positions[:, 0, :2],
-                                float(params.get('temporal_frequency', 1.0)),
-                                float(trace.meta['duration']),
-                                bool(trace.meta.get('stopped_early', False)))
-    bag = Path(trace.meta['bag'])
-    bad = bad_commands(bag, float(params.get('joint_position_limit',
-                                             DEFAULTS['joint_position_limit'])))
-    png = plot(trace, spec, out / 'demo_crossing.png')
-    ended = 'left the pegs\' hull' if metric.exited else 'time limit'
-    print(f'{metric.duration:.1f} s simulated ({ended}) in {trace.meta["wall"]:.1f} s wall; '
-          f'head travelled {metric.distance:.2f} m (net {metric.displacement:.2f} m): '
-          f'{metric.cycles_per_metre:.2f} cycles per metre')
-    print(f'commands non-finite or beyond the limit: {bad}; exit codes {codes}')
-    print(f'bag:  {bag}')
+    limit = float(params.get('joint_position_limit', DEFAULTS['joint_position_limit']))
+    results = {}
+    for name, run, run_dir in (('compliant', spec, out), ('rigid', rigid_spec, out / 'rigid')):
+        print(f'{name}: running {args.duration:g} s through recorder, controller and sim_bridge '
+              f'on ROS domain {domain} (lockstep), {pegs} pegs ...', flush=True)
+        trace = run_spec(run, run_dir, domain)
+        metric = _metric(trace, params)
+        bag = Path(trace.meta['bag'])
+        bad = bad_commands(bag, limit)
+        ended = 'left the pegs\' hull' if metric.exited else 'time limit'
+        print(f'{name}: {metric.duration:.1f} s simulated ({ended}) in '
+              f'{trace.meta["wall"]:.1f} s wall; head travelled {metric.distance:.2f} m (net '
+              f'{metric.displacement:.2f} m): {metric.cycles_per_metre:.2f} cycles per metre')
+        print(f'{name}: commands non-finite or beyond the limit: {bad}; exit codes '
+              f'{trace.meta["codes"]}; bag: {bag}')
+        results[name] = (trace, metric, bad)
+    trace, metric, bad = results['compliant']
+    rigid_trace, rigid_metric, rigid_bad = results['rigid']
+    png = plot(trace, spec, out / 'demo_crossing.png', (rigid_trace, rigid_metric), metric)
+    print(f'compliance: {metric.distance:.2f} m against {rigid_metric.distance:.2f} m rigid '
+          f'({metric.cycles_per_metre:.2f} against {rigid_metric.cycles_per_metre:.2f} cycles '
+          'per metre)')
+    print(f'commands non-finite or beyond the limit: {bad + rigid_bad}')
+    print(f'bag:  {out / "bag"} (rigid: {out / "rigid" / "bag"})')
     print(f'plot: {png}')
-    ok = all(c == 0 for c in codes.values()) and bad == 0 and metric.displacement > 0.1
+    codes = list(trace.meta['codes'].values()) + list(rigid_trace.meta['codes'].values())
+    ok = all(c == 0 for c in codes) and bad + rigid_bad == 0 and metric.displacement > 0.1
     print('crossing done' if ok else 'crossing FAILED')
     return 0 if ok else 1
 
