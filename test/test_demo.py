@@ -43,3 +43,12 @@ def test_demo_crosses_pegs_and_leaves_a_complete_bag(ros_env, tmp_path):
     assert np.ptp(trace.desired[trace.t > 1.0], axis=0).max() > 0.01
     head = trace.positions[:, 0, :2]
     assert head[-1, 0] - head[0, 0] > 0.1
+
+    # The same gait held rigid on the same layout: its own complete bag, sigma_d = sigma_0
+    # throughout (the pegs' torques are measured but not obeyed), from the same start.
+    rigid = trace_from_bag(out / 'rigid' / 'bag')
+    assert rigid.names == trace.names
+    assert np.allclose(rigid.desired, rigid.nominal, atol=1e-9)
+    assert np.abs(rigid.external).max() > 0.0
+    assert np.allclose(rigid.positions[0], trace.positions[0], atol=1e-3)
+    assert 'compliance:' in proc.stdout and ' m rigid' in proc.stdout

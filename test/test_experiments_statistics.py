@@ -1,8 +1,9 @@
 """Paired statistics of the multi-trial experiments, against hand-computed and published values.
 
-Reference p-values marked "scipy 1.18.1" were computed once with ``scipy.stats.wilcoxon`` (the untied cases),
-``scipy.stats.permutation_test`` and ``scipy.stats.binomtest(...).proportion_ci('wilson')``
-on the same data (scipy is not a dependency of this package).
+Reference p-values marked "scipy 1.18.1" were computed once with ``scipy.stats.wilcoxon``
+(the untied cases), ``scipy.stats.permutation_test`` and
+``scipy.stats.binomtest(...).proportion_ci('wilson')`` on the same data (scipy is not a
+dependency of this package).
 """
 
 import math

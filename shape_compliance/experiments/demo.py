@@ -98,14 +98,14 @@ def plot(trace: Trace, spec: RunSpec, path: Path,
         ax.plot(run.positions[:, 0, 0], run.positions[:, 0, 1], color=colour, lw=1,
                 ls=style, label=f'head path, {text}')
         end = run.positions[-1]
-        ax.plot(end[:, 0], end[:, 1], '-o', color=colour, ms=3, lw=2, ls=style)
+        ax.plot(end[:, 0], end[:, 1], marker='o', color=colour, ms=3, lw=2, ls=style)
         ax.plot(end[0, 0], end[0, 1], 'o', color=colour, ms=7)
     ax.set_aspect('equal')
     ax.set_xlabel('x [m]')
     ax.set_ylabel('y [m]')
     ax.legend(loc='upper left', fontsize=7)
-    ax.set_title(f'{spec.variant}: compliant and rigid on the same peg array (seed '
-                 f'{spec.seed}), recorded through the nodes; bodies at the end', fontsize=9)
+    ax.set_title(f'{spec.variant}, compliant and rigid, same peg array (seed {spec.seed}), '
+                 'through the nodes; bodies at the end', fontsize=9)
     for i, name in enumerate(trace.names):
         ax_a.plot(trace.t, trace.desired[:, i], lw=1, label=name)
     ax_a.plot(trace.t, trace.nominal[:, 0], 'k--', lw=1, label='nominal (= rigid)')

@@ -92,7 +92,7 @@ def run(cfg: Dict[str, Any], seed: int, trials: int, execute, out: Path, mode: s
     run_specs = specs(cfg, seed, trials)
     note = 'F_g from the config'
     if cfg.get('calibrate_gravity', False):
-        cal = type(execute)('fast', 1, execute.run_root, execute.label)
+        cal = execute.sibling('fast')   # one run: on one worker whatever the engine
         done = cal([calibration_spec(cfg, seed)], 'F_g calibration')
         execute.failures.extend(cal.failures)
         if done:
