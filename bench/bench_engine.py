@@ -19,7 +19,7 @@ from pathlib import Path
 
 from shape_compliance.experiments import fig10
 from shape_compliance.experiments.configs import experiment_config
-from shape_compliance.experiments.runner import Executor
+from shape_compliance.experiments.executor import Executor
 
 
 def _specs(trials: int, duration: float):

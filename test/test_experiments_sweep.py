@@ -7,7 +7,7 @@ import pytest
 
 from shape_compliance.experiments import sweep
 from shape_compliance.experiments.cluster import client, DaskExecutor
-from shape_compliance.experiments.runner import Executor
+from shape_compliance.experiments.executor import Executor
 
 # A Fig. 10 point that costs a few seconds: one controller, no calibration, short trials.
 BASE = {'duration': 1.5, 'calibrate_offset': False, 'only': 'fig10_nine_windows'}

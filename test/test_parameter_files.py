@@ -36,8 +36,7 @@ def _sections(path):
 @pytest.mark.parametrize('path', FILES, ids=lambda p: p.name)
 def test_every_parameter_exists_in_its_nodes_schema_with_a_legal_value(path):
     for node, params in _sections(path).items():
-        if node not in SCHEMAS:
-            pytest.skip(f'no schema for /{node} yet')
+        assert node in SCHEMAS, f'{path.name}: no node /{node} has a schema'
         SCHEMAS[node].validate(params)
 
 
@@ -51,7 +50,7 @@ def test_the_check_finds_a_misspelt_or_illegal_parameter():
 
 def test_every_controller_config_is_checked():
     nodes = {node for path in FILES for node in _sections(path)}
-    assert 'shape_controller' in nodes and 'shape_controller' in SCHEMAS
+    assert {'shape_controller', 'sim_bridge'} <= nodes and 'sim_bridge' in SCHEMAS
 
 
 def test_the_readme_tables_are_generated_from_the_schemas():

@@ -1,6 +1,6 @@
 """Trials on a Dask distributed cluster: a local one on this machine's cores, or one elsewhere.
 
-A fast-mode trial is a pure function of its :class:`RunSpec` (:func:`runner.run_job`), so any
+A fast-mode trial is a pure function of its :class:`RunSpec` (:func:`executor.run_job`), so any
 worker that has this package installed can run it and the same spec gives the same trace
 there as in this process. :class:`DaskExecutor` is the runner's executor on a cluster:
 
@@ -23,7 +23,7 @@ import uuid
 from shape_compliance.experiments.lockstep import save_run
 from shape_compliance.experiments.progress import Progress
 from shape_compliance.experiments.run_spec import RunSpec
-from shape_compliance.experiments.runner import Executor, longest_first, run_job
+from shape_compliance.experiments.executor import Executor, longest_first, run_job
 from shape_compliance.experiments.trace import Trace
 
 

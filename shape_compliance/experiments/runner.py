@@ -15,222 +15,20 @@ bags, logs, parameter files) under ``runs/<experiment>-<mode>/``.
 """
 
 import argparse
-import contextlib
-from dataclasses import replace
 from datetime import datetime
 import importlib
-import multiprocessing
-import os
 from pathlib import Path
-import queue
 import sys
 import time
-import traceback
-from typing import Any, Callable, Dict, Iterator, List, Mapping, Optional, Sequence, Tuple
+from typing import Any, Callable, Dict, List, Mapping, Optional, Sequence
 
 from shape_compliance.experiments import results
 from shape_compliance.experiments.configs import experiment_config
+from shape_compliance.experiments.engines import add_engine_arguments, engine, MakeExecutor
+from shape_compliance.experiments.executor import default_jobs, Executor
 from shape_compliance.experiments.figure import FigureModule
-from shape_compliance.experiments.lockstep import run_fast
-from shape_compliance.experiments.progress import Progress
-from shape_compliance.experiments.run_spec import RunSpec
-from shape_compliance.experiments.trace import Trace
 
 EXPERIMENTS = ('fig2', 'fig5', 'fig6', 'fig7', 'fig9', 'fig10')
-
-_QUEUE = None   # worker side: where progress in simulated seconds goes
-
-
-def default_jobs() -> int:
-    """Worker processes by default: every core.
-
-    :return: os.cpu_count() (1 if unknown).
-    """
-    return os.cpu_count() or 1
-
-
-class _QueueProgress:
-    """Worker-side progress: simulated seconds go to the parent's queue."""
-
-    def advance(self, amount: float) -> None:
-        """Report `amount` simulated seconds.
-
-        :param amount: seconds.
-        """
-        if _QUEUE is not None and amount > 0:
-            _QUEUE.put(float(amount))
-
-
-def _init_worker(progress_queue) -> None:
-    global _QUEUE
-    _QUEUE = progress_queue
-
-
-def run_job(job: Tuple[str, RunSpec], progress=None) -> Tuple[Optional[Trace], str]:
-    """Run one spec: a pure function of it in fast mode (the same spec, the same trace).
-
-    :param job: (mode, spec).
-    :param progress: where simulated seconds go (default: the pool's queue, if any).
-    :return: (trace, '') or (None, the traceback's text).
-    """
-    mode, spec = job
-    progress = progress or _QueueProgress()
-    try:
-        if mode == 'fast':
-            return run_fast(spec, progress), ''
-        from shape_compliance.experiments.node_runs import default_domain, run_spec
-        trace = run_spec(spec, Path(spec.run_dir), default_domain(spec.index))
-        progress.advance(float(trace.meta.get('duration', spec.duration)))
-        return trace, ''
-    except Exception:   # noqa: B902 - reported with the spec's label by the parent
-        return None, traceback.format_exc()
-
-
-def longest_first(specs: Sequence[RunSpec]) -> List[int]:
-    """Indices of the specs, longest simulated duration first (stable).
-
-    :param specs: run specs.
-    :return: the order in which to hand them out.
-    """
-    return sorted(range(len(specs)), key=lambda i: -float(specs[i].duration))
-
-
-class Executor:
-    """Runs lists of specs (in parallel), showing one progress line in simulated seconds."""
-
-    def __init__(self, mode: str, jobs: int, run_root: Path, label: str) -> None:
-        """Prepare.
-
-        :param mode: 'fast' or 'nodes'.
-        :param jobs: worker processes (1: in this process).
-        :param run_root: where per-run data goes.
-        :param label: progress-line label.
-        """
-        self.mode, self.jobs, self.run_root, self.label = mode, max(1, int(jobs)), \
-            Path(run_root), label
-        self.failures: List[str] = []
-
-    def sibling(self, mode: str) -> 'Executor':
-        """An executor like this one for another mode (Fig. 10 calibrates in fast mode).
-
-        :param mode: 'fast' or 'nodes'.
-        :return: the executor.
-        """
-        return Executor(mode, self.jobs, self.run_root, self.label)
-
-    def __call__(self, specs: Sequence[RunSpec], what: str = 'runs'
-                 ) -> List[Tuple[RunSpec, Trace]]:
-        """Run every spec; [(spec, trace)] in the order given (failed runs left out).
-
-        :param specs: run specs.
-        :param what: progress-line text.
-        :return: the runs that succeeded.
-        """
-        specs = self._prepare(specs)
-        total = sum(float(s.duration) for s in specs)
-        bar = Progress(f'{self.label} {what} ({len(specs)})', round(total), ' sim s')
-        out: List[Optional[Trace]] = [None] * len(specs)
-        self._execute(specs, bar, out)
-        bar.close()
-        return [(s, t) for s, t in zip(specs, out) if t is not None]
-
-    def _prepare(self, specs: Sequence[RunSpec]) -> List[RunSpec]:
-        specs = [replace(s, label=s.label or f'{s.name}-{i:02d}', index=i) for i, s in
-                 enumerate(specs)]
-        for spec in specs:
-            run_dir = self.run_root / spec.label
-            spec.run_dir = str(run_dir)
-            spec.trace_path = spec.trace_path or str(run_dir / 'trace.npz')
-        return specs
-
-    def _execute(self, specs: List[RunSpec], bar: Progress, out: List[Optional[Trace]]
-                 ) -> None:
-        jobs = min(self.jobs, len(specs))
-        if jobs <= 1:
-            for i, spec in enumerate(specs):
-                trace, error = run_job((self.mode, spec), bar)
-                self._done(i, spec, trace, error, out, bar)
-            return
-        ctx = multiprocessing.get_context('fork')
-        progress_queue = ctx.Queue()
-        finished: 'queue.Queue[Tuple[int, Any]]' = queue.Queue()
-        with ctx.Pool(jobs, initializer=_init_worker, initargs=(progress_queue,)) as pool:
-            # Longest first, so the last worker does not start a long run alone.
-            for i in longest_first(specs):
-                pool.apply_async(run_job, ((self.mode, specs[i]),),
-                                 callback=lambda r, i=i: finished.put((i, r)))
-            remaining = len(specs)
-            while remaining:
-                try:
-                    i, (trace, error) = finished.get(timeout=0.5)
-                except queue.Empty:
-                    self._drain(progress_queue, bar)
-                    continue
-                self._drain(progress_queue, bar)
-                self._done(i, specs[i], trace, error, out, bar)
-                remaining -= 1
-
-    @staticmethod
-    def _drain(progress_queue, bar: Progress) -> None:
-        amount = 0.0
-        while True:
-            try:
-                amount += progress_queue.get_nowait()
-            except queue.Empty:
-                break
-        if amount:
-            bar.advance(amount)
-
-    def _done(self, i: int, spec: RunSpec, trace: Optional[Trace], error: str,
-              out: List[Optional[Trace]], bar: Progress) -> None:
-        if trace is None:
-            self.failures.append(f"{spec.label}: {error}")
-            print(f"\nrun {spec.label} failed:\n{error}", file=sys.stderr)
-            return
-        out[i] = trace
-        # An early stop leaves simulated seconds unreported: count them as done.
-        bar.done = min(bar.total, bar.done + max(0.0, float(spec.duration)
-                                                 - float(trace.meta.get('duration', 0.0))))
-
-
-#: Where the trials of fast mode run: 'pool' (fork pool of this machine, the default; see
-#: README "Performance", bench_engine) or 'dask' (a Dask cluster, local or ``--scheduler``).
-ENGINES = ('pool', 'dask')
-#: Builds an executor: (mode, run_root, label) -> Executor.
-MakeExecutor = Callable[[str, Path, str], Executor]
-
-
-@contextlib.contextmanager
-def engine(name: str = 'pool', jobs: Optional[int] = None, scheduler: Optional[str] = None
-           ) -> Iterator[MakeExecutor]:
-    """Where runs go: a factory of executors on the chosen engine, open for the block.
-
-    :param name: 'pool' or 'dask' (implied by `scheduler`).
-    :param jobs: worker processes (pool, local Dask cluster; default every core).
-    :param scheduler: an existing Dask scheduler's address (``tcp://HOST:PORT``).
-    :return: a context manager yielding ``make(mode, run_root, label) -> Executor``; nodes
-        mode always runs on the local executor (one run at a time unless `jobs` says more).
-    """
-    if name not in ENGINES:
-        raise ValueError(f'unknown engine {name!r}; known: {", ".join(ENGINES)}')
-    if scheduler:
-        name = 'dask'
-    workers = default_jobs() if jobs is None else int(jobs)
-
-    def local(mode: str, run_root: Path, label: str) -> Executor:
-        return Executor(mode, workers if (mode == 'fast' or jobs is not None) else 1,
-                        run_root, label)
-
-    if name == 'pool':
-        yield local
-        return
-    from shape_compliance.experiments import cluster
-    with cluster.client(scheduler, workers) as dask_client:
-        def make(mode: str, run_root: Path, label: str) -> Executor:
-            if mode != 'fast':
-                return local(mode, run_root, label)
-            return cluster.DaskExecutor(dask_client, mode, run_root, label)
-        yield make
 
 
 def _module(name: str) -> FigureModule:
@@ -335,18 +133,6 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
             ok &= all(r.get('check', 'PASS') != 'FAIL' and 'failed' not in r.get('details', '')
                       for r in rows)
     return 0 if ok else 1
-
-
-def add_engine_arguments(parser: argparse.ArgumentParser) -> None:
-    """The options that say where the runs go (``--engine``, ``--scheduler``).
-
-    :param parser: the command's parser.
-    """
-    parser.add_argument('--engine', choices=ENGINES, default='pool',
-                        help='fast-mode trials on a fork pool of this machine (default) or on '
-                             'a Dask cluster (a local one with --jobs workers)')
-    parser.add_argument('--scheduler', default=None, metavar='tcp://HOST:PORT',
-                        help='run fast-mode trials on this existing Dask cluster')
 
 
 if __name__ == '__main__':

@@ -204,7 +204,7 @@ def run_sweep(experiment: str, grid: Mapping[str, Sequence[Any]], trials: Option
     :param seed: base seed (trial i: seed + i).
     :param output: results directory.
     :param overrides: ``--set`` values applied under the grid.
-    :param make_executor: :func:`runner.engine`'s factory (default: the local pool).
+    :param make_executor: :func:`engines.engine`'s factory (default: the local pool).
     :param log: where progress lines go.
     :return: the rows of this sweep's points (run now or found in the file).
     """
@@ -220,7 +220,7 @@ def run_sweep(experiment: str, grid: Mapping[str, Sequence[Any]], trials: Option
     base = canonical(overrides or {})
     done = {(r['point'], r['base'], r['seed'], r['trials']) for r in table}
     if make_executor is None:
-        from shape_compliance.experiments.runner import Executor, default_jobs
+        from shape_compliance.experiments.executor import default_jobs, Executor
 
         def make_executor(mode, run_root, label):
             return Executor(mode, default_jobs(), run_root, label)
@@ -350,7 +350,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     :param argv: arguments after ``sweep``.
     :return: 0 when every point ran, 1 when a point failed, 2 on bad use.
     """
-    from shape_compliance.experiments.runner import add_engine_arguments, engine
+    from shape_compliance.experiments.engines import add_engine_arguments, engine
     parser = argparse.ArgumentParser(prog='experiment sweep',
                                      description=__doc__.split('\n\n')[0])
     parser.add_argument('experiment', nargs='?', default='fig10',
