@@ -11,7 +11,10 @@
   <maintainer email="maintainers@shape-compliance.invalid">shape_compliance maintainers</maintainer>
   <license>Apache-2.0</license>
 
+  <!-- Every ROS package the code imports (test/test_packaging.py checks it). -->
   <exec_depend>ament_index_python</exec_depend>
+  <exec_depend>builtin_interfaces</exec_depend>
+  <exec_depend>rcl_interfaces</exec_depend>
   <exec_depend>rclpy</exec_depend>
   <exec_depend>lifecycle_msgs</exec_depend>
   <exec_depend>std_msgs</exec_depend>
@@ -20,11 +23,17 @@
   <exec_depend>diagnostic_msgs</exec_depend>
   <exec_depend>rosgraph_msgs</exec_depend>
   <exec_depend>shape_compliance_msgs</exec_depend>
+  <!-- The launch files. -->
+  <exec_depend>launch</exec_depend>
+  <exec_depend>launch_ros</exec_depend>
+  <!-- Started by robot.launch.py given description:=. ros2_control (ros2_control:=true) is
+       not a dependency: it is started only where it is installed (README recipe). -->
+  <exec_depend>robot_state_publisher</exec_depend>
+  <!-- rosdep keys of rosdistro's rosdep/python.yaml. mcap has no key: pip install mcap
+       (README, "On a ROS 2 Jazzy install"); distributed (experiment engine dask) neither. -->
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>
-  <!-- Not in rosdep's Debian keys everywhere: pip install pybullet mcap -->
-  <exec_depend>python3-mcap-pip</exec_depend>
   <exec_depend>python3-pybullet-pip</exec_depend>
 
   <test_depend>python3-pytest</test_depend>

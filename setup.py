@@ -4,6 +4,9 @@ from glob import glob
 from setuptools import find_packages, setup
 
 package_name = 'shape_compliance'
+#: config/ and its sub-folders, each installed to share/shape_compliance/<folder>.
+CONFIG_FOLDERS = ['config'] + sorted(os.path.join('config', d) for d in os.listdir('config')
+                                     if os.path.isdir(os.path.join('config', d)))
 
 setup(
     name=package_name,
@@ -13,12 +16,14 @@ setup(
     # Each node's parameter schema (shape_compliance.parameter_schema reads them).
     package_data={'shape_compliance': ['schemas/*.yaml'],
                   'sim_bridge': ['bridge_parameters.yaml']},
+    # Every file the executables read at run time from share/ (configs.config_dir,
+    # scenarios.resolve_scenario_path, the launch files); test_colcon_build checks them.
     data_files=[
         ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
-        ('share/' + package_name, ['package.xml']),
-        (os.path.join('share', package_name, 'config'), glob('config/*.yaml')),
-        (os.path.join('share', package_name, 'config', 'scenarios'),
-         glob('config/scenarios/*.yaml')),
+        ('share/' + package_name, ['package.xml', 'LICENSE', 'CHANGELOG.rst']),
+        (os.path.join('share', package_name, 'launch'), glob('launch/*.launch.py')),
+        *[(os.path.join('share', package_name, folder), glob(os.path.join(folder, '*.yaml')))
+          for folder in CONFIG_FOLDERS],
     ],
     install_requires=['setuptools', 'numpy', 'PyYAML', 'pybullet', 'mcap', 'matplotlib'],
     # Only `experiment --engine dask` / `--scheduler` needs it (imported there).

@@ -7,17 +7,23 @@ the run (:class:`sim_bridge.bridge_run.BridgeRun`: pacing, faults, commands, peg
 the physics is :class:`sim_bridge.simulator.SnakeSimulator` /
 :class:`sim_bridge.hexapod.HexapodSimulator`.
 
-Topics (defaults)::
+Topics (:data:`TOPICS`; relative names resolve in the node's namespace, so a namespaced
+bridge and controller pair up; ``/clock`` stays absolute, where every node's time source
+reads it)::
 
-  sub  /shape_controller/joint_commands  sensor_msgs/JointState       θ_d by joint name [rad]
-  pub  /joint_states                     sensor_msgs/JointState       θ [rad], θ̇ [rad/s],
+  sub  shape_controller/joint_commands   sensor_msgs/JointState       θ_d by joint name [rad]
+                                                                      (``command_topic``)
+  pub  joint_states                      sensor_msgs/JointState       θ [rad], θ̇ [rad/s],
                                                                       effort = k·(θ_m − θ) [N·m]
   pub  /clock                            rosgraph_msgs/Clock          sim time, every tick
-  pub  /sim/body_poses                   geometry_msgs/PoseArray      19 body COM poses, 'world'
-  pub  /sim/external_force               std_msgs/Float64MultiArray   [total, per push...] [N]
-  pub  /sim/left_pegs                    std_msgs/Bool (latched)      with >= 3 pegs: False at
+  pub  sim/body_poses                    geometry_msgs/PoseArray      19 body COM poses, 'world'
+  pub  sim/external_force                std_msgs/Float64MultiArray   [total, per push...] [N]
+  pub  sim/left_pegs                     std_msgs/Bool (latched)      with >= 3 pegs: False at
                                                                       start, True once the front
                                                                       half has left their hull
+
+The command subscription takes QoS overrides
+(``qos_overrides./shape_controller/joint_commands.subscription.reliability`` ...).
 
 Commands are matched by name (unknown names ignored, joints not named keep their command); a
 message without names is taken as all positions in joint order (snake: head first, hexapod:
@@ -68,6 +74,7 @@ import numpy as np
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.qos_overriding_options import QoSOverridingOptions
 from rosgraph_msgs.msg import Clock as ClockMsg
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Bool, Float64MultiArray
@@ -79,6 +86,18 @@ from .pacing import LOCKSTEP_IDLE_PERIOD
 from .plant_config import bridge_schema, plant_from_parameters
 
 WARN_THROTTLE = 2.0  # s wall
+#: (direction, name, type, what): the node's topics; the command topic is a parameter.
+TOPICS = (
+    ('sub', 'shape_controller/joint_commands', 'sensor_msgs/JointState',
+     'commands by joint name (parameter command_topic)'),
+    ('pub', 'joint_states', 'sensor_msgs/JointState', 'positions, velocities, SEA efforts'),
+    ('pub', '/clock', 'rosgraph_msgs/Clock', 'sim time'),
+    ('pub', 'sim/body_poses', 'geometry_msgs/PoseArray', 'ground truth, frame world'),
+    ('pub', 'sim/external_force', 'std_msgs/Float64MultiArray', 'pushes [N]'),
+    ('pub', 'sim/left_pegs', 'std_msgs/Bool', 'latched; with pegs only'),
+)
+SUMMARY = ('The PyBullet SEA snake or hexapod behind ROS topics (/sim_bridge): joint states '
+           'with the\nspring torques as efforts, commands by joint name, /clock.')
 
 
 def _stamp(ns: int) -> TimeMsg:
@@ -123,16 +142,18 @@ class SimBridgeNode(Node):
 
         qos = QoSProfile(depth=10, history=HistoryPolicy.KEEP_LAST,
                          reliability=ReliabilityPolicy.RELIABLE)
-        self._js_pub = self.create_publisher(JointState, '/joint_states', qos)
+        self._js_pub = self.create_publisher(JointState, 'joint_states', qos)
         self._clock_pub = self.create_publisher(ClockMsg, '/clock', qos)
-        self._pose_pub = self.create_publisher(PoseArray, '/sim/body_poses', qos)
-        self._force_pub = self.create_publisher(Float64MultiArray, '/sim/external_force', qos)
+        self._pose_pub = self.create_publisher(PoseArray, 'sim/body_poses', qos)
+        self._force_pub = self.create_publisher(Float64MultiArray, 'sim/external_force', qos)
         latched = QoSProfile(depth=1, history=HistoryPolicy.KEEP_LAST,
                              reliability=ReliabilityPolicy.RELIABLE,
                              durability=DurabilityPolicy.TRANSIENT_LOCAL)
-        self._left_pub = self.create_publisher(Bool, '/sim/left_pegs', latched) \
+        self._left_pub = self.create_publisher(Bool, 'sim/left_pegs', latched) \
             if self.run.pegs.has_pegs else None
-        self.create_subscription(JointState, p['command_topic'], self._on_command, qos)
+        self.create_subscription(JointState, p['command_topic'], self._on_command, qos,
+                                 qos_overriding_options=QoSOverridingOptions
+                                 .with_default_policies())
         # Wall-clock timers even when use_sim_time is set: this node is the one making /clock.
         steady = Clock(clock_type=ClockType.STEADY_TIME)
         period = 1.0 / self.run.tick_rate if self.run.mode == 'realtime' \
@@ -260,6 +281,13 @@ def main(args: Optional[Sequence[str]] = None) -> int:
     :return: exit code: 0 on SIGINT/SIGTERM or when the run is over, 2 on bad parameters.
     """
     from shape_compliance.ros_common.spin import run
+    from shape_compliance.ros_common.usage import answer_command_line
+
+    topics = 'topics (remappable):\n' + '\n'.join(
+        f'  {kind} {name:<32} {kind_type:<28} {what}' for kind, name, kind_type, what in TOPICS)
+    code = answer_command_line(args, 'sim_bridge', SUMMARY, bridge_schema(), topics)
+    if code is not None:
+        return code
 
     def on_stop(node: SimBridgeNode) -> None:
         node.get_logger().info(node.summary())

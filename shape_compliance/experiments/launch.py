@@ -3,7 +3,12 @@
 There is no ros2 launch on PyPI; this is the small part of it the experiments need:
 console scripts started with an isolated environment (own ROS_DOMAIN_ID, localhost-only
 discovery), logs to files, and a stop that sends SIGINT, then SIGTERM, then SIGKILL to the
-whole process group, so nothing is left behind.
+whole process group, so nothing is left behind. The nodes and their command lines come from
+:mod:`shape_compliance.graph`, the description the launch files use too.
+
+Run a graph of the launch files without ROS's launch (the venv)::
+
+    python -m shape_compliance.experiments.launch simulation robot:=hexapod record:=true
 """
 
 import os
@@ -12,8 +17,20 @@ import shutil
 import signal
 import subprocess
 import sys
+import tempfile
 import time
 from typing import Dict, List, Optional, Sequence
+
+import yaml
+
+from shape_compliance.experiments.configs import config_dir
+from shape_compliance.graph import (LaunchArgument, node_parameters, NodeEntry,
+                                    parse_arguments, robot_graph, ROBOT_ARGUMENTS,
+                                    ros_arguments, SIMULATION_ARGUMENTS, simulation_graph)
+
+#: The graphs of the launch files, by the launch file's stem.
+GRAPHS = {'simulation': (SIMULATION_ARGUMENTS, simulation_graph),
+          'robot': (ROBOT_ARGUMENTS, robot_graph)}
 
 
 def private_ros_env(domain_id: int, base: Optional[Dict[str, str]] = None) -> Dict[str, str]:
@@ -42,6 +59,27 @@ def executable(name: str) -> str:
     return found
 
 
+def entry_command(entry: NodeEntry, config: Path, work_dir: Path) -> List[str]:
+    """The command line of a graph entry: the executable and :func:`ros_arguments`.
+
+    :param entry: a node of :mod:`shape_compliance.graph` (of this package).
+    :param config: the package's config directory.
+    :param work_dir: where a namespaced node's parameter sections are written.
+    :return: the command.
+    :raises FileNotFoundError: when the executable is not installed.
+    """
+    files = entry.parameter_paths(config)
+    if entry.namespace and files:
+        # A file's '/<name>:' section does not reach a namespaced node; '/**:' does.
+        merged: Dict[str, object] = {}
+        for path in files:
+            merged.update(node_parameters(path, entry.name))
+        copy = Path(work_dir) / f'{entry.key}.params.yaml'
+        copy.write_text(yaml.safe_dump({'/**': {'ros__parameters': merged}}), encoding='utf-8')
+        files = [str(copy)]
+    return [executable(entry.executable), *ros_arguments(entry, files)]
+
+
 class ProcessGroup:
     """A set of node processes started together and always stopped together."""
 
@@ -64,6 +102,15 @@ class ProcessGroup:
         log.close()
         self.procs[name] = proc
         return proc
+
+    def start_entry(self, entry: NodeEntry, config: Optional[Path] = None) -> subprocess.Popen:
+        """Start one node of a graph as process ``entry.key``.
+
+        :param entry: the node (see :mod:`shape_compliance.graph`).
+        :param config: the package's config directory (default :func:`config_dir`).
+        :return: the process.
+        """
+        return self.start(entry.key, entry_command(entry, config or config_dir(), self.log_dir))
 
     def log(self, name: str) -> str:
         """What process `name` has printed so far."""
@@ -116,3 +163,89 @@ def wait_for(predicate, timeout: float, interval: float = 0.05) -> bool:
             return True
         time.sleep(interval)
     return bool(predicate())
+
+
+USAGE = """usage: python -m shape_compliance.experiments.launch {simulation,robot} [NAME:=VALUE]
+
+Runs the nodes of launch/<graph>.launch.py as processes, as ros2 launch would (where ROS's
+launch is not installed), until Ctrl-C or until a node exits. Each node logs to
+<name>.log in --logs DIR (default: a new temporary directory); the log of a node that ends
+the run is printed. Nodes of other packages (robot_state_publisher, controller_manager) are
+not started here."""
+
+
+def _argument_help(arguments: Sequence[LaunchArgument]) -> str:
+    lines = []
+    for a in arguments:
+        choices = f" ({'|'.join(a.choices)})" if a.choices else ''
+        default = a.default or "''"
+        lines.append(f'  {a.name}:={default}{choices}\n      {a.description}')
+    return '\n'.join(lines)
+
+
+def main(argv: Optional[Sequence[str]] = None) -> int:
+    """Run a graph of the launch files in this environment.
+
+    :param argv: command line (default sys.argv[1:]).
+    :return: exit code: 0 after Ctrl-C, a node's code when it ended the run, 2 on bad input.
+    """
+    argv = list(sys.argv[1:] if argv is None else argv)
+    if not argv or argv[0] in ('-h', '--help'):
+        print(USAGE)
+        for name, (arguments, _) in GRAPHS.items():
+            print(f'\n{name} arguments:\n{_argument_help(arguments)}')
+        return 0 if argv else 2
+    graph = argv[0].removesuffix('.launch.py')
+    logs: Optional[str] = None
+    values: Dict[str, str] = {}
+    rest = argv[1:]
+    while rest:
+        item = rest.pop(0)
+        if item == '--logs' and rest:
+            logs = rest.pop(0)
+        elif ':=' in item:
+            key, value = item.split(':=', 1)
+            values[key] = value
+        else:
+            print(f'error: expected NAME:=VALUE, got {item!r}\n{USAGE}', file=sys.stderr)
+            return 2
+    if graph not in GRAPHS:
+        print(f"error: no graph {graph!r}; one of {', '.join(GRAPHS)}", file=sys.stderr)
+        return 2
+    arguments, build = GRAPHS[graph]
+    try:
+        entries = build(**parse_arguments(arguments, values))
+    except (OSError, ValueError) as exc:
+        print(f'error: {exc}', file=sys.stderr)
+        return 2
+    log_dir = Path(logs) if logs else Path(tempfile.mkdtemp(prefix=f'{graph}-'))
+    stop = {'signal': False}
+
+    def on_signal(_signum, _frame) -> None:
+        stop['signal'] = True
+
+    for sig in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(sig, on_signal)
+    print(f'logs in {log_dir}', flush=True)
+    code = 0
+    with ProcessGroup(os.environ.copy(), log_dir) as group:
+        for entry in entries:
+            if entry.package != 'shape_compliance':
+                print(f'not starting {entry.key}: {entry.package} is not run here', flush=True)
+                continue
+            group.start_entry(entry)
+            print(f'started {entry.key}: {" ".join(group.procs[entry.key].args)}', flush=True)
+        while not stop['signal']:
+            ended = {k: p.poll() for k, p in group.procs.items() if p.poll() is not None}
+            if ended:
+                key, code = next(iter(ended.items()))
+                print(f'{key} exited with {code}:\n{group.log(key)[-2000:]}', flush=True)
+                break
+            time.sleep(0.1)
+        codes = group.stop()
+    print(f'stopped: {codes}', flush=True)
+    return int(code)
+
+
+if __name__ == '__main__':
+    sys.exit(main())

@@ -16,10 +16,10 @@ from typing import Any, Dict, Mapping, Optional
 import numpy as np
 
 from shape_compliance.experiments.configs import write_bridge_yaml, write_controller_yaml
-from shape_compliance.experiments.launch import (executable, private_ros_env, ProcessGroup,
-                                                 wait_for)
+from shape_compliance.experiments.launch import private_ros_env, ProcessGroup, wait_for
 from shape_compliance.experiments.run_spec import RunSpec
 from shape_compliance.experiments.trace import Trace, truncate
+from shape_compliance.graph import simulation_graph
 
 SHAPE_STATE = '/shape_controller/shape_state'
 BODY_POSES = '/sim/body_poses'
@@ -27,7 +27,7 @@ TOPICS = ['/joint_states', '/clock', SHAPE_STATE, '/shape_controller/joint_comma
           BODY_POSES, '/sim/external_force']
 #: The bridge's recorded topics besides /joint_states: the recorder finds them only once the
 #: bridge runs, so the bridge waits for their subscriptions before its first tick.
-BRIDGE_TOPICS = ' '.join(['/clock', BODY_POSES, '/sim/external_force'])
+BRIDGE_TOPICS = ('/clock', BODY_POSES, '/sim/external_force')
 
 
 @dataclass
@@ -77,25 +77,22 @@ def run_nodes(controller_yaml: Path, bridge_params: Mapping[str, Any], out: Path
     bridge_yaml = write_bridge_yaml(out / 'sim_bridge.yaml', params)
     domain = default_domain() if domain is None else int(domain)
     bag = out / 'bag'
-    sim_time = ['-p', 'use_sim_time:=true']
+    # The simulation launch's graph, in lockstep and recorded: the same nodes and arguments.
+    graph = {entry.key: entry for entry in simulation_graph(
+        controller_config=str(controller_yaml), bridge_config=str(bridge_yaml),
+        use_sim_time=True, record=True, bag=str(bag), record_topics=TOPICS, lockstep=True,
+        control_rate=float(control_rate), wait_for_topics=BRIDGE_TOPICS)}
     started = time.monotonic()
     with ProcessGroup(private_ros_env(domain), out / 'logs') as group:
-        group.start('recorder', [executable('recorder'), '--ros-args', *sim_time,
-                                 '-p', f'output:={bag}', '-p', f'topics:={TOPICS}'])
+        group.start_entry(graph['recorder'])
         if not wait_for(lambda: bag.exists() or group.procs['recorder'].poll() is not None, 30):
             raise RuntimeError('the recorder did not start; see ' + str(out / 'logs'))
         if group.procs['recorder'].poll() is not None:
             raise RuntimeError('the recorder exited:\n' + group.log('recorder'))
-        group.start('controller', [executable('controller'), '--ros-args',
-                                   '--params-file', str(controller_yaml), *sim_time,
-                                   '-p', 'trigger:=joint_states',
-                                   '-p', f'rate:={float(control_rate)}'])
+        group.start_entry(graph['controller'])
         lines = [f'subscribed to {t}' for t in TOPICS if t.startswith('/shape_controller')]
         wait_for(lambda: all(line in group.log('recorder') for line in lines), 30)
-        group.start('sim_bridge', [executable('sim_bridge'), '--ros-args',
-                                   '--params-file', str(bridge_yaml),
-                                   '-p', 'wait_for_subscribers:=2',
-                                   '-p', f'wait_for_topics:={BRIDGE_TOPICS}'])
+        group.start_entry(graph['sim_bridge'])
         limit = timeout if timeout is not None else max(120.0, 20.0 * duration)
         code = group.wait('sim_bridge', timeout=limit)
         codes: Dict[str, Optional[int]] = dict(group.stop(['controller', 'recorder']))

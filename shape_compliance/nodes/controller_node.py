@@ -9,8 +9,13 @@ from typing import Optional
 
 from rclpy.node import Node
 
-from shape_compliance.nodes.controller_runtime import ControllerRuntime
+from shape_compliance.configuration import SCHEMA
+from shape_compliance.nodes.controller_runtime import ControllerRuntime, topics_help
 from shape_compliance.ros_common.spin import run, StopFlag
+from shape_compliance.ros_common.usage import answer_command_line
+
+SUMMARY = ('The shape controller node (/shape_controller): joint efforts in,\n'
+           'shape-compliant joint commands out, integrating from its first joint state.')
 
 
 class ControllerNode(Node):
@@ -31,7 +36,9 @@ class ControllerNode(Node):
 
 def main(args=None) -> int:
     """Run the controller node until SIGINT/SIGTERM."""
-    code = run(ControllerNode, args)
+    code = answer_command_line(args, 'controller', SUMMARY, SCHEMA, topics_help())
+    if code is None:
+        code = run(ControllerNode, args)
     if args is None:
         sys.exit(code)
     return code

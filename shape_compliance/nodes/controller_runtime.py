@@ -5,15 +5,10 @@ Translates messages and parameters only: the shape rule lives in
 watchdog, goal envelope, tick clock, loop health) in :mod:`shape_compliance.supervision`, the
 parameters in ``schemas/controller.yaml``.
 
-Topics (defaults, all remappable):
-  sub /joint_states             sensor_msgs/JointState     efforts (and positions at start)
-  sub ~/gait_goal               shape_compliance_msgs/GaitGoal
-  pub ~/joint_commands          sensor_msgs/JointState     theta_d by name
-  pub ~/commands                std_msgs/Float64MultiArray theta_d in joint_names order
-                                                           (ros2_control forward controller)
-  pub ~/shape_state             shape_compliance_msgs/ShapeState
-  pub ~/gait_goal_status        shape_compliance_msgs/GaitGoalStatus
-  pub /diagnostics              diagnostic_msgs/DiagnosticArray
+Topics (:data:`TOPICS`; all remappable, relative names resolve in the node's namespace,
+``~/`` ones under its name; the subscriptions take QoS overrides, e.g.
+``-p qos_overrides./joint_states.subscription.reliability:=best_effort`` for a best-effort
+driver).
 """
 
 import math
@@ -27,6 +22,7 @@ from rcl_interfaces.msg import SetParametersResult
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.qos_overriding_options import QoSOverridingOptions
 from rclpy.subscription import Subscription
 from rclpy.time import Time
 from sensor_msgs.msg import JointState
@@ -47,6 +43,20 @@ from shape_compliance.supervision.tick_clock import TickClock
 from shape_compliance.supervision.watchdog import FeedbackWatchdog
 from shape_compliance.tuning import TuningRamp
 
+#: (direction, name as the node uses it, type, what): the node's topics.
+TOPICS = (
+    ('sub', 'joint_states', 'sensor_msgs/JointState', 'efforts (and positions at start)'),
+    ('sub', '~/gait_goal', 'shape_compliance_msgs/GaitGoal', 'planner goals'),
+    ('pub', '~/joint_commands', 'sensor_msgs/JointState', 'theta_d by joint name'),
+    ('pub', '~/commands', 'std_msgs/Float64MultiArray',
+     'theta_d in joint_names order (ros2_control forward_command_controller)'),
+    ('pub', '~/shape_state', 'shape_compliance_msgs/ShapeState', 'sigma_0, sigma_d, forces'),
+    ('pub', '~/gait_goal_status', 'shape_compliance_msgs/GaitGoalStatus',
+     'accepted or the reason'),
+    # Absolute by convention: aggregators and rqt read the one /diagnostics.
+    ('pub', '/diagnostics', 'diagnostic_msgs/DiagnosticArray', 'loop health'),
+)
+_TOPIC = {name.split('/')[-1]: name for _, name, _, _ in TOPICS}
 _LOG_THROTTLE_S = 2.0
 _TWO_PI = 2.0 * math.pi
 
@@ -147,19 +157,24 @@ class ControllerRuntime:
         make_pub = node.create_lifecycle_publisher if lifecycle else node.create_publisher
         qos = QoSProfile(depth=10, history=HistoryPolicy.KEEP_LAST,
                          reliability=ReliabilityPolicy.RELIABLE)
-        self._cmd_pub = make_pub(JointState, '~/joint_commands', qos)
-        self._array_pub = make_pub(Float64MultiArray, '~/commands', qos)
-        self._state_pub = make_pub(ShapeState, '~/shape_state', qos)
-        self._status_pub = make_pub(GaitGoalStatus, '~/gait_goal_status', 10)
-        self._diag_pub = make_pub(DiagnosticArray, '/diagnostics', 10)
+        self._cmd_pub = make_pub(JointState, _TOPIC['joint_commands'], qos)
+        self._array_pub = make_pub(Float64MultiArray, _TOPIC['commands'], qos)
+        self._state_pub = make_pub(ShapeState, _TOPIC['shape_state'], qos)
+        self._status_pub = make_pub(GaitGoalStatus, _TOPIC['gait_goal_status'], 10)
+        self._diag_pub = make_pub(DiagnosticArray, _TOPIC['diagnostics'], 10)
+        # qos_overrides.<topic>.subscription.{reliability,depth,...} let a best-effort sensor
+        # driver feed the controller without code changes.
+        overridable = QoSOverridingOptions.with_default_policies()
         self._interfaces = [self._cmd_pub, self._array_pub, self._state_pub, self._status_pub,
                             self._diag_pub,
                             node.create_subscription(
-                                JointState, '/joint_states', self._on_joint_state,
+                                JointState, _TOPIC['joint_states'], self._on_joint_state,
                                 QoSProfile(depth=self.config['input_queue_depth'],
                                            history=HistoryPolicy.KEEP_LAST,
-                                           reliability=ReliabilityPolicy.RELIABLE)),
-                            node.create_subscription(GaitGoal, '~/gait_goal', self._on_goal, 10)]
+                                           reliability=ReliabilityPolicy.RELIABLE),
+                                qos_overriding_options=overridable),
+                            node.create_subscription(GaitGoal, _TOPIC['gait_goal'], self._on_goal,
+                                                     10, qos_overriding_options=overridable)]
         self._timer = None if self.lockstep else \
             node.create_timer(self.period, self._on_timer)
         self._diag_timer = node.create_timer(self.config['diagnostics_period'],
@@ -363,6 +378,12 @@ class ControllerRuntime:
         array = DiagnosticArray(status=[status])
         array.header.stamp = node.get_clock().now().to_msg()
         self._diag_pub.publish(array)
+
+
+def topics_help() -> str:
+    """The node's topics as lines for ``--help``."""
+    return 'topics (remappable):\n' + '\n'.join(
+        f'  {kind} {name:<20} {kind_type:<38} {what}' for kind, name, kind_type, what in TOPICS)
 
 
 def _goal(msg: GaitGoal) -> GaitParameters:

@@ -10,17 +10,20 @@ The planner reports the controller's answer to every goal and exits after the la
 """
 
 import argparse
+import posixpath
 import sys
 from typing import Any, Dict, List
 
 import rclpy
 from rclpy.node import Node
+from rclpy.qos_overriding_options import QoSOverridingOptions
 from shape_compliance_msgs.msg import GaitGoal, GaitGoalStatus
 import yaml
 
 from shape_compliance.parameter_schema import load_schema
 from shape_compliance.ros_common.parameters import declare_parameters
 from shape_compliance.ros_common.spin import run, StopFlag
+from shape_compliance.ros_common.usage import parameter_lines
 
 FIELDS = ('offset', 'amplitude', 'spatial_frequency', 'temporal_frequency')
 DEFAULT_GOAL = {'offset': 0.0, 'amplitude': 0.8, 'spatial_frequency': 1.5,
@@ -75,8 +78,11 @@ class GaitPlanner(Node):
         self._stop = stop
         self._pending = len(plan)
         self._pub = self.create_publisher(GaitGoal, topic, 10)
-        status_topic = topic.rsplit('/', 1)[0] + '/gait_goal_status'
-        self.create_subscription(GaitGoalStatus, status_topic, self._on_status, 10)
+        # The status beside the goal topic ('gait_goal' alone: 'gait_goal_status').
+        status_topic = posixpath.join(posixpath.dirname(topic), 'gait_goal_status')
+        self.create_subscription(GaitGoalStatus, status_topic, self._on_status, 10,
+                                 qos_overriding_options=QoSOverridingOptions
+                                 .with_default_policies())
         self._start = None
         self.rejected = 0
         self.create_timer(0.01, self._on_timer)
@@ -109,14 +115,24 @@ class GaitPlanner(Node):
 def main(argv=None) -> int:
     """Parse the plan from a file or the command line and run the planner."""
     argv = sys.argv if argv is None else argv
-    parser = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
-    parser.add_argument('--plan', help='YAML plan file')
-    parser.add_argument('--topic', default='/shape_controller/gait_goal')
-    parser.add_argument('--at', type=float, default=0.0)
+    epilog = '\n'.join(['parameters (--ros-args -p NAME:=VALUE):',
+                        *parameter_lines(load_schema('gait_planner')),
+                        'topics: pub TOPIC (GaitGoal), sub its sibling gait_goal_status '
+                        '(GaitGoalStatus);', 'relative names resolve in the namespace.'])
+    parser = argparse.ArgumentParser(prog='gait_planner', description=__doc__.split('\n\n')[0],
+                                     epilog=epilog,
+                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument('--plan', help='YAML plan file (a list of goals with "at" [s])')
+    parser.add_argument('--topic', default='shape_controller/gait_goal',
+                        help='the controller\'s goal topic (default %(default)s)')
+    parser.add_argument('--at', type=float, default=0.0,
+                        help='time of a goal given by the options below [s]')
     for name in FIELDS:
-        parser.add_argument('--' + name.replace('_', '-'), type=float)
-    parser.add_argument('--window-amplitudes', type=float, nargs='*')
-    parser.add_argument('--shape-family', default=None)
+        parser.add_argument('--' + name.replace('_', '-'), type=float,
+                            help=f'GaitGoal.{name}')
+    parser.add_argument('--window-amplitudes', type=float, nargs='*',
+                        help='GaitGoal.window_amplitudes [rad]')
+    parser.add_argument('--shape-family', default=None, help='GaitGoal.shape_family')
     args = parser.parse_args(rclpy.utilities.remove_ros_args(argv)[1:])
     try:
         if args.plan:

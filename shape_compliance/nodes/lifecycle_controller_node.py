@@ -14,8 +14,13 @@ from typing import Optional
 
 from rclpy.lifecycle import LifecycleNode, LifecycleState, TransitionCallbackReturn
 
-from shape_compliance.nodes.controller_runtime import ControllerRuntime
+from shape_compliance.configuration import SCHEMA
+from shape_compliance.nodes.controller_runtime import ControllerRuntime, topics_help
 from shape_compliance.ros_common.spin import run, StopFlag
+from shape_compliance.ros_common.usage import answer_command_line
+
+SUMMARY = ('The managed shape controller node (/shape_controller): commands only while\n'
+           'active (ros2 lifecycle set /shape_controller configure, then activate).')
 
 
 class LifecycleControllerNode(LifecycleNode):
@@ -64,7 +69,9 @@ class LifecycleControllerNode(LifecycleNode):
 
 def main(args=None) -> int:
     """Run the managed controller node until SIGINT/SIGTERM."""
-    code = run(LifecycleControllerNode, args)
+    code = answer_command_line(args, 'controller_lifecycle', SUMMARY, SCHEMA, topics_help())
+    if code is None:
+        code = run(LifecycleControllerNode, args)
     if args is None:
         sys.exit(code)
     return code

@@ -32,6 +32,7 @@ from shape_compliance.recording.bag_writer import BagWriter
 from shape_compliance.recording.schema import DefinitionNotFoundError
 from shape_compliance.ros_common.parameters import declare_parameters
 from shape_compliance.ros_common.spin import run, StopFlag
+from shape_compliance.ros_common.usage import answer_command_line
 
 __all__ = ['Recorder', 'main', 'subscription_qos']
 
@@ -41,6 +42,11 @@ FLUSH_CHECK_PERIOD = 0.25
 SPIN_SLICE = 0.05
 #: The recorder's parameters (schemas/recorder.yaml).
 SCHEMA = load_schema('recorder')
+HELP_SUMMARY = ('Record ROS 2 topics into a rosbag2 MCAP bag (metadata.yaml and one .mcap) '
+                'until Ctrl-C,\nSIGTERM or the duration; the bag is closed complete and the '
+                'exit code is 0.')
+HELP_EXAMPLE = ('example:\n  recorder --ros-args -p output:=runs/trial_3 '
+                '-p topics:="[\'/joint_states\', \'/shape_controller/shape_state\']"')
 # After a stop request, keep taking what DDS already delivered for this long.
 DRAIN_TIME = 0.1
 
@@ -68,10 +74,6 @@ def _is_hidden(topic: str) -> bool:
     return any(part.startswith('_') for part in topic.split('/'))
 
 
-def _absolute(topic: str) -> str:
-    return topic if topic.startswith('/') else '/' + topic
-
-
 class Recorder(Node):
     """Subscribes to topics as raw bytes and writes them to a :class:`BagWriter`.
 
@@ -88,7 +90,8 @@ class Recorder(Node):
             (lambda drain=True: None)
         params: Dict[str, Any] = declare_parameters(self, SCHEMA)
         output = params['output'] or self._default_output()
-        topics = [_absolute(t) for t in params['topics'] if t]
+        # Relative names resolve in the recorder's namespace, as every node's topics do.
+        topics = [self.resolve_topic_name(t) for t in params['topics'] if t]
         self._wanted: Optional[Set[str]] = set(topics) or None
         self._include_hidden = params['include_hidden']
         duration = params['duration']
@@ -239,6 +242,10 @@ def main(args: Optional[List[str]] = None) -> int:
     :param args: command line, default ``sys.argv``
     :return: exit code: 0 on a clean stop, 1 if writing failed, 2 if recording could not start
     """
+
+    code = answer_command_line(args, 'recorder', HELP_SUMMARY, SCHEMA, HELP_EXAMPLE)
+    if code is not None:
+        return code
 
     def build(stop: StopFlag) -> Recorder:
         try:

@@ -1,0 +1,357 @@
+"""The node graph, described once: which executables run, with which parameters and names.
+
+Plain Python and data, no ROS and no ``launch`` import, so that the launch files
+(``launch/*.launch.py``, through :mod:`shape_compliance.ros_common.launch_actions`) and the
+venv's process launcher (:mod:`shape_compliance.experiments.launch`, which the experiments'
+nodes mode uses) start the very same nodes with the very same command lines.
+
+A graph is a list of :class:`NodeEntry`, in start order. Two graphs are offered:
+
+* :func:`simulation_graph`: recorder (``record``), gait planner (``planner_plan``),
+  controller and the PyBullet bridge, for the snake or the hexapod;
+* :func:`robot_graph`: the controller alone for a real robot, plus robot_state_publisher when
+  a description is given, and optionally a ros2_control controller manager with its spawners.
+
+Entries of other packages (robot_state_publisher, controller_manager) are ``optional``: a
+launcher starts them only where their package is installed, and says so otherwise.
+"""
+
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple, Union
+
+import yaml
+
+PACKAGE = 'shape_compliance'
+#: Robot -> (bridge parameter file, default controller config), names in config/.
+ROBOTS: Dict[str, Tuple[str, str]] = {
+    'snake': ('sim_snake.yaml', 'fig2_whole_body.yaml'),
+    'hexapod': ('sim_hexapod.yaml', 'fig9_hexapod.yaml'),
+}
+#: ros2_control controllers file of each robot, in config/.
+CONTROLLERS_FILES: Dict[str, str] = {
+    'snake': 'ros2_control/snake_controllers.yaml',
+    'hexapod': 'ros2_control/hexapod_controllers.yaml',
+}
+#: The forward_command_controller of the controllers files; it takes the controller's
+#: ``~/commands`` (Float64MultiArray in joint_names order) on ``/<name>/commands``.
+FORWARD_CONTROLLER = 'forward_position_controller'
+FORWARD_COMMANDS = f'/{FORWARD_CONTROLLER}/commands'
+#: The controller's topics that are meant to be remapped, by the name the node uses.
+CONTROLLER_INPUT = 'joint_states'
+CONTROLLER_COMMANDS = '~/commands'
+CONTROLLER_JOINT_COMMANDS = '~/joint_commands'
+
+
+@dataclass(frozen=True)
+class NodeEntry:
+    """One node of a graph: what to run and how to name and configure it.
+
+    ``parameter_files`` are absolute paths or names relative to the package's ``config/``
+    directory, applied in order; ``parameters`` come after them and win. ``remappings`` are
+    (from, to) pairs in the node's own names (``joint_states``, ``~/commands``).
+    """
+
+    key: str
+    executable: str
+    name: str
+    package: str = PACKAGE
+    namespace: str = ''
+    parameter_files: Tuple[str, ...] = ()
+    parameters: Mapping[str, Any] = field(default_factory=dict)
+    remappings: Tuple[Tuple[str, str], ...] = ()
+    arguments: Tuple[str, ...] = ()
+    optional: bool = False
+
+    def parameter_paths(self, config_dir: Union[str, Path]) -> List[str]:
+        """Return the parameter files as paths, relative names resolved in `config_dir`.
+
+        :param config_dir: the package's config directory (source tree or installed share).
+        :return: one path per file, in order.
+        """
+        return [str(config_path(f, config_dir)) for f in self.parameter_files]
+
+
+@dataclass(frozen=True)
+class LaunchArgument:
+    """An argument of a launch file (``name:=value``); every value is a string there."""
+
+    name: str
+    default: str
+    description: str
+    choices: Tuple[str, ...] = ()
+
+
+_BOOLS = ('true', 'false')
+
+SIMULATION_ARGUMENTS: Tuple[LaunchArgument, ...] = (
+    LaunchArgument('robot', 'snake', 'Simulated robot', tuple(ROBOTS)),
+    LaunchArgument('controller_config', '',
+                   "Controller parameter file: a path or a name in config/ (default: the "
+                   "robot's, fig2_whole_body or fig9_hexapod)"),
+    LaunchArgument('bridge_config', '',
+                   "sim_bridge parameter file (default: the robot's, config/sim_snake.yaml or "
+                   'config/sim_hexapod.yaml)'),
+    LaunchArgument('use_sim_time', 'true', 'Controller, recorder and planner on /clock',
+                   _BOOLS),
+    LaunchArgument('record', 'false', 'Also run the recorder', _BOOLS),
+    LaunchArgument('bag', '', 'Bag directory of the recorder (default runs/<time>)'),
+    LaunchArgument('planner_plan', '', 'Also run gait_planner with this plan file'),
+    LaunchArgument('lockstep', 'false',
+                   'Bridge in lockstep with the controller (one command per joint state)',
+                   _BOOLS),
+    LaunchArgument('namespace', '', 'Namespace of every node'),
+)
+
+ROBOT_ARGUMENTS: Tuple[LaunchArgument, ...] = (
+    LaunchArgument('controller_config', '',
+                   'Controller parameter file: a path or a name in config/ (required: the '
+                   "robot's joint names and gains)"),
+    LaunchArgument('description', '',
+                   'URDF file of the robot; given, robot_state_publisher publishes it and TF'),
+    LaunchArgument('use_sim_time', 'false', 'Run on /clock', _BOOLS),
+    LaunchArgument('lifecycle', 'false', 'Run the managed controller (controller_lifecycle)',
+                   _BOOLS),
+    LaunchArgument('joint_states', '',
+                   'Topic of the joint states with efforts (default joint_states)'),
+    LaunchArgument('commands', '',
+                   'Topic of the Float64MultiArray commands (default ~/commands; '
+                   f'{FORWARD_COMMANDS} with ros2_control:=true)'),
+    LaunchArgument('joint_commands', '',
+                   'Topic of the JointState commands (default ~/joint_commands)'),
+    LaunchArgument('ros2_control', 'false',
+                   'Also start ros2_control_node and spawn joint_state_broadcaster and '
+                   f'{FORWARD_CONTROLLER} (needs a description with a <ros2_control> block)',
+                   _BOOLS),
+    LaunchArgument('robot', 'snake', 'Which controllers file ros2_control uses',
+                   tuple(CONTROLLERS_FILES)),
+    LaunchArgument('controllers_file', '',
+                   "ros2_control controllers file (default: the robot's in "
+                   'config/ros2_control/)'),
+    LaunchArgument('namespace', '', 'Namespace of every node'),
+)
+
+
+def parse_arguments(specs: Sequence[LaunchArgument],
+                    values: Mapping[str, str]) -> Dict[str, Any]:
+    """Check launch argument values and type them (``true``/``false`` become bools).
+
+    :param specs: the launch file's arguments.
+    :param values: name -> value as given (missing ones take their default).
+    :return: name -> value.
+    :raises ValueError: naming an unknown argument or a value not among the choices.
+    """
+    known = {s.name: s for s in specs}
+    unknown = sorted(set(values) - set(known))
+    if unknown:
+        raise ValueError(f'unknown launch argument {unknown[0]!r}; arguments: '
+                         f"{', '.join(known)}")
+    typed: Dict[str, Any] = {}
+    for spec in specs:
+        value = str(values.get(spec.name, spec.default)).strip()
+        if spec.choices and value.lower() not in spec.choices and value not in spec.choices:
+            raise ValueError(f"launch argument '{spec.name}' must be one of "
+                             f"{', '.join(spec.choices)}, got {value!r}")
+        typed[spec.name] = value.lower() == 'true' if spec.choices == _BOOLS else value
+    return typed
+
+
+def config_path(name: str, config_dir: Union[str, Path]) -> Path:
+    """A parameter file: a path as given when it exists or is absolute, else in `config_dir`.
+
+    :param name: a path, a file name in config/ or its stem (``fig2_whole_body``).
+    :param config_dir: the package's config directory.
+    :return: the path (not checked to exist when it is in `config_dir`).
+    """
+    path = Path(name).expanduser()
+    if path.is_absolute() or path.is_file():
+        return path
+    if path.suffix not in ('.yaml', '.yml'):
+        path = path.with_name(path.name + '.yaml')
+    return Path(config_dir) / path
+
+
+def simulation_graph(robot: str = 'snake', controller_config: str = '',
+                     bridge_config: str = '', use_sim_time: bool = True, record: bool = False,
+                     bag: str = '', record_topics: Sequence[str] = (), planner_plan: str = '',
+                     lockstep: bool = False, control_rate: Optional[float] = None,
+                     wait_for_topics: Sequence[str] = (), namespace: str = ''
+                     ) -> List[NodeEntry]:
+    """The simulation: [recorder], [gait planner], controller, bridge, in start order.
+
+    :param robot: 'snake' or 'hexapod' (picks the default parameter files).
+    :param controller_config: the controller's parameter file ('' = the robot's).
+    :param bridge_config: the bridge's parameter file ('' = the robot's).
+    :param use_sim_time: controller, recorder and planner follow the bridge's /clock.
+    :param record: run the recorder.
+    :param bag: the recorder's output ('' = its default).
+    :param record_topics: what the recorder records (empty: everything).
+    :param planner_plan: a plan file for gait_planner ('' = no planner).
+    :param lockstep: the controller steps once per joint state and the bridge waits for it;
+        the bridge also waits for the controller's (and the recorder's) subscriptions.
+    :param control_rate: the controller's ``rate`` [Hz] (None: its file's).
+    :param wait_for_topics: with lockstep, topics the bridge waits to have a subscriber.
+    :param namespace: namespace of every node.
+    :return: the entries.
+    :raises ValueError: for an unknown robot.
+    """
+    if robot not in ROBOTS:
+        raise ValueError(f"robot must be one of {', '.join(ROBOTS)}, got {robot!r}")
+    bridge_file, controller_file = ROBOTS[robot]
+    sim_time = {'use_sim_time': True} if use_sim_time else {}
+    graph = []
+    if record:
+        params: Dict[str, Any] = dict(sim_time)
+        if bag:
+            params['output'] = str(bag)
+        if record_topics:
+            params['topics'] = list(record_topics)
+        graph.append(NodeEntry('recorder', 'recorder', 'recorder', namespace=namespace,
+                               parameters=params))
+    if planner_plan:
+        graph.append(NodeEntry('gait_planner', 'gait_planner', 'gait_planner',
+                               namespace=namespace, parameters=dict(sim_time),
+                               arguments=('--plan', str(planner_plan))))
+    controller: Dict[str, Any] = dict(sim_time)
+    if lockstep:
+        controller['trigger'] = 'joint_states'
+    if control_rate is not None:
+        controller['rate'] = float(control_rate)
+    graph.append(NodeEntry('controller', 'controller', 'shape_controller', namespace=namespace,
+                           parameter_files=(controller_config or controller_file,),
+                           parameters=controller))
+    bridge: Dict[str, Any] = {}
+    if lockstep:
+        # The controller's subscription, and the recorder's: a recorded run starts at tick 0.
+        bridge.update(mode='lockstep', wait_for_subscribers=1 + int(record))
+        if wait_for_topics:
+            bridge['wait_for_topics'] = ' '.join(wait_for_topics)
+    graph.append(NodeEntry('sim_bridge', 'sim_bridge', 'sim_bridge', namespace=namespace,
+                           parameter_files=(bridge_config or bridge_file,), parameters=bridge))
+    return graph
+
+
+def robot_state_publisher(description: str, use_sim_time: bool = False,
+                          namespace: str = '') -> NodeEntry:
+    """robot_state_publisher with a URDF file's text as ``robot_description``.
+
+    Started only where robot_state_publisher is installed (a Jazzy install, not the venv).
+
+    :param description: the URDF file.
+    :param use_sim_time: follow /clock.
+    :param namespace: its namespace.
+    :return: the entry.
+    :raises OSError: when the file cannot be read.
+    """
+    text = Path(description).expanduser().read_text(encoding='utf-8')
+    params: Dict[str, Any] = {'robot_description': text}
+    if use_sim_time:
+        params['use_sim_time'] = True
+    return NodeEntry('robot_state_publisher', 'robot_state_publisher', 'robot_state_publisher',
+                     package='robot_state_publisher', namespace=namespace, parameters=params,
+                     optional=True)
+
+
+def robot_graph(controller_config: str, description: str = '', use_sim_time: bool = False,
+                lifecycle: bool = False, joint_states: str = '', commands: str = '',
+                joint_commands: str = '', ros2_control: bool = False, robot: str = 'snake',
+                controllers_file: str = '', namespace: str = '') -> List[NodeEntry]:
+    """A real robot: the controller, [robot_state_publisher], [ros2_control and spawners].
+
+    :param controller_config: the controller's parameter file (required).
+    :param description: a URDF file ('' = no robot_state_publisher).
+    :param use_sim_time: follow /clock.
+    :param lifecycle: run controller_lifecycle instead of controller.
+    :param joint_states: remap the controller's input ('' = joint_states).
+    :param commands: remap ``~/commands`` ('' = keep; with ros2_control the forward
+        controller's topic).
+    :param joint_commands: remap ``~/joint_commands`` ('' = keep).
+    :param ros2_control: start ros2_control_node with the controllers file and spawn
+        joint_state_broadcaster and the forward controller.
+    :param robot: whose controllers file (snake, hexapod).
+    :param controllers_file: the controllers file ('' = the robot's).
+    :param namespace: namespace of every node.
+    :return: the entries.
+    :raises ValueError: without a controller config, or for an unknown robot.
+    """
+    if not controller_config:
+        raise ValueError('the robot graph needs controller_config:=FILE (the robot\'s joint '
+                         'names and gains; e.g. fig2_whole_body for the SEA snake)')
+    if robot not in CONTROLLERS_FILES:
+        raise ValueError(f"robot must be one of {', '.join(CONTROLLERS_FILES)}, got {robot!r}")
+    if ros2_control and not commands:
+        commands = FORWARD_COMMANDS
+    remaps = tuple((a, b) for a, b in ((CONTROLLER_INPUT, joint_states),
+                                       (CONTROLLER_COMMANDS, commands),
+                                       (CONTROLLER_JOINT_COMMANDS, joint_commands)) if b)
+    sim_time = {'use_sim_time': True} if use_sim_time else {}
+    exe = 'controller_lifecycle' if lifecycle else 'controller'
+    graph = [NodeEntry('controller', exe, 'shape_controller', namespace=namespace,
+                       parameter_files=(controller_config,), parameters=dict(sim_time),
+                       remappings=remaps)]
+    if description:
+        graph.append(robot_state_publisher(description, use_sim_time, namespace))
+    if ros2_control:
+        controllers = controllers_file or CONTROLLERS_FILES[robot]
+        # Jazzy's controller manager reads the description from the topic.
+        graph.append(NodeEntry('ros2_control_node', 'ros2_control_node', 'controller_manager',
+                               package='controller_manager', namespace=namespace,
+                               parameter_files=(controllers,), parameters=dict(sim_time),
+                               remappings=(('~/robot_description', '/robot_description'),),
+                               optional=True))
+        for name in ('joint_state_broadcaster', FORWARD_CONTROLLER):
+            graph.append(NodeEntry(f'spawner_{name}', 'spawner', f'spawner_{name}',
+                                   package='controller_manager', namespace=namespace,
+                                   arguments=(name, '--controller-manager', 'controller_manager'),
+                                   optional=True))
+    return graph
+
+
+def parameter_text(value: Any) -> str:
+    """A parameter value as ROS reads it after ``-p name:=`` (YAML, one line).
+
+    :param value: bool, number, string or list of them.
+    :return: the text.
+    """
+    text = yaml.safe_dump(value, default_flow_style=True, width=1 << 30).strip()
+    return text[:-3].strip() if text.endswith('...') else text
+
+
+def ros_arguments(entry: NodeEntry, parameter_files: Sequence[str]) -> List[str]:
+    """The command line after the executable: its arguments, then ``--ros-args ...``.
+
+    :param entry: the node.
+    :param parameter_files: its parameter files as paths (see
+        :meth:`NodeEntry.parameter_paths`; a launcher may substitute its own copies).
+    :return: the arguments.
+    """
+    args = list(entry.arguments) + ['--ros-args', '-r', f'__node:={entry.name}']
+    if entry.namespace:
+        args += ['-r', f'__ns:=/{entry.namespace.strip("/")}']
+    for path in parameter_files:
+        args += ['--params-file', str(path)]
+    for name, value in entry.parameters.items():
+        args += ['-p', f'{name}:={parameter_text(value)}']
+    for source, target in entry.remappings:
+        args += ['-r', f'{source}:={target}']
+    return args
+
+
+def node_parameters(path: Union[str, Path], node: str) -> Dict[str, Any]:
+    """The ``ros__parameters`` of one node in a parameter file, for a namespaced node.
+
+    A file's ``/shape_controller:`` section does not reach ``/ns/shape_controller``; a
+    launcher that namespaces a node passes it this section under ``/**`` instead.
+
+    :param path: the parameter file.
+    :param node: the node's name (without namespace).
+    :return: its parameters, nested as in the file (``{}`` when it has no section).
+    """
+    with open(path, encoding='utf-8') as handle:
+        data = yaml.safe_load(handle) or {}
+    merged: Dict[str, Any] = {}
+    for key in ('/**', '**', node, f'/{node}'):
+        section = data.get(key)
+        if isinstance(section, Mapping):
+            merged.update(section.get('ros__parameters') or {})
+    return merged
