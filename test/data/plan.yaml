@@ -1,0 +1,2 @@
+- {at: 0.0, amplitude: 0.6}
+- {at: 1.0, amplitude: 0.7}

@@ -1,0 +1,107 @@
+"""The graph's nodes run as described: in a namespace, remapped, fed by a best-effort driver.
+
+Started with the venv's process launcher from :mod:`shape_compliance.graph` entries, the same
+the launch files turn into launch_ros Nodes.
+"""
+
+import dataclasses
+import time
+
+import rclpy
+from rclpy.node import Node
+from rclpy.qos import QoSProfile, ReliabilityPolicy
+from ros_probe import good_state
+from sensor_msgs.msg import JointState
+from shape_compliance_msgs.msg import ShapeState
+from std_msgs.msg import Float64MultiArray
+
+from shape_compliance import graph
+from shape_compliance.experiments.launch import ProcessGroup
+
+
+class Listener:
+    """A test-side node in its own context: subscriptions on given topics, one publisher."""
+
+    def __init__(self, topics, publish_topic=None, reliability=ReliabilityPolicy.RELIABLE):
+        self.context = rclpy.Context()
+        rclpy.init(context=self.context)
+        self.node = Node('listener', context=self.context)
+        self.got = {topic: [] for topic in topics}
+        for topic, kind in topics.items():
+            self.node.create_subscription(kind, topic, self.got[topic].append, 50)
+        self.pub = None if publish_topic is None else self.node.create_publisher(
+            JointState, publish_topic, QoSProfile(depth=10, reliability=reliability))
+        self.executor = rclpy.executors.SingleThreadedExecutor(context=self.context)
+        self.executor.add_node(self.node)
+
+    def wait_for(self, predicate, timeout, publish=False):
+        end = time.monotonic() + timeout
+        while time.monotonic() < end and not predicate():
+            if publish:
+                self.pub.publish(good_state())
+            self.executor.spin_once(timeout_sec=0.005)
+        return predicate()
+
+    def close(self):
+        self.executor.shutdown()
+        self.node.destroy_node()
+        rclpy.shutdown(context=self.context)
+
+
+def test_the_simulation_runs_in_a_namespace_with_its_files(ros_env, tmp_path):
+    entries = graph.simulation_graph(robot='hexapod', namespace='robot1')
+    topics = {'/robot1/shape_controller/shape_state': ShapeState,
+              '/robot1/shape_controller/joint_commands': JointState,
+              '/robot1/joint_states': JointState, '/joint_states': JointState}
+    listener = Listener(topics)
+    try:
+        with ProcessGroup(ros_env, tmp_path) as group:
+            for entry in entries:
+                if entry.key == 'sim_bridge':
+                    entry = dataclasses.replace(entry, parameters={'duration': 30.0})
+                group.start_entry(entry)
+            got = listener.got
+            ok = listener.wait_for(lambda: len(got['/robot1/shape_controller/shape_state']) > 5
+                                   and len(got['/robot1/shape_controller/joint_commands']) > 5,
+                                   60.0)
+            logs = {k: group.log(k)[-1500:] for k in group.procs}
+        assert ok, logs
+        # The controller's file section reached the namespaced node: the hexapod's family.
+        assert got['/robot1/shape_controller/shape_state'][-1].shape_family == 'hexapod_legs'
+        assert list(got['/robot1/joint_states'][-1].name[:2]) == ['leg1_yaw', 'leg1_pitch1']
+        assert got['/joint_states'] == [], 'a topic left the namespace'
+    finally:
+        listener.close()
+
+
+def _controller(driver, qos_override):
+    entry = graph.robot_graph('fig2_whole_body', joint_states=driver,
+                              commands='/fpc/commands')[0]
+    if qos_override:
+        entry = dataclasses.replace(entry, parameters={
+            f'qos_overrides.{driver}.subscription.reliability': 'best_effort'})
+    return entry
+
+
+def test_a_best_effort_driver_feeds_the_controller_through_a_qos_override(ros_env, tmp_path):
+    driver = '/driver/joint_states'
+    listener = Listener({'/fpc/commands': Float64MultiArray}, driver,
+                        ReliabilityPolicy.BEST_EFFORT)
+    arrays = listener.got['/fpc/commands']
+    try:
+        # Without the override the reliable subscription does not match the driver.
+        with ProcessGroup(ros_env, tmp_path / 'plain') as group:
+            group.start_entry(_controller(driver, False))
+            assert listener.wait_for(
+                lambda: listener.node.count_publishers('/fpc/commands') > 0, 30.0), \
+                group.log('controller')
+            listener.wait_for(lambda: False, 1.5, publish=True)
+            assert listener.pub.get_subscription_count() == 0 and arrays == []
+        listener.wait_for(lambda: listener.node.count_publishers('/fpc/commands') == 0, 10.0)
+        with ProcessGroup(ros_env, tmp_path / 'override') as group:
+            group.start_entry(_controller(driver, True))
+            ok = listener.wait_for(lambda: len(arrays) > 5, 30.0, publish=True)
+            assert ok, group.log('controller')
+        assert len(arrays[-1].data) == 18
+    finally:
+        listener.close()

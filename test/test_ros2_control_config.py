@@ -1,0 +1,66 @@
+"""The ros2_control controllers files fit the controller and the simulated robots.
+
+forward_position_controller takes one position per joint in its ``joints`` order on
+``/forward_position_controller/commands``; the shape controller publishes its ``~/commands``
+in ``joint_names`` order. So the two lists must be equal, name for name and in order, and the
+robot graph's ros2_control remapping must point at that controller's topic.
+"""
+
+from pathlib import Path
+
+import pytest
+import yaml
+
+from shape_compliance import graph
+from shape_compliance.configuration import SCHEMA
+from shape_compliance.experiments.configs import controller_parameters
+from shape_compliance.nodes.controller_runtime import TOPICS
+from sim_bridge.hexapod import joint_names as hexapod_joints
+from sim_bridge.snake import joint_names as snake_joints
+
+REPO = Path(__file__).resolve().parents[1]
+SIMULATED = {'snake': snake_joints(18), 'hexapod': hexapod_joints()}
+
+
+def controller_joints(config):
+    params = controller_parameters(REPO / 'config' / config)
+    return list(params.get('joint_names', SCHEMA.spec('joint_names').default))
+
+
+@pytest.mark.parametrize('robot', sorted(graph.CONTROLLERS_FILES))
+def test_forward_controller_joints_are_the_controllers_and_the_robots(robot):
+    data = yaml.safe_load((REPO / 'config' / graph.CONTROLLERS_FILES[robot]).read_text())
+    manager = data['controller_manager']['ros__parameters']
+    assert manager['joint_state_broadcaster']['type'] == \
+        'joint_state_broadcaster/JointStateBroadcaster'
+    assert manager[graph.FORWARD_CONTROLLER]['type'] == \
+        'forward_command_controller/ForwardCommandController'
+    forward = data[graph.FORWARD_CONTROLLER]['ros__parameters']
+    assert forward['interface_name'] == 'position'
+    joints = list(forward['joints'])
+    assert joints == controller_joints(graph.ROBOTS[robot][1])
+    assert joints == list(SIMULATED[robot])
+    # The controller's rate: one command per controller manager update.
+    rate = controller_parameters(REPO / 'config' / graph.ROBOTS[robot][1]).get(
+        'rate', SCHEMA.spec('rate').default)
+    assert manager['update_rate'] == rate
+
+
+def test_the_remapping_reaches_the_forward_controllers_topic():
+    commands = {name: kind for _, name, kind, _ in TOPICS}
+    assert commands[graph.CONTROLLER_COMMANDS] == 'std_msgs/Float64MultiArray'
+    assert graph.FORWARD_COMMANDS == f'/{graph.FORWARD_CONTROLLER}/commands'
+    entry = graph.robot_graph('fig9_hexapod', ros2_control=True, robot='hexapod')
+    assert (graph.CONTROLLER_COMMANDS, graph.FORWARD_COMMANDS) in entry[0].remappings
+    manager = entry[1]
+    assert manager.parameter_files == (graph.CONTROLLERS_FILES['hexapod'],)
+
+
+def test_the_readme_recipe_names_these_files_and_topics():
+    readme = (REPO / 'README.md').read_text(encoding='utf-8')
+    recipe = readme[readme.index('### ros2_control'):]
+    recipe = recipe[:recipe.index('\n## ')]
+    for text in ('config/ros2_control/snake_controllers.yaml', graph.FORWARD_COMMANDS,
+                 'joint_state_topic_hardware_interface/JointStateTopicSystem',
+                 'ros2_control:=true', '<state_interface name="effort"/>'):
+        assert text in recipe, text
