@@ -1,5 +1,6 @@
 """The colcon workspace recipe of the README: both packages build, executables land where
-`ros2 run` looks (install/shape_compliance/lib/shape_compliance/)."""
+`ros2 run` looks (install/shape_compliance/lib/shape_compliance/), every file they read at run
+time is installed, and `experiment fig2` runs from the install tree alone."""
 
 import os
 from pathlib import Path
@@ -37,14 +38,45 @@ def test_colcon_builds_both_packages(tmp_path):
     for exe in ('controller', 'sim_bridge', 'recorder', 'demo', 'gait_planner'):
         assert os.access(lib / exe, os.X_OK), f'{exe} missing from {lib}'
     share = tmp_path / 'install' / 'shape_compliance' / 'share' / 'shape_compliance'
-    assert (share / 'package.xml').is_file()
-    assert list((share / 'config').glob('*.yaml')), 'config/*.yaml not installed'
+    for name in ('package.xml', 'LICENSE', 'CHANGELOG.rst'):
+        assert (share / name).is_file(), f'{name} not installed'
+    # Every file of config/ and launch/, in the same place under share/.
+    for folder in ('config', 'launch'):
+        wanted = {p.relative_to(REPO) for p in (REPO / folder).rglob('*') if p.is_file()}
+        got = {p.relative_to(share) for p in (share / folder).rglob('*') if p.is_file()}
+        assert wanted <= got, f'not installed: {sorted(map(str, wanted - got))}'
+    site = next((tmp_path / 'install' / 'shape_compliance').glob('lib/python3*/site-packages'))
+    for schema in ('shape_compliance/schemas/controller.yaml',
+                   'shape_compliance/schemas/recorder.yaml', 'sim_bridge/bridge_parameters.yaml'):
+        assert (site / schema).is_file(), f'{schema} not installed'
     msgs = tmp_path / 'install' / 'shape_compliance_msgs'
     assert (msgs / 'share' / 'shape_compliance_msgs' / 'msg' / 'GaitGoal.msg').is_file()
     # The workspace's own message package imports, not the one in the environment.
-    site = next(msgs.glob('lib/python3*/site-packages'))
+    msgs_site = next(msgs.glob('lib/python3*/site-packages'))
     probe = subprocess.run(
         [sys.executable, '-c', 'import shape_compliance_msgs.msg as m; print(m.__file__)'],
-        env=dict(env, PYTHONPATH=str(site)), capture_output=True, text=True, timeout=60)
+        env=dict(env, PYTHONPATH=str(msgs_site)), capture_output=True, text=True, timeout=60)
     assert probe.returncode == 0, probe.stderr
     assert str(msgs) in probe.stdout
+
+    # As `source install/setup.bash` would set it: the install tree first, the source nowhere.
+    prefixes = [tmp_path / 'install' / 'shape_compliance', msgs]
+    installed = dict(env, PYTHONPATH=os.pathsep.join([str(site), str(msgs_site)]),
+                     AMENT_PREFIX_PATH=os.pathsep.join([*map(str, prefixes), str(VENV)]),
+                     PATH=f'{lib}:{env["PATH"]}')
+    shutil.rmtree(tmp_path / 'src')   # what colcon built from is gone
+    where = subprocess.run(
+        [sys.executable, '-c', 'import shape_compliance, sim_bridge.scenarios as s; '
+         'from shape_compliance.experiments.configs import config_dir; '
+         'print(shape_compliance.__file__); print(config_dir()); '
+         "print(s.resolve_scenario_path('fig2_push'))"],
+        env=installed, cwd=tmp_path, capture_output=True, text=True, timeout=60)
+    assert where.returncode == 0, where.stderr
+    for line in where.stdout.split():
+        assert line.startswith(str(tmp_path / 'install')), where.stdout
+    out = tmp_path / 'fig2'
+    run = subprocess.run([str(lib / 'experiment'), 'fig2', '--output', str(out)], env=installed,
+                         cwd=tmp_path, capture_output=True, text=True, timeout=600)
+    assert run.returncode == 0, run.stdout[-3000:] + run.stderr[-3000:]
+    assert (out / 'results.csv').is_file() and list(out.glob('fig2*.png'))
+    assert 'PASS' in (out / 'results.md').read_text()
