@@ -1,10 +1,10 @@
 # The SEA hexapod standing on flat ground in the nominal stance of config/fig9_hexapod.yaml,
-# for as long as the bridge runs (the simulation launch's robot:=hexapod).
+# for an hour (the simulation launch's robot:=hexapod).
 name: hexapod_stand
-description: hexapod in its nominal stance on flat ground, no terrain, no end
+description: hexapod in its nominal stance on flat ground, no terrain
 robot: hexapod
 seed: 0
-duration: 0.0
+duration: 3600.0   # an hour; the bridge's duration parameter overrides it
 start:
   controller_config: ../fig9_hexapod.yaml
   position: [0.0, 0.0]
