@@ -9,7 +9,9 @@ find_package(builtin_interfaces REQUIRED)
 rosidl_generate_interfaces(${PROJECT_NAME}
   "msg/GaitGoal.msg"
   "msg/GaitGoalStatus.msg"
+  "msg/ShapeGoal.msg"
   "msg/ShapeState.msg"
+  "srv/SetGait.srv"
   DEPENDENCIES builtin_interfaces std_msgs
 )
 

@@ -3,7 +3,7 @@
 <package format="3">
   <name>shape_compliance_msgs</name>
   <version>0.1.0</version>
-  <description>Messages of shape_compliance: planner gait goals and the controller's shape state.</description>
+  <description>Messages and services of shape_compliance: planner gait goals (GaitGoal, ShapeGoal, SetGait), their answers and the controller's shape state.</description>
   <maintainer email="maintainers@shape-compliance.invalid">shape_compliance maintainers</maintainer>
   <license>Apache-2.0</license>
 

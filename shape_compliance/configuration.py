@@ -48,7 +48,14 @@ def with_defaults(config: Mapping[str, Any]) -> Dict[str, Any]:
 
 
 def gait_from_config(cfg: Mapping[str, Any]) -> GaitParameters:
-    """The nominal gait given by the configuration."""
+    """The nominal gait given by the configuration.
+
+    Torsional windows' configured twists travel in it, so that a planner's goal ramps from
+    them and keeps them when it names none.
+    """
+    twists = cfg.get('window_twists', ()) if cfg.get('shape_family') == 'torsional_windows' \
+        else ()
     return GaitParameters(float(cfg['offset']), float(cfg['amplitude']),
                           float(cfg['spatial_frequency']), float(cfg['temporal_frequency']),
-                          tuple(float(a) for a in cfg['window_amplitudes']))
+                          tuple(float(a) for a in cfg['window_amplitudes']),
+                          tuple(float(t) for t in twists))

@@ -26,6 +26,9 @@ class GaitParameters:
     temporal_frequency: float = 0.0   # omega [rad/s]
     # Per-window nominal amplitudes A_j [rad], head first; empty: all equal `amplitude`.
     window_amplitudes: Tuple[float, ...] = ()
+    # Per-window nominal twists phi_j [rad] of torsional windows, head first; empty: the
+    # shape function's own (configured) twists.
+    window_twists: Tuple[float, ...] = ()
 
     def as_array(self) -> np.ndarray:
         """Return (kappa, A, eta, omega) as an array, the ramped scalars."""
@@ -79,6 +82,11 @@ class NominalGait:
             self.current = replace(
                 self.current,
                 window_amplitudes=(self.current.amplitude,) * len(goal.window_amplitudes))
+        if goal.window_twists and not self.current.window_twists:
+            # The configured twists travel in the gait from the start (gait_from_config), so
+            # a gait without them runs the planar wave: twists of zero.
+            self.current = replace(self.current,
+                                   window_twists=(0.0,) * len(goal.window_twists))
         self.target = goal
 
     def reset(self, gait: GaitParameters, phase: float = 0.0) -> None:
@@ -110,9 +118,15 @@ class NominalGait:
                                         self.rates.amplitude * dt))
                 if all(w == now[1] for w in windows):
                     windows = ()
+            twists = cur.window_twists
+            if tgt.window_twists:
+                # Twists are angles like amplitudes and ramp at the amplitude rate.
+                twists = tuple(_toward(np.asarray(cur.window_twists),
+                                       np.asarray(tgt.window_twists),
+                                       self.rates.amplitude * dt))
             omega_mid = 0.5 * (cur.temporal_frequency + now[3])
             self.current = GaitParameters(float(now[0]), float(now[1]), float(now[2]),
-                                          float(now[3]), windows)
+                                          float(now[3]), windows, twists)
         else:
             omega_mid = cur.temporal_frequency
         # Unwrapped on purpose: window recirculation works modulo spacings that need not

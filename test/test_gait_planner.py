@@ -39,6 +39,64 @@ def test_planner_sends_goals_and_reports_answers(ros_env, tmp_path):
             assert done and group.procs['planner'].returncode == 0, group.log('planner')
             assert [s.accepted for s in probe.status] == [True, False, True]
             log = group.log('planner')
-            assert log.count('goal accepted') == 2 and 'goal rejected: amplitude 3.0' in log
+            assert log.count('goal accepted') == 2
+            assert 'goal rejected (AMPLITUDE): amplitude 3.0' in log
+        finally:
+            probe.close()
+
+
+def test_set_gait_service_and_keyed_goals_end_to_end(ros_env, tmp_path):
+    from shape_compliance_msgs.msg import GaitGoalStatus, ShapeGoal
+    from shape_compliance_msgs.srv import SetGait
+
+    with ProcessGroup(ros_env, tmp_path) as group:
+        group.start('controller', [executable('controller'), '--ros-args',
+                                   '--params-file', 'config/fig5_windows.yaml'])
+        probe = Probe()
+        try:
+            client = probe.node.create_client(SetGait, '/shape_controller/set_gait')
+            keyed = probe.node.create_publisher(ShapeGoal, '/shape_controller/shape_goal', 10)
+            assert probe.wait_for(client.service_is_ready, 20.0), group.log('controller')
+
+            def call(names, values):
+                future = client.call_async(SetGait.Request(goal=ShapeGoal(
+                    names=names, values=values)))
+                assert probe.wait_for(future.done, 10.0)
+                return future.result()
+
+            answer = call(['A2'], [0.3])
+            assert answer.accepted and answer.code == GaitGoalStatus.ACCEPTED
+            in_force = dict(zip(answer.in_force.names, answer.in_force.values))
+            assert in_force['A1'] == 1.0 and in_force['A2'] == 0.3 and in_force['A3'] == 1.0
+            answer = call(['phi1'], [0.1])
+            assert not answer.accepted and answer.code == GaitGoalStatus.UNKNOWN_NAME
+            assert 'phi1' in answer.reason and 'A1' in answer.reason
+            answer = call(['A1', 'A1'], [0.2, 0.3])
+            assert answer.code == GaitGoalStatus.MALFORMED
+            # The rejected goals left the accepted one in force.
+            answer = call(['A3'], [5.0])
+            assert answer.code == GaitGoalStatus.AMPLITUDE
+            assert dict(zip(answer.in_force.names, answer.in_force.values))['A2'] == 0.3
+            # The topic takes the same goals and answers on ~/gait_goal_status.
+            seen = len(probe.status)
+            keyed.publish(ShapeGoal(names=['A1'], values=[0.6]))
+            assert probe.wait_for(lambda: len(probe.status) > seen, 10.0,
+                                  lambda: None)
+            status = probe.status[-1]
+            assert status.accepted and list(status.shape_goal.names) == ['A1']
+            # The planner sends a keyed goal through the service and reports the answers.
+            group.start('planner', [executable('gait_planner'), '--service',
+                                    '--set', 'A3=0.4', '--set', 'temporal_frequency=0.5'])
+            done = probe.wait_for(lambda: group.procs['planner'].poll() is not None, 30.0)
+            assert done and group.procs['planner'].returncode == 0, group.log('planner')
+            assert 'goal accepted' in group.log('planner')
+            group.start('planner2', [executable('gait_planner'), '--service', '--set', 'A3=9'])
+            done = probe.wait_for(lambda: group.procs['planner2'].poll() is not None, 30.0)
+            assert done, group.log('planner2')
+            assert 'goal rejected (AMPLITUDE)' in group.log('planner2')
+            answer = call([], [])
+            in_force = dict(zip(answer.in_force.names, answer.in_force.values))
+            assert in_force == {'offset': 0.0, 'amplitude': 1.0, 'spatial_frequency': 1.5,
+                                'temporal_frequency': 0.5, 'A1': 0.6, 'A2': 0.3, 'A3': 0.4}
         finally:
             probe.close()

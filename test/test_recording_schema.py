@@ -47,10 +47,10 @@ def test_custom_gait_goal_status_includes_goal_and_header_once():
     assert definition.name == 'shape_compliance_msgs/msg/GaitGoalStatus'
     assert definition.encoding == 'ros2msg'
     # Dependencies in sorted order, depth first: GaitGoal brings Header (and Time) along, so
-    # the root's own Header reference finds it already written.
+    # the root's own Header reference and ShapeGoal's find it already written.
     assert _msg_lines(definition.text) == [
         'MSG: shape_compliance_msgs/GaitGoal', 'MSG: std_msgs/Header',
-        'MSG: builtin_interfaces/Time']
+        'MSG: builtin_interfaces/Time', 'MSG: shape_compliance_msgs/ShapeGoal']
     assert definition.text.startswith(_msg_text('shape_compliance_msgs', 'GaitGoalStatus'))
     assert 'float64[] window_amplitudes' in definition.text
 

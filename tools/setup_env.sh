@@ -203,7 +203,8 @@ fix_cmake_exports() {
 hash_inputs() {
   { echo "$py_version"
     cat "$repo/requirements-ros.txt" "$repo/requirements.txt" "$repo/msg_defs/CMakeLists.txt" \
-        "$repo/msg_defs/package.xml" "$repo"/msg_defs/msg/*.msg; } | sha256sum | cut -d' ' -f1
+        "$repo/msg_defs/package.xml" "$repo"/msg_defs/msg/*.msg \
+        "$repo"/msg_defs/srv/*.srv; } | sha256sum | cut -d' ' -f1
 }
 
 build_msgs() {

@@ -1,5 +1,9 @@
 # A planner's request for a new nominal gait (the controller's sigma_0).
 #
+# Version 1, kept working: ShapeGoal (version 2) is keyed like ShapeState and also
+# reaches torsional twists, per-leg and per-oscillator amplitudes. A GaitGoal sets
+# all four gait parameters and keeps the window twists in force.
+#
 # The controller ramps to the new values at its configured rates and keeps the
 # wave's phase continuous, so a goal never makes the commanded joints jump.
 # Goals outside the controller's safety envelope are rejected as a whole; the
@@ -7,9 +11,10 @@
 
 std_msgs/Header header
 
-# Shape family the goal is meant for ('serpenoid', 'windows', 'torsional',
-# 'hexapod', 'cpg', 'learned'). Empty means "whatever is running"; a goal for
-# another family than the running one is rejected.
+# Shape family the goal is meant for: 'serpenoid', 'windows', 'torsional_windows',
+# 'hexapod_legs', 'learned', 'cpg' or 'cpg_force' (the controller's shape_family).
+# Empty means "whatever is running"; a goal for another family than the running
+# one is rejected.
 string shape_family
 
 # Serpenoid parameters, eq. (11): theta = kappa + A sin(eta s - omega t).

@@ -6,7 +6,7 @@ std_msgs/Header header
 string shape_family
 
 # Names of the shape parameters sigma, e.g. ['kappa', 'A1', 'A2'] or
-# ['A_1', 'A_2', 'A_3']. Every array below is in this order.
+# ['A1', 'A2', 'A3']. Every array below is in this order.
 string[] names
 
 float64[] nominal              # sigma_0: the nominal shape parameters [rad or 1]

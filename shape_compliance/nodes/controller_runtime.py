@@ -23,10 +23,12 @@ from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.qos_overriding_options import QoSOverridingOptions
+from rclpy.service import Service
 from rclpy.subscription import Subscription
 from rclpy.time import Time
 from sensor_msgs.msg import JointState
-from shape_compliance_msgs.msg import GaitGoal, GaitGoalStatus, ShapeState
+from shape_compliance_msgs.msg import GaitGoal, GaitGoalStatus, ShapeGoal, ShapeState
+from shape_compliance_msgs.srv import SetGait
 from std_msgs.msg import Float64MultiArray
 
 from shape_compliance.configuration import SCHEMA
@@ -36,8 +38,9 @@ from shape_compliance.loop_stats import LoopStats
 from shape_compliance.parameter_schema import ParameterError
 from shape_compliance.ros_common.parameters import declare_parameters, plain_value
 from shape_compliance.ros_common.spin import set_realtime_priority
-from shape_compliance.supervision.goal_envelope import GoalEnvelope
+from shape_compliance.supervision.goal_envelope import GoalEnvelope, Verdict
 from shape_compliance.supervision.input_gate import JointStateGate
+from shape_compliance.supervision.keyed_goal import GoalKeys
 from shape_compliance.supervision.loop_health import loop_health, LoopSnapshot
 from shape_compliance.supervision.tick_clock import TickClock
 from shape_compliance.supervision.watchdog import FeedbackWatchdog
@@ -46,7 +49,9 @@ from shape_compliance.tuning import TuningRamp
 #: (direction, name as the node uses it, type, what): the node's topics.
 TOPICS = (
     ('sub', 'joint_states', 'sensor_msgs/JointState', 'efforts (and positions at start)'),
-    ('sub', '~/gait_goal', 'shape_compliance_msgs/GaitGoal', 'planner goals'),
+    ('sub', '~/gait_goal', 'shape_compliance_msgs/GaitGoal', 'planner goals (version 1)'),
+    ('sub', '~/shape_goal', 'shape_compliance_msgs/ShapeGoal', 'keyed planner goals (v2)'),
+    ('srv', '~/set_gait', 'shape_compliance_msgs/SetGait', 'a ShapeGoal, answered'),
     ('pub', '~/joint_commands', 'sensor_msgs/JointState', 'theta_d by joint name'),
     ('pub', '~/commands', 'std_msgs/Float64MultiArray',
      'theta_d in joint_names order (ros2_control forward_command_controller)'),
@@ -85,6 +90,8 @@ class ControllerRuntime:
         self.family = self.config['shape_family']
         self.joint_names: List[str] = list(self.config['joint_names'])
         self._n_windows = self.controller.shape.n_windows
+        self.goal_keys = GoalKeys.for_shape(self.family, self.controller.shape.names,
+                                            self._n_windows)
         self.gate = JointStateGate(self.joint_names, self.config['allow_extra_joints'],
                                    self._log_rejection)
         self.watchdog = FeedbackWatchdog(self.config['feedback_timeout_periods'],
@@ -167,6 +174,10 @@ class ControllerRuntime:
         overridable = QoSOverridingOptions.with_default_policies()
         self._interfaces = [self._cmd_pub, self._array_pub, self._state_pub, self._status_pub,
                             self._diag_pub,
+                            node.create_subscription(ShapeGoal, _TOPIC['shape_goal'],
+                                                     self._on_shape_goal, 10,
+                                                     qos_overriding_options=overridable),
+                            node.create_service(SetGait, _TOPIC['set_gait'], self._on_set_gait),
                             node.create_subscription(
                                 JointState, _TOPIC['joint_states'], self._on_joint_state,
                                 QoSProfile(depth=self.config['input_queue_depth'],
@@ -195,6 +206,8 @@ class ControllerRuntime:
         for entity in self._interfaces:
             if isinstance(entity, Subscription):
                 node.destroy_subscription(entity)
+            elif isinstance(entity, Service):
+                node.destroy_service(entity)
             else:
                 node.destroy_publisher(entity)
         self._interfaces = []
@@ -234,18 +247,86 @@ class ControllerRuntime:
             self._tick(Time.from_msg(msg.header.stamp), msg.header.stamp)
 
     def _on_goal(self, msg: GaitGoal) -> None:
-        reason = self.check_goal(msg)
-        status = GaitGoalStatus(accepted=not reason, reason=reason, goal=msg)
-        status.header.stamp = self.node.get_clock().now().to_msg()
-        log = self.node.get_logger()
-        if reason:
-            self.rejected_goals += 1
-            log.warning(f'rejected gait goal: {reason}')
-        else:
-            self.controller.set_goal(_goal(msg))
-            log.info(f'gait goal: offset {msg.offset:.3f} amplitude {msg.amplitude:.3f} '
-                     f'eta {msg.spatial_frequency:.3f} omega {msg.temporal_frequency:.3f}')
+        verdict = self.take_goal(self.gait_goal(msg), msg.shape_family)
+        self._publish_status(verdict, goal=msg)
+
+    def _on_shape_goal(self, msg: ShapeGoal) -> None:
+        self._publish_status(self.take_keyed_goal(msg), shape_goal=msg)
+
+    def _on_set_gait(self, request: SetGait.Request,
+                     response: SetGait.Response) -> SetGait.Response:
+        verdict = self.take_keyed_goal(request.goal)
+        status = self._publish_status(verdict, shape_goal=request.goal)
+        response.accepted = status.accepted
+        response.code = status.code
+        response.reason = status.reason
+        response.in_force = status.in_force
+        return response
+
+    def _publish_status(self, verdict: Verdict, goal: Optional[GaitGoal] = None,
+                        shape_goal: Optional[ShapeGoal] = None) -> GaitGoalStatus:
+        status = GaitGoalStatus(accepted=verdict.accepted, code=int(verdict.code),
+                                reason=verdict.reason)
+        if goal is not None:
+            status.goal = goal
+        if shape_goal is not None:
+            status.shape_goal = shape_goal
+        names, values = self.goal_keys.keyed(self.controller.gait.target)
+        status.in_force = ShapeGoal(shape_family=self.family, names=list(names),
+                                    values=list(values))
+        status.header.stamp = status.in_force.header.stamp = \
+            self.node.get_clock().now().to_msg()
         self._status_pub.publish(status)
+        return status
+
+    def gait_goal(self, msg: GaitGoal) -> GaitParameters:
+        """The goal a GaitGoal (version 1) asks for: its four values and windows.
+
+        It cannot name twists, so the twists in force stay.
+
+        :param msg: the goal.
+        :return: the goal as gait parameters.
+        """
+        return GaitParameters(msg.offset, msg.amplitude, msg.spatial_frequency,
+                              msg.temporal_frequency, tuple(msg.window_amplitudes),
+                              self.controller.gait.target.window_twists)
+
+    def take_keyed_goal(self, msg: ShapeGoal) -> Verdict:
+        """Judge a ShapeGoal against the goal in force and the envelope; set it if accepted.
+
+        :param msg: the keyed goal.
+        :return: the verdict.
+        """
+        if msg.shape_family and msg.shape_family != self.family:
+            return self.take_goal(self.controller.gait.target, msg.shape_family)
+        goal = self.goal_keys.apply(self.controller.gait.target, list(msg.names),
+                                    list(msg.values))
+        if isinstance(goal, Verdict):
+            return self._rejected(goal)
+        return self.take_goal(goal, msg.shape_family)
+
+    def take_goal(self, goal: GaitParameters, family: str = '') -> Verdict:
+        """Judge `goal` against the envelope and make it the gait's target if accepted.
+
+        :param goal: the goal.
+        :param family: the family it is meant for ('': any).
+        :return: the verdict (rejections are counted and logged).
+        """
+        verdict = self.envelope().evaluate(goal, family)
+        if not verdict.accepted:
+            return self._rejected(verdict)
+        self.controller.set_goal(goal)
+        self.node.get_logger().info(
+            f'gait goal: offset {goal.offset:.3f} amplitude {goal.amplitude:.3f} '
+            f'eta {goal.spatial_frequency:.3f} omega {goal.temporal_frequency:.3f}'
+            + (f' windows {list(goal.window_amplitudes)}' if goal.window_amplitudes else '')
+            + (f' twists {list(goal.window_twists)}' if goal.window_twists else ''))
+        return verdict
+
+    def _rejected(self, verdict: Verdict) -> Verdict:
+        self.rejected_goals += 1
+        self.node.get_logger().warning(f'rejected gait goal: {verdict.reason}')
+        return verdict
 
     def check_goal(self, msg: GaitGoal) -> str:
         """Why `msg` is outside the safety envelope, or '' when it is acceptable.
@@ -253,7 +334,7 @@ class ControllerRuntime:
         :param msg: the goal.
         :return: the reason for rejecting it, empty if accepted.
         """
-        return self.envelope().check(_goal(msg), msg.shape_family)
+        return self.envelope().check(self.gait_goal(msg), msg.shape_family)
 
     # -- parameters ------------------------------------------------------------------------
 
@@ -384,8 +465,3 @@ def topics_help() -> str:
     """The node's topics as lines for ``--help``."""
     return 'topics (remappable):\n' + '\n'.join(
         f'  {kind} {name:<20} {kind_type:<38} {what}' for kind, name, kind_type, what in TOPICS)
-
-
-def _goal(msg: GaitGoal) -> GaitParameters:
-    return GaitParameters(msg.offset, msg.amplitude, msg.spatial_frequency,
-                          msg.temporal_frequency, tuple(msg.window_amplitudes))

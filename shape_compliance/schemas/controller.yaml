@@ -14,7 +14,9 @@ shape_controller:
   shape_family:
     type: string
     default_value: serpenoid
-    description: 'Shape function: serpenoid, windows, torsional, hexapod, cpg, ...'
+    description: >-
+      Shape function: serpenoid, windows, torsional_windows, hexapod_legs, learned, cpg or
+      cpg_force
     read_only: true
     validation:
       one_of<>: [[serpenoid, windows, torsional_windows, hexapod_legs, learned, cpg, cpg_force]]

@@ -418,12 +418,13 @@ class TorsionalWindows(ActivationWindows):
         if tw.shape != (w,) or not np.all(np.isfinite(tw)):
             raise ValueError(f'twists needs {w} finite values')
         self._twists = _read_only(tw)
+        self._nominal_twists_gait: Optional[GaitParameters] = None
         super().__init__(arc_length, centers, width, spatial_frequency, travel, spacing,
                          ghosts, normalize, ghost_coverage)
 
     def _reset_frozen(self) -> None:
         amps = self._gait.window_amplitude_array(self.n_windows)
-        self._frozen = np.full(self.n_tail, float(self._twists[-1]))
+        self._frozen = np.full(self.n_tail, float(self.nominal(self._gait, 0.0)[-1]))
         self._frozen_amp = np.full(self.n_tail, float(amps[-1]))
 
     def _update_frozen_column(self) -> None:
@@ -497,5 +498,17 @@ class TorsionalWindows(ActivationWindows):
         return self._jacobian_series(phase, 2, sigma)
 
     def nominal(self, gait: GaitParameters, phase: float) -> np.ndarray:
-        """sigma_0 = the nominal twists (zeros: the planar wave)."""
-        return self._twists
+        """sigma_0 = the gait's twists, else the configured ones (zeros: the planar wave).
+
+        The same read-only array is returned while the gait is unchanged.
+        """
+        if not gait.window_twists:
+            return self._twists
+        if gait is not self._nominal_twists_gait:
+            twists = np.asarray(gait.window_twists, dtype=float)
+            if twists.shape != (self.n_windows,):
+                raise ValueError(f'window_twists has {twists.size} entries, the shape function '
+                                 f'has {self.n_windows} windows')
+            self._nominal_twists = _read_only(twists.copy())
+            self._nominal_twists_gait = gait
+        return self._nominal_twists
