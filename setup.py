@@ -24,10 +24,12 @@ setup(
         (os.path.join('share', package_name, 'launch'), glob('launch/*.launch.py')),
         *[(os.path.join('share', package_name, folder), glob(os.path.join(folder, '*.yaml')))
           for folder in CONFIG_FOLDERS],
+        (os.path.join('share', package_name, 'foxglove'), glob('foxglove/*.json')),
     ],
     install_requires=['setuptools', 'numpy', 'PyYAML', 'pybullet', 'mcap', 'matplotlib'],
-    # Only `experiment --engine dask` / `--scheduler` needs it (imported there).
-    extras_require={'dask': ['distributed']},
+    # Only `experiment --engine dask` / `--scheduler` needs distributed, only foxglove_view
+    # and `demo --foxglove` need foxglove-sdk (imported there).
+    extras_require={'dask': ['distributed'], 'foxglove': ['foxglove-sdk']},
     zip_safe=True,
     maintainer='shape_compliance maintainers',
     maintainer_email='maintainers@shape-compliance.invalid',
@@ -39,6 +41,7 @@ setup(
             'controller = shape_compliance.nodes.controller_node:main',
             'gait_planner = shape_compliance.nodes.gait_planner:main',
             'recorder = shape_compliance.nodes.recorder_node:main',
+            'foxglove_view = shape_compliance.nodes.foxglove_node:main',
             'demo = shape_compliance.experiments.demo:main',
             'experiment = shape_compliance.experiments.runner:main',
             'controller_lifecycle = shape_compliance.nodes.lifecycle_controller_node:main',

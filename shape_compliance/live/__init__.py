@@ -1,0 +1,1 @@
+"""The live view: running topics served to Foxglove over its WebSocket protocol."""
