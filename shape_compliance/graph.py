@@ -175,8 +175,8 @@ def simulation_graph(robot: str = 'snake', controller_config: str = '',
                      bridge_config: str = '', use_sim_time: bool = True, record: bool = False,
                      bag: str = '', record_topics: Sequence[str] = (), planner_plan: str = '',
                      lockstep: bool = False, control_rate: Optional[float] = None,
-                     wait_for_topics: Sequence[str] = (), namespace: str = ''
-                     ) -> List[NodeEntry]:
+                     wait_for_topics: Sequence[str] = (), namespace: str = '',
+                     watchers: int = 0) -> List[NodeEntry]:
     """The simulation: [recorder], [gait planner], controller, bridge, in start order.
 
     :param robot: 'snake' or 'hexapod' (picks the default parameter files).
@@ -192,6 +192,8 @@ def simulation_graph(robot: str = 'snake', controller_config: str = '',
     :param control_rate: the controller's ``rate`` [Hz] (None: its file's).
     :param wait_for_topics: with lockstep, topics the bridge waits to have a subscriber.
     :param namespace: namespace of every node.
+    :param watchers: with lockstep, other subscribers of the joint states the bridge waits
+        for (a live view), so that it cannot start before the controller listens.
     :return: the entries.
     :raises ValueError: for an unknown robot.
     """
@@ -223,7 +225,7 @@ def simulation_graph(robot: str = 'snake', controller_config: str = '',
     bridge: Dict[str, Any] = {}
     if lockstep:
         # The controller's subscription, and the recorder's: a recorded run starts at tick 0.
-        bridge.update(mode='lockstep', wait_for_subscribers=1 + int(record))
+        bridge.update(mode='lockstep', wait_for_subscribers=1 + int(record) + int(watchers))
         if wait_for_topics:
             bridge['wait_for_topics'] = ' '.join(wait_for_topics)
     graph.append(NodeEntry('sim_bridge', 'sim_bridge', 'sim_bridge', namespace=namespace,

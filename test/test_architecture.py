@@ -4,7 +4,8 @@ Every module of ``shape_compliance`` and ``sim_bridge`` is parsed with ``ast`` (
 imported); module-level and function-local imports both count, relative imports are
 resolved. The layers, bottom up:
 
-- core: ``shape_compliance`` except ``nodes``, ``ros_common``, ``experiments``, ``recording``;
+- core: ``shape_compliance`` except ``nodes``, ``ros_common``, ``experiments``, ``recording``,
+  ``live``;
   imports no ROS and nothing above it;
 - ``sim_bridge`` may import the core, never the controller's construction (the factory),
   its nodes or the experiments, not even through another module;
@@ -20,7 +21,7 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
 PACKAGES = ('shape_compliance', 'sim_bridge')
-ABOVE_CORE = ('nodes', 'ros_common', 'experiments', 'recording')
+ABOVE_CORE = ('nodes', 'ros_common', 'experiments', 'recording', 'live')
 # Top-level names of ROS client libraries and interface packages.
 ROS = {'rclpy', 'rosidl_runtime_py', 'rosbag2_py', 'rclpy_message_converter', 'launch',
        'launch_ros', 'ament_index_python', 'builtin_interfaces', 'std_msgs', 'sensor_msgs',

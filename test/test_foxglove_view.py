@@ -107,3 +107,25 @@ def test_a_websocket_client_subscribes_and_decodes_shape_state(ros_env, tmp_path
     assert channel['schema'] == message_definition('shape_compliance_msgs/msg/ShapeState').text
     received = deserialize_message(bytes(data), ShapeState)
     assert received == sent
+
+
+def test_the_shipped_layout_is_generated_and_shows_the_house_topics():
+    import importlib.util
+    import sys
+    from pathlib import Path
+    tools = Path(__file__).resolve().parent.parent / 'tools'
+    spec = importlib.util.spec_from_file_location('foxglove_layout', tools / 'foxglove_layout.py')
+    module = importlib.util.module_from_spec(spec)
+    sys.modules['foxglove_layout'] = module
+    spec.loader.exec_module(module)
+    assert module.LAYOUT.read_text(encoding='utf-8') == module.text(), \
+        'stale: run python tools/foxglove_layout.py'
+    text = module.LAYOUT.read_text(encoding='utf-8')
+    values = re.findall(r'"value": "([^"]+)"', text)
+    assert f'{TOPIC}.desired[0]' in values and f'{TOPIC}.shape_force[8]' in values
+    assert '/joint_states.effort[17]' in values
+    # Every field the plots read is one of ShapeState's or JointState's.
+    fields = {v.split('[')[0] for v in values}
+    assert fields == {f'{TOPIC}.desired', f'{TOPIC}.shape_force', '/joint_states.effort'}
+    assert set(ShapeState.get_fields_and_field_types()) >= {'desired', 'shape_force'}
+    assert '"panelType": "ThreeDee"' in text and '"/robot_description"' in text

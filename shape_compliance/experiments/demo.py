@@ -14,6 +14,10 @@ against their nominal values.
 
 The default layout is seed 0: trial 0 of the documented Fig. 10 protocol, the first of its
 layouts, fixed before any crossing was run (``--seed`` picks another).
+
+``--foxglove [HOST:]PORT`` also runs the ``foxglove_view`` node on the crossings' domain for
+the whole demo, so that Foxglove shows both crossings live (on 127.0.0.1 unless a host is
+named; see the node for what serving other hosts exposes).
 """
 
 import argparse
@@ -28,6 +32,8 @@ import yaml
 
 from shape_compliance.experiments import fig10
 from shape_compliance.experiments.configs import controller_dict, experiment_config
+from shape_compliance.experiments.launch import executable, private_ros_env, ProcessGroup, \
+    wait_for
 from shape_compliance.experiments.plotting import pyplot, save_figure
 from shape_compliance.experiments.lockstep import run_fast
 from shape_compliance.experiments.node_runs import default_domain, run_spec
@@ -124,6 +130,51 @@ def _metric(trace: Trace, params: Mapping[str, Any]) -> 'fig10.TrialMetric':
                               bool(trace.meta.get('stopped_early', False)))
 
 
+def _cross(spec: RunSpec, rigid_spec: RunSpec, out: Path, domain: int,
+           params: Mapping[str, Any], limit: float, pegs: int, duration: float,
+           watchers: int = 0) -> dict:
+    """Run the compliant and the rigid crossing through the nodes; their traces and metrics."""
+    results = {}
+    for name, run, run_dir in (('compliant', spec, out), ('rigid', rigid_spec, out / 'rigid')):
+        print(f'{name}: running {duration:g} s through recorder, controller and sim_bridge '
+              f'on ROS domain {domain} (lockstep), {pegs} pegs ...', flush=True)
+        trace = run_spec(run, run_dir, domain, watchers)
+        metric = _metric(trace, params)
+        bag = Path(trace.meta['bag'])
+        bad = bad_commands(bag, limit)
+        ended = 'left the pegs\' hull' if metric.exited else 'time limit'
+        print(f'{name}: {metric.duration:.1f} s simulated ({ended}) in '
+              f'{trace.meta["wall"]:.1f} s wall; head travelled {metric.distance:.2f} m (net '
+              f'{metric.displacement:.2f} m): {metric.cycles_per_metre:.2f} cycles per metre')
+        print(f'{name}: commands non-finite or beyond the limit: {bad}; exit codes '
+              f'{trace.meta["codes"]}; bag: {bag}')
+        results[name] = (trace, metric, bad)
+    return results
+
+
+def start_live_view(address: Tuple[str, int], domain: int, log_dir: Path) -> ProcessGroup:
+    """Start ``foxglove_view`` on `domain` and wait until it serves.
+
+    :param address: (host, port) to listen on.
+    :param domain: the crossings' ROS domain.
+    :param log_dir: where its log goes.
+    :return: the running group (stop it when done).
+    :raises RuntimeError: when it does not start; with its log.
+    """
+    host, port = address
+    group = ProcessGroup(private_ros_env(domain), log_dir)
+    group.start('foxglove', [executable('foxglove_view'), '--ros-args',
+                             '-p', f'address:={host}', '-p', f'port:={port}'])
+    proc = group.procs['foxglove']
+    wait_for(lambda: 'foxglove: serving' in group.log('foxglove') or proc.poll() is not None,
+             30)
+    if 'foxglove: serving' not in group.log('foxglove'):
+        log = group.log('foxglove')
+        group.stop()
+        raise RuntimeError(f'foxglove_view did not start:\n{log}')
+    return group
+
+
 def main(argv: Optional[Sequence[str]] = None) -> int:
     """Run the showcase.
 
@@ -140,9 +191,18 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     parser.add_argument('--duration', type=float, default=40.0,
                         help='simulated seconds (the trial may end earlier, at the hull)')
     parser.add_argument('--domain-id', type=int, default=None)
+    parser.add_argument('--foxglove', metavar='[HOST:]PORT',
+                        help='serve the crossings live to Foxglove (default host 127.0.0.1)')
     args = parser.parse_args(argv)
     if not 1.0 <= args.duration <= 600.0:
         parser.error('--duration must be within [1, 600] s')
+    live_address = None
+    if args.foxglove is not None:
+        from shape_compliance.live.foxglove_server import parse_address
+        try:
+            live_address = parse_address(args.foxglove)
+        except ValueError as exc:
+            parser.error(f'--foxglove: {exc}')
 
     out = (args.output or Path('runs') / f'demo-{datetime.now():%Y%m%d-%H%M%S}').resolve()
     if out.exists() and any(out.iterdir()):
@@ -162,21 +222,22 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     domain = args.domain_id if args.domain_id is not None else default_domain()
     pegs = len(yaml.safe_load(spec.bridge['pegs']))
     limit = float(params.get('joint_position_limit', DEFAULTS['joint_position_limit']))
-    results = {}
-    for name, run, run_dir in (('compliant', spec, out), ('rigid', rigid_spec, out / 'rigid')):
-        print(f'{name}: running {args.duration:g} s through recorder, controller and sim_bridge '
-              f'on ROS domain {domain} (lockstep), {pegs} pegs ...', flush=True)
-        trace = run_spec(run, run_dir, domain)
-        metric = _metric(trace, params)
-        bag = Path(trace.meta['bag'])
-        bad = bad_commands(bag, limit)
-        ended = 'left the pegs\' hull' if metric.exited else 'time limit'
-        print(f'{name}: {metric.duration:.1f} s simulated ({ended}) in '
-              f'{trace.meta["wall"]:.1f} s wall; head travelled {metric.distance:.2f} m (net '
-              f'{metric.displacement:.2f} m): {metric.cycles_per_metre:.2f} cycles per metre')
-        print(f'{name}: commands non-finite or beyond the limit: {bad}; exit codes '
-              f'{trace.meta["codes"]}; bag: {bag}')
-        results[name] = (trace, metric, bad)
+    live = None
+    if live_address is not None:
+        try:
+            live = start_live_view(live_address, domain, out / 'logs')
+        except RuntimeError as exc:
+            print(f'error: {exc}', file=sys.stderr)
+            return 2
+        served = live.log('foxglove').split('foxglove: serving ', 1)[1].split()[0]
+        print(f'live view: open {served} in Foxglove (layout: foxglove/shape_compliance.json)',
+              flush=True)
+    try:
+        results = _cross(spec, rigid_spec, out, domain, params, limit, pegs, args.duration,
+                         watchers=0 if live is None else 1)
+    finally:
+        if live is not None:
+            live.stop()
     trace, metric, bad = results['compliant']
     rigid_trace, rigid_metric, rigid_bad = results['rigid']
     png = plot(trace, spec, out / 'demo_crossing.png', (rigid_trace, rigid_metric), metric)

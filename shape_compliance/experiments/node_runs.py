@@ -56,7 +56,7 @@ def default_domain(offset: int = 0) -> int:
 
 def run_nodes(controller_yaml: Path, bridge_params: Mapping[str, Any], out: Path,
               control_rate: float = 200.0, domain: Optional[int] = None,
-              timeout: Optional[float] = None) -> NodesRun:
+              timeout: Optional[float] = None, watchers: int = 0) -> NodesRun:
     """Run controller, bridge and recorder in lockstep until the bridge's duration.
 
     :param controller_yaml: the controller's parameter file.
@@ -65,6 +65,9 @@ def run_nodes(controller_yaml: Path, bridge_params: Mapping[str, Any], out: Path
     :param control_rate: the controller's rate parameter [Hz] (the bridge's publish rate).
     :param domain: ROS domain id (default :func:`default_domain`).
     :param timeout: wall seconds to wait for the bridge (default 20 x duration, >= 120).
+    :param watchers: other subscribers of /joint_states on the domain (a live view): the
+        bridge counts subscribers before its first tick, so it must count these too, or it
+        could start before the controller listens.
     :return: what happened.
     :raises RuntimeError: when the recorder does not start.
     """
@@ -81,7 +84,7 @@ def run_nodes(controller_yaml: Path, bridge_params: Mapping[str, Any], out: Path
     graph = {entry.key: entry for entry in simulation_graph(
         controller_config=str(controller_yaml), bridge_config=str(bridge_yaml),
         use_sim_time=True, record=True, bag=str(bag), record_topics=TOPICS, lockstep=True,
-        control_rate=float(control_rate), wait_for_topics=BRIDGE_TOPICS)}
+        control_rate=float(control_rate), wait_for_topics=BRIDGE_TOPICS, watchers=watchers)}
     started = time.monotonic()
     with ProcessGroup(private_ros_env(domain), out / 'logs') as group:
         group.start_entry(graph['recorder'])
@@ -144,7 +147,8 @@ def trace_from_bag(bag: Path, meta: Optional[Dict[str, Any]] = None) -> Trace:
                  meta=info, **arrays)
 
 
-def run_spec(spec: RunSpec, run_dir: Path, domain: Optional[int] = None) -> Trace:
+def run_spec(spec: RunSpec, run_dir: Path, domain: Optional[int] = None,
+             watchers: int = 0) -> Trace:
     """Run one experiment spec through the nodes and read its bag back.
 
     The controller gets the spec's controller parameters as its parameter file, the bridge
@@ -156,6 +160,7 @@ def run_spec(spec: RunSpec, run_dir: Path, domain: Optional[int] = None) -> Trac
         ``seed``).
     :param run_dir: directory for the bag, logs and parameter files.
     :param domain: ROS domain id.
+    :param watchers: other subscribers of /joint_states on the domain (see :func:`run_nodes`).
     :return: the trace (meta: exit codes, wall time, bag path).
     """
     run_dir = Path(run_dir)
@@ -163,7 +168,8 @@ def run_spec(spec: RunSpec, run_dir: Path, domain: Optional[int] = None) -> Trac
     controller_yaml = write_controller_yaml(run_dir / 'controller.yaml',
                                             spec.controller_parameters())
     bridge = dict(spec.bridge, duration=float(spec.duration), pose_rate=float(spec.pose_rate))
-    result = run_nodes(controller_yaml, bridge, run_dir, float(spec.control_rate), domain)
+    result = run_nodes(controller_yaml, bridge, run_dir, float(spec.control_rate), domain,
+                       watchers=watchers)
     meta = spec.meta()
     meta.update(mode='nodes', wall=result.wall, codes=dict(result.codes), bag=str(result.bag))
     trace = trace_from_bag(result.bag, meta)
