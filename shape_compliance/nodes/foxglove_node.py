@@ -28,11 +28,17 @@ from shape_compliance.recording.bag_reader import get_message_type
 from shape_compliance.recording.schema import DefinitionNotFoundError
 from shape_compliance.ros_common.parameters import declare_parameters
 from shape_compliance.ros_common.spin import run
+from shape_compliance.ros_common.usage import answer_command_line
 
 __all__ = ['FoxgloveView', 'main']
 
 #: The node's parameters (schemas/foxglove_view.yaml).
 SCHEMA = load_schema('foxglove_view')
+HELP_SUMMARY = ('Serve the running topics to Foxglove over its WebSocket protocol (raw CDR '
+                'with ros2msg schemas), on 127.0.0.1 unless address names another interface: '
+                'anyone who can reach the port then sees every topic, unauthenticated.')
+HELP_EXAMPLE = ('example: foxglove_view --ros-args -p port:=8765 '
+                '-p topics:="[\'/shape_controller/shape_state\']"')
 DISCOVERY_PERIOD = 0.25  # s, as the recorder's
 
 
@@ -132,8 +138,11 @@ def main(args: Optional[List[str]] = None) -> int:
     """Serve until SIGINT/SIGTERM.
 
     :param args: command line, default ``sys.argv``.
-    :return: exit code: 0 on a clean stop, 2 if it could not start.
+    :return: exit code: 0 on a clean stop (or after ``--help``), 2 if it could not start.
     """
+    code = answer_command_line(args, 'foxglove_view', HELP_SUMMARY, SCHEMA, HELP_EXAMPLE)
+    if code is not None:
+        return code
 
     def finish(node: FoxgloveView) -> Optional[int]:
         node.close()
