@@ -39,6 +39,8 @@ from typing import Any, List, Mapping, Optional, Sequence, Tuple
 import numpy as np
 import pybullet
 
+from .bullet_urdf import load_robot
+from .description import ALONG_X, Joint, Link, RobotDescription, Shape
 from .faults import Stall, stalls_from_config
 from .sea import SEAParams
 from .simulator import _rotate, Push, pushes_from_config, SEARobotSimulator
@@ -186,93 +188,86 @@ def leg_foot_position(params: HexapodParams, leg: int, q: Sequence[float],
     return base + np.array([r * math.cos(heading), r * math.sin(heading), z])
 
 
+def hexapod_link_names() -> List[str]:
+    """``base_link`` (the chassis), then ``legN_coxa``, ``legN_femur``, ``legN_tibia``."""
+    return ['base_link'] + [f'leg{i}_{part}' for i in range(1, N_LEGS + 1)
+                            for part in ('coxa', 'femur', 'tibia')]
+
+
+def hexapod_description(params: HexapodParams = HexapodParams(),
+                        sea: SEAParams = SEAParams()) -> RobotDescription:
+    """The hexapod of :mod:`sim_bridge.hexapod`: chassis, three links per leg, feet.
+
+    Each leg's coxa frame is at its hip, x out of the body; femur and tibia frames at pitch
+    joints 1 and 2. The tibia carries the shin capsules and the spherical foot; ``legN_foot``
+    is a fixed frame at the foot's centre.
+
+    :param params: geometry and masses.
+    :param sea: the modules (limits).
+    :return: the description.
+    """
+    p = params
+    r = p.link_radius
+    names = hexapod_link_names()
+    colours = ((0.2, 0.3, 0.8, 1.0), (0.2, 0.3, 0.8, 1.0), (0.3, 0.3, 0.3, 1.0))
+
+    def capsule_x(span: float) -> Shape:
+        return Shape('capsule', (r, span - 2 * r), (span / 2, 0.0, 0.0), ALONG_X)
+
+    shaft = max(p.tibia_length - p.foot_radius - r, 1e-4)
+    tibia = (Shape('capsule', (r, max(p.tibia_offset - 2 * r, 1e-4)),
+                   (p.tibia_offset / 2, 0.0, 0.0), ALONG_X),
+             Shape('capsule', (r, shaft), (p.tibia_offset, 0.0, -(r + shaft / 2))),
+             Shape('sphere', (p.foot_radius,), (p.tibia_offset, 0.0, -p.tibia_length)))
+    links = [Link(names[0], p.body_mass, (0.0, 0.0, 0.0),
+                  (Shape('box', (p.body_length, p.body_width, p.body_height)),),
+                  (0.9, 0.2, 0.1, 1.0))]
+    joints, feet = [], []
+    names_of_joints = joint_names()
+    limit = (-sea.joint_limit, sea.joint_limit)
+    for leg in range(N_LEGS):
+        first = 1 + 3 * leg
+        parts = (
+            (p.coxa_mass, (p.coxa_length / 2, 0.0, 0.0), (capsule_x(p.coxa_length),),
+             p.hip(leg), (0.0, 0.0, p.leg_yaw(leg)), (0.0, 0.0, 1.0), names[0]),
+            (p.femur_mass, (p.femur_length / 2, 0.0, 0.0), (capsule_x(p.femur_length),),
+             (p.coxa_length, 0.0, 0.0), (0.0, 0.0, 0.0), (0.0, -1.0, 0.0), names[first]),
+            # Tibia and foot weigh the same: the shin's mass taken halfway down, the foot's
+            # at its end.
+            (p.tibia_mass, (p.tibia_offset, 0.0, -0.75 * p.tibia_length), tibia,
+             (p.femur_length, 0.0, 0.0), (0.0, 0.0, 0.0), (0.0, -1.0, 0.0), names[first + 1]),
+        )
+        for j, (mass, com, shapes, xyz, rpy, axis, parent) in enumerate(parts):
+            links.append(Link(names[first + j], mass, com, shapes, colours[j]))
+            joints.append(Joint(names_of_joints[3 * leg + j], parent, names[first + j], xyz, rpy,
+                                axis, limit=limit, effort=sea.torque_limit,
+                                velocity=sea.no_load_speed))
+        feet.append(Joint(f'leg{leg + 1}_foot_joint', names[first + 2], f'leg{leg + 1}_foot',
+                          (p.tibia_offset, 0.0, -p.tibia_length), kind='fixed'))
+    return RobotDescription('sea_hexapod', tuple(links), tuple(joints), tuple(feet))
+
+
 def build_hexapod(client, params: HexapodParams, base_position: Sequence[float],
                   base_orientation: Sequence[float] = (0.0, 0.0, 0.0, 1.0),
-                  visual: bool = False) -> int:
-    """Create the hexapod in a PyBullet client (velocity motors off, ready for torques).
+                  visual: bool = False, sea: SEAParams = HEXAPOD_SEA) -> int:
+    """Load the hexapod's description (:func:`hexapod_description`) into a PyBullet client.
+
+    The velocity motors are off, ready for torques.
 
     :param client: a ``BulletClient``.
     :param params: geometry and masses.
     :param base_position: body centre [m].
     :param base_orientation: body orientation (x, y, z, w).
-    :param visual: also create visual shapes (GUI only).
+    :param visual: also load visual shapes (GUI only).
+    :param sea: the modules (the description's joint limits; no effect on the physics).
     :return: the body unique id.
     """
-    p = params
-    r = p.link_radius
-    along_x = client.getQuaternionFromEuler([0.0, math.pi / 2, 0.0])
-    body_col = client.createCollisionShape(
-        pybullet.GEOM_BOX, halfExtents=[p.body_length / 2, p.body_width / 2, p.body_height / 2])
-
-    def capsule_x(length: float) -> int:
-        return client.createCollisionShape(pybullet.GEOM_CAPSULE, radius=r,
-                                           height=length - 2 * r,
-                                           collisionFramePosition=[length / 2, 0, 0],
-                                           collisionFrameOrientation=along_x)
-
-    coxa_col = capsule_x(p.coxa_length)
-    femur_col = capsule_x(p.femur_length)
-    shaft = max(p.tibia_length - p.foot_radius - r, 1e-4)
-    tibia_col = client.createCollisionShapeArray(
-        shapeTypes=[pybullet.GEOM_CAPSULE, pybullet.GEOM_CAPSULE, pybullet.GEOM_SPHERE],
-        radii=[r, r, p.foot_radius], lengths=[max(p.tibia_offset - 2 * r, 1e-4), shaft, 0.0],
-        collisionFramePositions=[[p.tibia_offset / 2, 0, 0],
-                                 [p.tibia_offset, 0, -(r + shaft / 2)],
-                                 [p.tibia_offset, 0, -p.tibia_length]],
-        collisionFrameOrientations=[along_x, [0, 0, 0, 1], [0, 0, 0, 1]])
-    vis = [-1, -1, -1, -1]
-    if visual:
-        vis[0] = client.createVisualShape(
-            pybullet.GEOM_BOX, halfExtents=[p.body_length / 2, p.body_width / 2,
-                                            p.body_height / 2], rgbaColor=[0.9, 0.2, 0.1, 1])
-        for k, length in enumerate((p.coxa_length, p.femur_length)):
-            vis[k + 1] = client.createVisualShape(
-                pybullet.GEOM_CAPSULE, radius=r, length=length - 2 * r,
-                visualFramePosition=[length / 2, 0, 0], visualFrameOrientation=along_x,
-                rgbaColor=[0.2, 0.3, 0.8, 1])
-        vis[3] = client.createVisualShape(pybullet.GEOM_CAPSULE, radius=r,
-                                          length=p.tibia_length,
-                                          visualFramePosition=[p.tibia_offset, 0,
-                                                               -p.tibia_length / 2],
-                                          rgbaColor=[0.3, 0.3, 0.3, 1])
-    masses, cols, visuals, positions, orientations, inertial, parents = [], [], [], [], [], [], []
-    for leg in range(N_LEGS):
-        first = 3 * leg
-        links = (
-            (coxa_col, vis[1], list(p.hip(leg)),
-             client.getQuaternionFromEuler([0, 0, p.leg_yaw(leg)]), [p.coxa_length / 2, 0, 0],
-             0),
-            (femur_col, vis[2], [p.coxa_length, 0, 0], [0, 0, 0, 1],
-             [p.femur_length / 2, 0, 0], first + 1),
-            # Tibia and foot weigh the same: the shin's mass taken halfway down, the foot's at
-            # its end.
-            (tibia_col, vis[3], [p.femur_length, 0, 0], [0, 0, 0, 1],
-             [p.tibia_offset, 0, -0.75 * p.tibia_length], first + 2),
-        )
-        for (col, v, pos, orn, com, parent), mass in zip(
-                links, (p.coxa_mass, p.femur_mass, p.tibia_mass)):
-            masses.append(mass)
-            cols.append(col)
-            visuals.append(v)
-            positions.append(pos)
-            orientations.append(list(orn))
-            inertial.append(com)
-            parents.append(parent)
-    n = 3 * N_LEGS
-    body = client.createMultiBody(
-        baseMass=p.body_mass, baseCollisionShapeIndex=body_col, baseVisualShapeIndex=vis[0],
-        basePosition=list(base_position), baseOrientation=list(base_orientation),
-        linkMasses=masses, linkCollisionShapeIndices=cols, linkVisualShapeIndices=visuals,
-        linkPositions=positions, linkOrientations=orientations,
-        linkInertialFramePositions=inertial,
-        linkInertialFrameOrientations=[[0, 0, 0, 1]] * n,
-        linkParentIndices=parents, linkJointTypes=[pybullet.JOINT_REVOLUTE] * n,
-        linkJointAxis=joint_axes().tolist())
-    for link in range(-1, n):
-        friction = p.foot_friction if link >= 0 and link % 3 == 2 else p.link_friction
+    body = load_robot(client, hexapod_description(params, sea), base_position,
+                      base_orientation, visual=visual)
+    for link in range(-1, 3 * N_LEGS):
+        friction = params.foot_friction if link >= 0 and link % 3 == 2 \
+            else params.link_friction
         client.changeDynamics(body, link, lateralFriction=friction, restitution=0.0)
-    client.setJointMotorControlArray(body, list(range(n)), pybullet.VELOCITY_CONTROL,
-                                     forces=[0.0] * n)
     return body
 
 
@@ -472,7 +467,7 @@ class HexapodSimulator(SEARobotSimulator):
         if len(pos) == 2:
             pos = (pos[0], pos[1], self.standing_height(q0, pos, yaw))
         orn = c.getQuaternionFromEuler([0.0, 0.0, yaw])
-        self.body = build_hexapod(c, self.params, pos, orn, visual=cfg.gui)
+        self.body = build_hexapod(c, self.params, pos, orn, visual=cfg.gui, sea=cfg.sea)
         self._place(q0)
 
     def standing_height(self, q: Sequence[float], xy: Sequence[float], yaw: float) -> float:

@@ -411,7 +411,7 @@ class SnakeSimulator(SEARobotSimulator):
         c = self._client
         orn = c.getQuaternionFromEuler([0.0, 0.0, yaw])
         self.body = build_snake(c, cfg.snake, pos, orn, fixed_base=cfg.fixed_base,
-                                visual=cfg.gui)
+                                visual=cfg.gui, sea=cfg.sea)
         self._place(q0)
 
     # ----------------------------------------------------------------------------- stepping

@@ -1,4 +1,4 @@
-"""Procedural model of the 18-module series-elastic snake, built with ``createMultiBody``.
+"""Model of the 18-module series-elastic snake: its description (URDF), loaded into PyBullet.
 
 Layout (``N`` = ``n_joints``, 18 by default, head first)::
 
@@ -30,7 +30,10 @@ import math
 from typing import List, Sequence, Tuple
 
 import numpy as np
-import pybullet
+
+from .bullet_urdf import load_robot
+from .description import ALONG_X, Joint, Link, RobotDescription, Shape
+from .sea import SEAParams
 
 FRICTION_MODES = ('isotropic', 'anisotropic')
 
@@ -136,88 +139,78 @@ def joint_axes(n_joints: int = 18) -> np.ndarray:
     return axes
 
 
+SNAKE_COLOURS = {'head': (0.9, 0.2, 0.1, 1.0), 'module': (0.2, 0.3, 0.8, 1.0),
+                 'tail': (0.3, 0.3, 0.3, 1.0)}
+
+
+def snake_link_names(n_joints: int = 18) -> List[str]:
+    """``base_link`` (module 1 with the head cap), ``module_02`` ... , ``tail_cap``.
+
+    :param n_joints: number of joints (= modules).
+    :return: the names, head first: entry ``b`` is body ``b`` of :mod:`sim_bridge.snake`.
+    """
+    return ['base_link'] + [f'module_{i:02d}' for i in range(2, n_joints + 1)] + ['tail_cap']
+
+
+def snake_description(params: SnakeParams = SnakeParams(),
+                      sea: SEAParams = SEAParams()) -> RobotDescription:
+    """The SEA snake of :mod:`sim_bridge.snake`: its bodies, frames and joints.
+
+    ``base_link`` is module 1 with the head cap, one capsule, its frame at module 1's centre;
+    ``module_k`` and ``tail_cap`` have their frames at their (front) joint, ``joint_k``. Odd
+    joints yaw about z, even joints pitch about y. Joint limits are the modules' range
+    (``sea.joint_limit``), effort their peak torque, velocity their no-load speed.
+
+    :param params: geometry and masses.
+    :param sea: the modules (limits).
+    :return: the description.
+    """
+    n, length, radius = params.n_joints, params.module_length, params.module_radius
+    head, tail = params.head_cap_length, params.tail_cap_length
+    names = snake_link_names(n)
+
+    def capsule(centre: float, span: float) -> Shape:
+        return Shape('capsule', (radius, span - 2 * radius), (centre, 0.0, 0.0), ALONG_X)
+
+    links = [Link(names[0], params.module_mass + params.head_cap_mass,
+                  (params.head_com_offset, 0.0, 0.0), (capsule(head / 2, length + head),),
+                  SNAKE_COLOURS['head'])]
+    for k in range(1, n):
+        links.append(Link(names[k], params.module_mass, (-length / 2, 0.0, 0.0),
+                          (capsule(-length / 2, length),), SNAKE_COLOURS['module']))
+    links.append(Link(names[n], params.tail_cap_mass, (-tail / 2, 0.0, 0.0),
+                      (capsule(-tail / 2, tail),), SNAKE_COLOURS['tail']))
+    joints = []
+    for k, name in enumerate(joint_names(n)):
+        axis = (0.0, 0.0, 1.0) if k % 2 == 0 else (0.0, 1.0, 0.0)
+        joints.append(Joint(name, names[k], names[k + 1],
+                            (-length / 2 if k == 0 else -length, 0.0, 0.0), axis=axis,
+                            limit=(-sea.joint_limit, sea.joint_limit),
+                            effort=sea.torque_limit, velocity=sea.no_load_speed))
+    camera = Joint('head_camera_joint', names[0], 'head_camera',
+                   (length / 2 + head, 0.0, 0.0), kind='fixed')
+    return RobotDescription('sea_snake', tuple(links), tuple(joints), (camera,))
+
+
 def build_snake(client, params: SnakeParams, base_position: Sequence[float],
                 base_orientation: Sequence[float] = (0.0, 0.0, 0.0, 1.0),
-                fixed_base: bool = False, visual: bool = False) -> int:
-    """Create the snake in a PyBullet client.
+                fixed_base: bool = False, visual: bool = False,
+                sea: SEAParams = SEAParams()) -> int:
+    """Load the snake's description (:func:`snake_description`) into a PyBullet client.
 
     :param client: a ``BulletClient`` (or the ``pybullet`` module).
     :param params: snake parameters.
     :param base_position: world position of the head module's centre [m].
     :param base_orientation: world orientation of the head module (x, y, z, w).
     :param fixed_base: weld the head module to the world (cantilever experiments).
-    :param visual: also create visual shapes (only useful with the GUI).
+    :param visual: also load visual shapes (only useful with the GUI).
+    :param sea: the modules (the description's joint limits; no effect on the physics).
     :return: the body unique id.
     """
-    n = params.n_joints
-    length, radius = params.module_length, params.module_radius
-    head, tail = params.head_cap_length, params.tail_cap_length
-    along_x = client.getQuaternionFromEuler([0.0, math.pi / 2, 0.0])
-
-    def capsule(centre: float, span: float, colour=None) -> int:
-        # A capsule along x centred at x = centre; visual shapes only for the GUI.
-        shape = dict(radius=radius, shapeType=pybullet.GEOM_CAPSULE)
-        if colour is None:
-            return client.createCollisionShape(**shape, height=span - 2 * radius,
-                                               collisionFramePosition=[centre, 0, 0],
-                                               collisionFrameOrientation=along_x)
-        return client.createVisualShape(**shape, length=span - 2 * radius, rgbaColor=colour,
-                                        visualFramePosition=[centre, 0, 0],
-                                        visualFrameOrientation=along_x)
-
-    # The base frame sits at the head module's centre. The head cap ahead of it has the
-    # module's radius, so module and cap together are one capsule. Each link frame sits at its
-    # joint, so module and tail cap geometry are offset backwards from it.
-    base_shape = (head / 2, length + head)
-    link_shape = (-length / 2, length)
-    cap_shape = (-tail / 2, tail)
-    base_col, link_col, cap_col = (capsule(*shape)
-                                   for shape in (base_shape, link_shape, cap_shape))
-    base_vis = link_vis = cap_vis = -1
-    if visual:
-        base_vis = capsule(*base_shape, [0.9, 0.2, 0.1, 1])
-        link_vis = capsule(*link_shape, [0.2, 0.3, 0.8, 1])
-        cap_vis = capsule(*cap_shape, [0.3, 0.3, 0.3, 1])
-    masses, cols, vis, positions, inertial = [], [], [], [], []
-    for k in range(n):
-        is_cap = k == n - 1
-        masses.append(params.tail_cap_mass if is_cap else params.module_mass)
-        cols.append(cap_col if is_cap else link_col)
-        vis.append(cap_vis if is_cap else link_vis)
-        # Link positions are relative to the parent's link frame: the base frame is at the head
-        # module's centre, the others at their (front) joint.
-        positions.append([-length / 2 if k == 0 else -length, 0.0, 0.0])
-        inertial.append([-(tail if is_cap else length) / 2, 0.0, 0.0])
-    # A zero base mass makes PyBullet treat the base as welded to the world.
-    flags = 0
-    if params.self_collision:
-        flags = (pybullet.URDF_USE_SELF_COLLISION
-                 | pybullet.URDF_USE_SELF_COLLISION_EXCLUDE_PARENT)
-    body = client.createMultiBody(
-        baseMass=0.0 if fixed_base else params.module_mass + params.head_cap_mass,
-        baseCollisionShapeIndex=base_col,
-        baseInertialFramePosition=[params.head_com_offset, 0.0, 0.0],
-        baseVisualShapeIndex=base_vis,
-        basePosition=list(base_position),
-        baseOrientation=list(base_orientation),
-        linkMasses=masses,
-        linkCollisionShapeIndices=cols,
-        linkVisualShapeIndices=vis,
-        linkPositions=positions,
-        linkOrientations=[[0, 0, 0, 1]] * n,
-        linkInertialFramePositions=inertial,
-        linkInertialFrameOrientations=[[0, 0, 0, 1]] * n,
-        linkParentIndices=list(range(n)),
-        linkJointTypes=[pybullet.JOINT_REVOLUTE] * n,
-        linkJointAxis=joint_axes(n).tolist(),
-        flags=flags,
-    )
+    body = load_robot(client, snake_description(params, sea), base_position, base_orientation,
+                      fixed_base=fixed_base, self_collision=params.self_collision,
+                      visual=visual)
     _set_friction(client, body, params)
-    indices = list(range(n))
-    # PyBullet drives revolute joints with a velocity motor by default; it would hold the
-    # joints rigidly and hide the spring, so switch it off before using TORQUE_CONTROL.
-    client.setJointMotorControlArray(body, indices, pybullet.VELOCITY_CONTROL,
-                                     forces=[0.0] * n)
     return body
 
 
