@@ -21,6 +21,18 @@ reads it)::
   pub  sim/left_pegs                     std_msgs/Bool (latched)      with >= 3 pegs: False at
                                                                       start, True once the front
                                                                       half has left their hull
+  pub  /robot_description                std_msgs/String (latched)    the URDF PyBullet loaded,
+                                                                      in standard URDF
+  pub  /tf                               tf2_msgs/TFMessage           world -> base_link (ground
+                                                                      truth) every joint state;
+                                                                      the link transforms too
+                                                                      (tf.link_transforms)
+  pub  /tf_static                        tf2_msgs/TFMessage (latched) fixed frames (feet, camera)
+  pub  /sim/pegs                         visualization_msgs/MarkerArray (latched) pegs, obstacles
+
+``tf.link_transforms``: robot_state_publisher's job on a Jazzy install (the launch files start
+it); ``auto`` publishes them here only where robot_state_publisher is not installed (the PyPI
+venv), from the joint states, with :class:`sim_bridge.kinematics.TreeKinematics`.
 
 The command subscription takes QoS overrides
 (``qos_overrides./shape_controller/joint_commands.subscription.reliability`` ...).
@@ -69,7 +81,7 @@ import sys
 from typing import Optional, Sequence
 
 from builtin_interfaces.msg import Time as TimeMsg
-from geometry_msgs.msg import Pose, PoseArray
+from geometry_msgs.msg import Pose, PoseArray, TransformStamped
 import numpy as np
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
@@ -77,13 +89,16 @@ from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPo
 from rclpy.qos_overriding_options import QoSOverridingOptions
 from rosgraph_msgs.msg import Clock as ClockMsg
 from sensor_msgs.msg import JointState
-from std_msgs.msg import Bool, Float64MultiArray
+from std_msgs.msg import Bool, Float64MultiArray, String
+from tf2_msgs.msg import TFMessage
 
 from shape_compliance.ros_common.parameters import declare_parameters
 
 from .bridge_run import BridgeRun, TickState
+from .kinematics import RobotFrames, Transform
 from .pacing import LOCKSTEP_IDLE_PERIOD
-from .plant_config import bridge_schema, plant_from_parameters
+from .plant_config import bridge_schema, plant_description, plant_from_parameters, \
+    robot_description_urdf
 
 WARN_THROTTLE = 2.0  # s wall
 #: (direction, name, type, what): the node's topics; the command topic is a parameter.
@@ -166,6 +181,7 @@ class SimBridgeNode(Node):
         self._state_msg: Optional[JointState] = None
         if self._left_pub is not None:
             self._left_pub.publish(Bool(data=False))
+        self._describe(p, latched)
         self._start_clock()
         where = f'scenario {self.scenario.name!r}, ' if self.scenario is not None else ''
         faults = f', faults {plant.faults}' if plant.faults.any else ''
@@ -176,6 +192,27 @@ class SimBridgeNode(Node):
             f'joint states {self.run.tick_rate:g} Hz ({self.run.substeps} steps/tick), commands '
             f'on {p["command_topic"]}, duration {self.run.duration:g} s, seed {self.seed}'
             f'{faults}')
+
+    def _describe(self, p, latched: QoSProfile) -> None:
+        # /robot_description and /tf_static once (latched), /tf with every joint state.
+        urdf = robot_description_urdf(p)
+        links = p['tf.link_transforms']
+        if links == 'auto':
+            links = 'none' if _has_package('robot_state_publisher') else 'bridge'
+        root = plant_description(self.plant.config).links[0]
+        self.frames = RobotFrames(urdf, root.com, p['tf.world_frame'], links == 'bridge')
+        self._world_frame = p['tf.world_frame']
+        self._names_index = None
+        self.create_publisher(String, '/robot_description', latched).publish(String(data=urdf))
+        self._tf_pub = self.create_publisher(TFMessage, '/tf', 100)
+        static = QoSProfile(depth=1, history=HistoryPolicy.KEEP_LAST,
+                            reliability=ReliabilityPolicy.RELIABLE,
+                            durability=DurabilityPolicy.TRANSIENT_LOCAL)
+        self.create_publisher(TFMessage, '/tf_static', static).publish(
+            TFMessage(transforms=[_tf(t, TimeMsg()) for t in self.frames.static()]))
+        markers = _peg_markers(self.plant.config, self._world_frame)
+        if markers is not None:
+            self.create_publisher(type(markers), '/sim/pegs', latched).publish(markers)
 
     # ----------------------------------------------------------------------------- the run
     def _start_clock(self) -> None:
@@ -212,7 +249,11 @@ class SimBridgeNode(Node):
             js.velocity = state.velocity
             js.effort = state.effort
             self._state, self._state_msg = state, js
+            com, orn = self.sim.base_pose()
+            frames = self.frames.moving(com, orn, dict(zip(self.names, state.position)))
+            self._tf_msg = TFMessage(transforms=[_tf(t, js.header.stamp) for t in frames])
         self._js_pub.publish(self._state_msg)
+        self._tf_pub.publish(self._tf_msg)
 
     def tick(self, time_ns: int, poses: bool) -> None:
         """Publish the tick's /clock and external force, and the body poses.
@@ -252,7 +293,7 @@ class SimBridgeNode(Node):
         if msg is None or len(msg.poses) != len(pos):
             # Built once and filled in place: making 19 Pose messages per sample cost 6x more.
             msg = self._pose_msg = PoseArray()
-            msg.header.frame_id = 'world'
+            msg.header.frame_id = self._world_frame
             msg.poses = [Pose() for _ in range(len(pos))]
         msg.header.stamp = stamp
         for pose, p, o in zip(msg.poses, pos.tolist(), orn.tolist()):
@@ -272,6 +313,52 @@ class SimBridgeNode(Node):
         """Close the simulator, then destroy the node."""
         self.sim.close()
         super().destroy_node()
+
+
+def _has_package(name: str) -> bool:
+    # Installed as an ament package (a Jazzy install), whether or not it runs now.
+    try:
+        from ament_index_python.packages import get_package_prefix, PackageNotFoundError
+    except ImportError:
+        return False
+    try:
+        get_package_prefix(name)
+    except (PackageNotFoundError, OSError, ValueError):
+        # OSError: no AMENT_PREFIX_PATH at all (a venv without ROS), so nothing is installed.
+        return False
+    return True
+
+
+def _tf(t: Transform, stamp: TimeMsg) -> TransformStamped:
+    msg = TransformStamped()
+    msg.header.stamp = stamp
+    msg.header.frame_id = t.parent
+    msg.child_frame_id = t.child
+    v, q = msg.transform.translation, msg.transform.rotation
+    v.x, v.y, v.z = t.translation
+    q.x, q.y, q.z, q.w = t.rotation
+    return msg
+
+
+def _peg_markers(config, frame: str):
+    # The pegs as cylinders for a 3D view; None where visualization_msgs is not installed.
+    try:
+        from visualization_msgs.msg import Marker, MarkerArray
+    except ImportError:
+        return None
+    out = MarkerArray()
+    for i, peg in enumerate(config.pegs):
+        m = Marker()
+        m.header.frame_id = frame
+        m.ns, m.id, m.type, m.action = 'pegs', i, Marker.CYLINDER, Marker.ADD
+        m.pose.position.x, m.pose.position.y = float(peg.x), float(peg.y)
+        m.pose.position.z = float(peg.height) / 2
+        m.pose.orientation.w = 1.0
+        m.scale.x = m.scale.y = 2.0 * float(peg.radius)
+        m.scale.z = float(peg.height)
+        m.color.r, m.color.g, m.color.b, m.color.a = 0.55, 0.45, 0.35, 1.0
+        out.markers.append(m)
+    return out
 
 
 def main(args: Optional[Sequence[str]] = None) -> int:

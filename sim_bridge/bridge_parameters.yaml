@@ -88,6 +88,40 @@ sim_bridge:
     default_value: false
     description: Open the PyBullet GUI
     read_only: true
+  description:
+    ros2_control:
+      type: bool
+      default_value: false
+      description: Add a <ros2_control> block (topic_based_ros2_control/TopicBasedSystem, position
+        commands; position, velocity and effort states) to /robot_description
+      read_only: true
+    joint_commands_topic:
+      type: string
+      default_value: /robot_joint_commands
+      description: 'ros2_control block: where the hardware plugin publishes its position commands
+        (sensor_msgs/JointState)'
+      read_only: true
+    joint_states_topic:
+      type: string
+      default_value: /robot_joint_states
+      description: 'ros2_control block: where the hardware plugin reads the joint states'
+      read_only: true
+  tf:
+    world_frame:
+      type: string
+      default_value: world
+      description: Fixed frame of /tf's world -> base_link (the simulator's ground truth) and of
+        /sim/body_poses
+      read_only: true
+    link_transforms:
+      type: string
+      default_value: auto
+      description: 'Link transforms from the joint states on /tf and /tf_static: ''bridge'' (this
+        node), ''none'' (robot_state_publisher does it), ''auto'' (bridge where robot_state_publisher
+        is not installed)'
+      read_only: true
+      validation:
+        one_of<>: [[auto, bridge, none]]
   seed:
     type: int
     default_value: -1

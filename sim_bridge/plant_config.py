@@ -24,11 +24,12 @@ from typing import Any, Dict, List, Mapping, Optional, Tuple, Union
 from shape_compliance.parameter_schema import ParameterSchema
 import yaml
 
+from .description import RobotDescription, Ros2Control
 from .faults import BridgeFaults, Stall
-from .hexapod import HexapodConfig, joint_names as hexapod_joint_names
+from .hexapod import HexapodConfig, hexapod_description, joint_names as hexapod_joint_names
 from .scenarios import load_scenario, Scenario
 from .simulator import config_from_dict, SimConfig
-from .snake import joint_names as snake_joint_names, SnakeParams
+from .snake import joint_names as snake_joint_names, snake_description, SnakeParams
 
 #: The bridge node's parameter schema (generate_parameter_library's YAML form).
 BRIDGE_SCHEMA = Path(__file__).with_name('bridge_parameters.yaml')
@@ -269,3 +270,34 @@ def _snake_config(p: Mapping[str, Any]) -> SimConfig:
                 initial_joint_positions=[float(v) for v in p['initial_joint_positions']],
                 base_position=(base[0], base[1], radius + 5e-4), base_yaw=base[2])
     return config_from_dict(data)
+
+
+def plant_description(config: PlantConfig) -> RobotDescription:
+    """The robot description of a plant's robot, from the parameters it is simulated with.
+
+    :param config: the plant's simulator configuration.
+    :return: the description (its URDF is what PyBullet loads and what the bridge publishes).
+    """
+    if isinstance(config, HexapodConfig):
+        return hexapod_description(config.hexapod, config.sea)
+    return snake_description(config.snake, config.sea)
+
+
+def robot_description_urdf(params: Mapping[str, Any]) -> str:
+    """``/robot_description`` for the bridge's parameters: the URDF robot_state_publisher takes.
+
+    For launch files and tools that need the description without starting the bridge; the
+    bridge publishes the same text.
+
+    :param params: the bridge's parameters (flat or nested; missing ones take defaults).
+    :return: the URDF, with the ``<ros2_control>`` block if ``description.ros2_control``.
+    :raises ValueError: on a bad parameter.
+    """
+    p = dict(bridge_defaults())
+    p.update(flat_parameters(params))
+    block = None
+    if p['description.ros2_control']:
+        block = Ros2Control(joint_commands_topic=p['description.joint_commands_topic'],
+                            joint_states_topic=p['description.joint_states_topic'])
+    plant = plant_from_parameters(p)
+    return plant_description(plant.config).urdf('ros', ros2_control=block)

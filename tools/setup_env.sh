@@ -204,19 +204,23 @@ hash_inputs() {
   { echo "$py_version"
     cat "$repo/requirements-ros.txt" "$repo/requirements.txt" "$repo/msg_defs/CMakeLists.txt" \
         "$repo/msg_defs/package.xml" "$repo"/msg_defs/msg/*.msg \
-        "$repo"/msg_defs/srv/*.srv; } | sha256sum | cut -d' ' -f1
+        "$repo"/msg_defs/srv/*.srv \
+        "$repo"/tools/interfaces/*/CMakeLists.txt "$repo"/tools/interfaces/*/package.xml \
+        "$repo"/tools/interfaces/*/msg/*.msg; } | sha256sum | cut -d' ' -f1
 }
 
+# build_msgs [NAME SOURCE]: an interface package (default shape_compliance_msgs) with rosidl.
 build_msgs() {
-  log 'building shape_compliance_msgs with rosidl'
-  local build="$venv/build/shape_compliance_msgs" step
+  local name=${1:-shape_compliance_msgs} source=${2:-$repo/msg_defs}
+  log "building $name with rosidl"
+  local build="$venv/build/$name" step
   rm -rf "$build"
   mkdir -p "$build"
   # rosidl runs its generators with the python it finds first on PATH: make that ours.
   for step in configure build install; do
     local cmd=()
     case $step in
-      configure) cmd=(cmake -S "$repo/msg_defs" -B "$build" -DCMAKE_INSTALL_PREFIX="$venv"
+      configure) cmd=(cmake -S "$source" -B "$build" -DCMAKE_INSTALL_PREFIX="$venv"
                       -DCMAKE_BUILD_TYPE=Release -DBUILD_TESTING=OFF
                       -DPython3_EXECUTABLE="$venv/bin/python" -DPYTHON_EXECUTABLE="$venv/bin/python") ;;
       build) cmd=(cmake --build "$build" -j "$(nproc)") ;;
@@ -230,7 +234,7 @@ build_msgs() {
           | grep -E -v '^--$' || true
         grep -E 'CMake Error|Could NOT find|No module named|Error [0-9]' "$build/$step.log" || true
       } | awk '!seen[$0]++' | tail -15 >&2
-      die "building shape_compliance_msgs failed at cmake $step; see the lines above and $build/$step.log"
+      die "building $name failed at cmake $step; see the lines above and $build/$step.log"
     fi
   done
 }
@@ -283,12 +287,18 @@ main() {
       "the packages installed but do not import (line above); remove $venv and rerun"
     fix_cmake_exports
     build_msgs
+    # Interfaces ROS has but PyPI does not (tf2_msgs): built only where they do not import.
+    local dir
+    for dir in "$repo"/tools/interfaces/*/; do
+      local pkg; pkg=$(basename "$dir")
+      "$venv/bin/python" -c "import $pkg.msg" >/dev/null 2>&1 || build_msgs "$pkg" "${dir%/}"
+    done
     echo "$want" > "$stamp"
   fi
   log 'installing shape_compliance'
   pip_install 'installing shape_compliance' "$venv/setup-package.log" \
     --no-deps --no-build-isolation -e "$repo"
-  check_import 'shape_compliance_msgs.msg, shape_compliance, sim_bridge' \
+  check_import 'shape_compliance_msgs.msg, tf2_msgs.msg, shape_compliance, sim_bridge' \
     "shape_compliance does not import in $venv (line above); remove $venv and rerun"
   log "ready: $venv (Python $py_version)"
   printf '%s\n' "$venv"

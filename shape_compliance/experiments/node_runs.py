@@ -23,11 +23,13 @@ from shape_compliance.graph import simulation_graph
 
 SHAPE_STATE = '/shape_controller/shape_state'
 BODY_POSES = '/sim/body_poses'
+#: What a bag needs to show the robot in Foxglove or RViz: its description and frames.
+DESCRIPTION_TOPICS = ['/robot_description', '/tf', '/tf_static']
 TOPICS = ['/joint_states', '/clock', SHAPE_STATE, '/shape_controller/joint_commands',
-          BODY_POSES, '/sim/external_force']
+          BODY_POSES, '/sim/external_force', *DESCRIPTION_TOPICS, '/sim/pegs']
 #: The bridge's recorded topics besides /joint_states: the recorder finds them only once the
 #: bridge runs, so the bridge waits for their subscriptions before its first tick.
-BRIDGE_TOPICS = ('/clock', BODY_POSES, '/sim/external_force')
+BRIDGE_TOPICS = ('/clock', BODY_POSES, '/sim/external_force', *DESCRIPTION_TOPICS)
 
 
 @dataclass

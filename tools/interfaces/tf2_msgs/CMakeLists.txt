@@ -1,0 +1,17 @@
+# tf2_msgs/msg/TFMessage for the PyPI venv, where no tf2_msgs wheel exists. tools/setup_env.sh
+# builds it only where tf2_msgs does not import; colcon ignores it (COLCON_IGNORE), so a Jazzy
+# install keeps its own tf2_msgs.
+cmake_minimum_required(VERSION 3.8)
+project(tf2_msgs)
+
+find_package(ament_cmake REQUIRED)
+find_package(rosidl_default_generators REQUIRED)
+find_package(geometry_msgs REQUIRED)
+
+rosidl_generate_interfaces(${PROJECT_NAME}
+  "msg/TFMessage.msg"
+  DEPENDENCIES geometry_msgs
+)
+
+ament_export_dependencies(rosidl_default_runtime)
+ament_package()
