@@ -14,6 +14,13 @@
     wait_for_subscribers: 0     # publish nothing until /joint_states has this many subscribers
     wait_for_topics: ''         # with it, also wait for a subscriber on each of these topics
     gui: false
+    description:
+      ros2_control: false
+      joint_commands_topic: /robot_joint_commands
+      joint_states_topic: /robot_joint_states
+    tf:
+      world_frame: world
+      link_transforms: auto
     seed: -1                    # every random draw; -1 = the scenario's seed, else 0
     gravity: 9.81               # m/s^2
     initial_joint_positions: [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0,
