@@ -24,8 +24,9 @@ reads it)::
   pub  /robot_description                std_msgs/String (latched)    the URDF PyBullet loaded,
                                                                       in standard URDF
   pub  /tf                               tf2_msgs/TFMessage           world -> base_link (ground
-                                                                      truth) every joint state;
-                                                                      the link transforms too
+                                                                      truth) with every body pose
+                                                                      sample (pose_rate); the
+                                                                      link transforms too
                                                                       (tf.link_transforms)
   pub  /tf_static                        tf2_msgs/TFMessage (latched) fixed frames (feet, camera)
   pub  /sim/pegs                         visualization_msgs/MarkerArray (latched) pegs, obstacles
@@ -202,7 +203,7 @@ class SimBridgeNode(Node):
         root = plant_description(self.plant.config).links[0]
         self.frames = RobotFrames(urdf, root.com, p['tf.world_frame'], links == 'bridge')
         self._world_frame = p['tf.world_frame']
-        self._names_index = None
+        self._tf_msg: Optional[TFMessage] = None
         self.create_publisher(String, '/robot_description', latched).publish(String(data=urdf))
         self._tf_pub = self.create_publisher(TFMessage, '/tf', 100)
         static = QoSProfile(depth=1, history=HistoryPolicy.KEEP_LAST,
@@ -249,11 +250,19 @@ class SimBridgeNode(Node):
             js.velocity = state.velocity
             js.effort = state.effort
             self._state, self._state_msg = state, js
-            com, orn = self.sim.base_pose()
-            frames = self.frames.moving(com, orn, dict(zip(self.names, state.position)))
-            self._tf_msg = TFMessage(transforms=[_tf(t, js.header.stamp) for t in frames])
         self._js_pub.publish(self._state_msg)
-        self._tf_pub.publish(self._tf_msg)
+
+    def _fill_tf(self, frames, stamp: TimeMsg) -> None:
+        # Built once and filled in place, like the body poses: every joint state has one.
+        msg = self._tf_msg
+        if msg is None or len(msg.transforms) != len(frames):
+            msg = self._tf_msg = TFMessage(transforms=[_tf(t, stamp) for t in frames])
+            return
+        for out, t in zip(msg.transforms, frames):
+            out.header.stamp = stamp
+            v, q = out.transform.translation, out.transform.rotation
+            v.x, v.y, v.z = t.translation
+            q.x, q.y, q.z, q.w = t.rotation
 
     def tick(self, time_ns: int, poses: bool) -> None:
         """Publish the tick's /clock and external force, and the body poses.
@@ -267,6 +276,12 @@ class SimBridgeNode(Node):
         self._force_pub.publish(Float64MultiArray(data=[total] + per_push.tolist()))
         if poses:
             self._pose_pub.publish(self._poses(stamp))
+            # /tf with the poses, not every joint state: at 200 Hz its 19 transforms cost a
+            # third of a tick, enough for a realtime bridge on a busy machine to fall behind.
+            com, orn = self.sim.base_pose()
+            q = self.sim.joint_state()[0]
+            self._fill_tf(self.frames.moving(com, orn, dict(zip(self.names, q.tolist()))), stamp)
+            self._tf_pub.publish(self._tf_msg)
 
     def left_pegs(self) -> None:
         """Publish that the front half has left the pegs."""

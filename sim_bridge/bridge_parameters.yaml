@@ -29,7 +29,7 @@ sim_bridge:
   pose_rate:
     type: double
     default_value: 50.0
-    description: /sim/body_poses rate [Hz, sim time]; 0 = off
+    description: /sim/body_poses and /tf rate [Hz, sim time]; 0 = off
     read_only: true
     validation:
       bounds<>: [0.0, 2000.0]

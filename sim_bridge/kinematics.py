@@ -5,7 +5,7 @@ transforms itself from the joint states (:class:`TreeKinematics`), parent to chi
 the fixed joints once (``/tf_static``), the moving ones every joint state (``/tf``).
 """
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 import math
 from typing import List, Mapping, Sequence, Tuple
 import xml.etree.ElementTree as ET
@@ -81,6 +81,16 @@ class _Joint:
     xyz: np.ndarray
     rpy_q: np.ndarray
     axis: np.ndarray
+    # The same vectors as tuples of floats, for the per-joint-state path.
+    xyz_t: Tuple[float, ...] = field(init=False)
+    rpy_t: Tuple[float, ...] = field(init=False)
+    axis_t: Tuple[float, ...] = field(init=False)
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, 'xyz_t', tuple(float(v) for v in self.xyz))
+        q = self.rpy_q / np.linalg.norm(self.rpy_q)
+        object.__setattr__(self, 'rpy_t', tuple(float(v) for v in q))
+        object.__setattr__(self, 'axis_t', tuple(float(v) for v in self.axis))
 
 
 class TreeKinematics:
@@ -135,6 +145,7 @@ class TreeKinematics:
             as robot_state_publisher skips it.
         :return: the transforms, in the URDF's joint order.
         """
+        # Plain floats: numpy costs more than it saves on 3- and 4-vectors, every joint state.
         out = []
         for j in self.joints:
             if j.kind not in MOVING or j.name not in positions:
@@ -143,9 +154,15 @@ class TreeKinematics:
             if j.kind == 'prismatic':
                 out.append(_transform(j, j.xyz + rotate(j.rpy_q, j.axis * q), j.rpy_q))
                 continue
-            half = q / 2.0
-            turn = np.append(j.axis * math.sin(half), math.cos(half))
-            out.append(_transform(j, j.xyz, quaternion_multiply(j.rpy_q, turn)))
+            s, c = math.sin(q / 2.0), math.cos(q / 2.0)
+            ax, ay, az = j.axis_t
+            bx, by, bz, bw = ax * s, ay * s, az * s, c
+            x, y, z, w = j.rpy_t
+            out.append(Transform(j.parent, j.child, j.xyz_t,
+                                 (w * bx + x * bw + y * bz - z * by,
+                                  w * by - x * bz + y * bw + z * bx,
+                                  w * bz + x * by - y * bx + z * bw,
+                                  w * bw - x * bx - y * by - z * bz)))
         return out
 
 

@@ -115,7 +115,7 @@ def test_a_recorded_run_shows_the_robot_on_tf_where_the_simulator_has_it(ros_env
                                  '-p', f'topics:={TOPICS}'])
         assert wait_for(lambda: bag.exists(), 30)
         group.start('sim_bridge', [executable('sim_bridge'), '--ros-args',
-                                   '-p', 'scenario:=fig3b_random_pegs', '-p', 'duration:=1.0',
+                                   '-p', 'scenario:=fig3b_random_pegs', '-p', 'duration:=2.0',
                                    '-p', 'wait_for_subscribers:=1',
                                    '-p', f'wait_for_topics:={BRIDGE_TOPICS}'])
         assert group.wait('sim_bridge', timeout=120) == 0, group.log('sim_bridge')
@@ -140,8 +140,8 @@ def test_a_recorded_run_shows_the_robot_on_tf_where_the_simulator_has_it(ros_env
                 stamp = t.header.stamp.sec * 10 ** 9 + t.header.stamp.nanosec
                 v, q = t.transform.translation, t.transform.rotation
                 bases[stamp] = (np.array([v.x, v.y, v.z]), np.array([q.x, q.y, q.z, q.w]))
-    # Realtime pacing on a loaded machine drops ticks; 200 Hz for 1 s would be 200.
-    assert len(bases) >= 50
+    # With the body poses at 50 Hz: 100 in 2 s, less what realtime pacing drops under load.
+    assert len(bases) >= 40
     children = {t.child_frame_id for msg in got['/tf'][-1:] for t in msg.transforms}
     assert {'module_02', 'tail_cap'} <= children
     assert {t.child_frame_id for t in got['/tf_static'][0].transforms} == {'head_camera'}
@@ -156,4 +156,4 @@ def test_a_recorded_run_shows_the_robot_on_tf_where_the_simulator_has_it(ros_env
         assert np.allclose(com, [head.position.x, head.position.y, head.position.z],
                            atol=1e-9)
         matched += 1
-    assert matched >= 10
+    assert matched >= 40
