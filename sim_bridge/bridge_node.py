@@ -279,7 +279,7 @@ class SimBridgeNode(Node):
             # /tf with the poses, not every joint state: at 200 Hz its 19 transforms cost a
             # third of a tick, enough for a realtime bridge on a busy machine to fall behind.
             com, orn = self.sim.base_pose()
-            q = self.sim.joint_state()[0]
+            q = self.sim.joint_positions()  # no sensor read: the noise draws stay the run's
             self._fill_tf(self.frames.moving(com, orn, dict(zip(self.names, q.tolist()))), stamp)
             self._tf_pub.publish(self._tf_msg)
 

@@ -343,6 +343,17 @@ class SEARobotSimulator:
         qd = np.fromiter((s[1] for s in states), float, self.n_joints)
         return q, qd, self.sea.measured_effort(q)
 
+    def joint_positions(self) -> np.ndarray:
+        """Joint angles [rad], in joint order, without reading the sensors.
+
+        Unlike :meth:`joint_state` it draws no sensor noise, so calling it leaves the run's
+        random sequence (and a lockstep run's results) as they were.
+
+        :return: array (n_joints,).
+        """
+        states = self._get_joint_states(self.body, self._joint_idx)
+        return np.fromiter((s[0] for s in states), float, self.n_joints)
+
     def body_poses(self) -> Tuple[np.ndarray, np.ndarray]:
         """Centre-of-mass positions and orientations of all bodies (snake: head first).
 
