@@ -222,7 +222,9 @@ def simulation_graph(robot: str = 'snake', controller_config: str = '',
     graph.append(NodeEntry('controller', 'controller', 'shape_controller', namespace=namespace,
                            parameter_files=(controller_config or controller_file,),
                            parameters=controller))
-    bridge: Dict[str, Any] = {}
+    # The bridge has the joint angles and the ground truth: in simulation it publishes every
+    # transform itself, whether or not robot_state_publisher is installed.
+    bridge: Dict[str, Any] = {'tf.link_transforms': 'bridge'}
     if lockstep:
         # The controller's subscription, and the recorder's: a recorded run starts at tick 0.
         bridge.update(mode='lockstep', wait_for_subscribers=1 + int(record) + int(watchers))

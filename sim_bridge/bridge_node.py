@@ -85,6 +85,7 @@ from builtin_interfaces.msg import Time as TimeMsg
 from geometry_msgs.msg import Pose, PoseArray, TransformStamped
 import numpy as np
 from rclpy.clock import Clock, ClockType
+from rclpy.expand_topic_name import expand_topic_name
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.qos_overriding_options import QoSOverridingOptions
@@ -93,6 +94,7 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import Bool, Float64MultiArray, String
 from tf2_msgs.msg import TFMessage
 
+from shape_compliance.parameter_schema import ParameterError
 from shape_compliance.ros_common.parameters import declare_parameters
 
 from .bridge_run import BridgeRun, TickState
@@ -177,6 +179,12 @@ class SimBridgeNode(Node):
         self.create_timer(period, self._on_timer, clock=steady)
         self._wait_for = p['wait_for_subscribers']
         self._wait_topics = p['wait_for_topics'].split()
+        for topic in self._wait_topics:
+            try:
+                expand_topic_name(topic, self.get_name(), self.get_namespace())
+            except Exception:  # noqa: B902 - rcl's own exception types, not exported stably
+                raise ParameterError('wait_for_topics', f'{topic!r} is not a topic name',
+                                     p['wait_for_topics']) from None
         self._pose_msg: Optional[PoseArray] = None
         self._state: Optional[TickState] = None
         self._state_msg: Optional[JointState] = None

@@ -26,7 +26,7 @@ ABOVE_CORE = ('nodes', 'ros_common', 'experiments', 'recording', 'live')
 ROS = {'rclpy', 'rosidl_runtime_py', 'rosbag2_py', 'rclpy_message_converter', 'launch',
        'launch_ros', 'ament_index_python', 'builtin_interfaces', 'std_msgs', 'sensor_msgs',
        'geometry_msgs', 'diagnostic_msgs', 'rosgraph_msgs', 'rcl_interfaces',
-       'lifecycle_msgs', 'shape_compliance_msgs', 'tf2_ros', 'tf2_msgs'}
+       'lifecycle_msgs', 'shape_compliance_msgs', 'tf2_ros', 'tf2_msgs', 'visualization_msgs'}
 
 
 def _module_name(path: Path) -> str:

@@ -52,3 +52,46 @@ def test_demo_crosses_pegs_and_leaves_a_complete_bag(ros_env, tmp_path):
     assert np.abs(rigid.external).max() > 0.0
     assert np.allclose(rigid.positions[0], trace.positions[0], atol=1e-3)
     assert 'compliance:' in proc.stdout and ' m rigid' in proc.stdout
+    _robot_on_tf_where_the_simulator_has_it(out / 'bag')
+
+
+def _robot_on_tf_where_the_simulator_has_it(bag):
+    """Read with mcap's own reader: description and frames present, base_link on the head."""
+    import xml.etree.ElementTree as ET
+
+    from geometry_msgs.msg import PoseArray
+    from mcap.reader import make_reader
+    from rclpy.serialization import deserialize_message
+    from std_msgs.msg import String
+    from tf2_msgs.msg import TFMessage
+
+    from sim_bridge.kinematics import rotate
+    types = {'/tf': TFMessage, '/tf_static': TFMessage, '/robot_description': String,
+             '/sim/body_poses': PoseArray}
+    got = {topic: [] for topic in types}
+    for path in sorted(bag.glob('*.mcap')):
+        with open(path, 'rb') as f:
+            for _, channel, message in make_reader(f).iter_messages(topics=list(types)):
+                got[channel.topic].append(deserialize_message(message.data,
+                                                              types[channel.topic]))
+    assert all(got.values()), {k: len(v) for k, v in got.items()}
+    root = ET.fromstring(got['/robot_description'][0].data)
+    offset = np.array([float(v) for v in root.find('link/inertial/origin').get('xyz').split()])
+    bases = {}
+    for msg in got['/tf']:
+        for t in msg.transforms:
+            if t.header.frame_id == 'world' and t.child_frame_id == 'base_link':
+                v, q = t.transform.translation, t.transform.rotation
+                bases[(t.header.stamp.sec, t.header.stamp.nanosec)] = (
+                    np.array([v.x, v.y, v.z]), np.array([q.x, q.y, q.z, q.w]))
+    matched = 0
+    for poses in got['/sim/body_poses']:
+        base = bases.get((poses.header.stamp.sec, poses.header.stamp.nanosec))
+        if base is None:
+            continue
+        head = poses.poses[0].position
+        assert np.allclose(base[0] + rotate(base[1], offset), [head.x, head.y, head.z],
+                           atol=1e-9)
+        matched += 1
+    # Lockstep: every pose sample has its transform.
+    assert matched == len(got['/sim/body_poses'])

@@ -117,7 +117,7 @@ def test_a_recorded_run_shows_the_robot_on_tf_where_the_simulator_has_it(ros_env
         group.start('sim_bridge', [executable('sim_bridge'), '--ros-args',
                                    '-p', 'scenario:=fig3b_random_pegs', '-p', 'duration:=2.0',
                                    '-p', 'wait_for_subscribers:=1',
-                                   '-p', f'wait_for_topics:={BRIDGE_TOPICS}'])
+                                   '-p', f'wait_for_topics:={" ".join(BRIDGE_TOPICS)}'])
         assert group.wait('sim_bridge', timeout=120) == 0, group.log('sim_bridge')
         group.stop(['recorder'])
     files = list(bag.glob('*.mcap'))

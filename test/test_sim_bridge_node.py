@@ -25,7 +25,6 @@ from sensor_msgs.msg import JointState  # noqa: E402
 
 pytestmark = pytest.mark.ros
 
-DOMAIN = 61
 NAMES = [f'joint_{i:02d}' for i in range(1, 19)]
 CMD_TOPIC = '/shape_controller/joint_commands'
 CONFIG = Path(__file__).resolve().parents[1] / 'config' / 'sim_snake.yaml'
@@ -36,7 +35,7 @@ CONFIG = Path(__file__).resolve().parents[1] / 'config' / 'sim_snake.yaml'
     ('mode:=fast', "parameter 'mode': must be one of 'realtime', 'lockstep'"),
     ('seed:=abc', "parameter 'seed': must be an integer"),
 ])
-def test_a_bad_parameter_ends_the_start_in_one_line_with_exit_code_2(param, line):
+def test_a_bad_parameter_ends_the_start_in_one_line_with_exit_code_2(ros_env, param, line):
     proc = start_bridge(param)
     out, _ = proc.communicate(timeout=30)
     assert proc.returncode == 2, out
@@ -46,12 +45,10 @@ def test_a_bad_parameter_ends_the_start_in_one_line_with_exit_code_2(param, line
 
 
 @pytest.fixture
-def ros(monkeypatch):
+def ros(ros_env):
     """An rclpy context of our own on the test's private, localhost-only domain."""
-    monkeypatch.setenv('ROS_DOMAIN_ID', str(DOMAIN))
-    monkeypatch.setenv('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
     context = rclpy.Context()
-    rclpy.init(context=context, domain_id=DOMAIN)
+    rclpy.init(context=context, domain_id=int(ros_env['ROS_DOMAIN_ID']))
     node = rclpy.create_node('sim_bridge_probe', context=context)
     executor = SingleThreadedExecutor(context=context)
     executor.add_node(node)
@@ -62,7 +59,8 @@ def ros(monkeypatch):
 
 
 def start_bridge(*params: str, params_file: Optional[Path] = None) -> subprocess.Popen:
-    env = dict(os.environ, ROS_DOMAIN_ID=str(DOMAIN), ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST')
+    # The ros_env fixture has put this test's private domain into os.environ.
+    env = dict(os.environ)
     args = [sys.executable, '-m', 'sim_bridge.bridge_node', '--ros-args']
     if params_file is not None:
         args += ['--params-file', str(params_file)]
