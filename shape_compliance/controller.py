@@ -19,13 +19,13 @@ from shape_compliance.control import ControlOutput
 from shape_compliance.dynamics import ShapeSpaceAdmittance, ShapeSpaceDMP
 from shape_compliance.forcing import ShapeForcing
 from shape_compliance.gait import GaitParameters, NominalGait
-from shape_compliance.limits import CommandLimiter, CommandLimits
+from shape_compliance.limits import CommandLimiter, CommandLimits, LimitedCommands
 from shape_compliance.shapes.base import ShapeFunction
 
 __all__ = ['CommandLimits', 'ControlOutput', 'ShapeController']
 
 
-class ShapeController:
+class ShapeController(LimitedCommands):
     """Shape-based compliant controller over a chain of `n_joints` joints.
 
     Implements :class:`shape_compliance.control.Controller`.
@@ -95,20 +95,6 @@ class ShapeController:
         if self.adaptation is not None:
             sigma_0 = sigma_0 + self.adaptation.offset
         return sigma_0
-
-    @property
-    def limits(self) -> CommandLimits:
-        """The command limits in force (replace the object to change them)."""
-        return self._limiter.limits
-
-    @limits.setter
-    def limits(self, limits: CommandLimits) -> None:
-        self._limiter.limits = limits
-
-    @property
-    def rejected_commands(self) -> int:
-        """Commands refused because they were not finite (the previous one was held)."""
-        return self._limiter.rejected
 
     def start_from(self, positions: np.ndarray) -> None:
         """Take the measured joint positions as the previous command.

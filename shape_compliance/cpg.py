@@ -30,7 +30,7 @@ from shape_compliance.control import ControlOutput
 from shape_compliance.dynamics import implicit_euler_step, ShapeGains, ShapeSpaceDMP
 from shape_compliance.forcing import ShapeForcing
 from shape_compliance.gait import GaitParameters, NominalGait
-from shape_compliance.limits import CommandLimiter, CommandLimits
+from shape_compliance.limits import CommandLimiter, CommandLimits, LimitedCommands
 from shape_compliance.shapes.base import ShapeFunction
 
 
@@ -91,7 +91,7 @@ class OscillatorAmplitudes(ShapeFunction):
         return self._nominal
 
 
-class CPGController:
+class CPGController(LimitedCommands):
     """Phase-oscillator controller; implements :class:`shape_compliance.control.Controller`."""
 
     #: The CPG has no slow adaptation of its nominal amplitudes.
@@ -140,20 +140,6 @@ class CPGController:
         self._ds = np.diff(self.s)
         self._zero_force = np.zeros(n)
         self.reset()
-
-    @property
-    def limits(self) -> CommandLimits:
-        """The command limits in force (replace the object to change them)."""
-        return self._limiter.limits
-
-    @limits.setter
-    def limits(self, limits: CommandLimits) -> None:
-        self._limiter.limits = limits
-
-    @property
-    def rejected_commands(self) -> int:
-        """Commands refused because they were not finite (the previous one was held)."""
-        return self._limiter.rejected
 
     @property
     def gains(self) -> ShapeGains:

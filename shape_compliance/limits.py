@@ -135,3 +135,23 @@ class CommandLimiter:
         bounded = np.minimum(np.maximum(sigma, lim.sigma_lower), lim.sigma_upper)
         clipped = bounded != sigma
         return (bounded, clipped) if clipped.any() else None
+
+
+class LimitedCommands:
+    """What a controller whose commands leave through a :class:`CommandLimiter` exposes."""
+
+    _limiter: CommandLimiter
+
+    @property
+    def limits(self) -> CommandLimits:
+        """The command limits in force (replace the object to change them)."""
+        return self._limiter.limits
+
+    @limits.setter
+    def limits(self, limits: CommandLimits) -> None:
+        self._limiter.limits = limits
+
+    @property
+    def rejected_commands(self) -> int:
+        """Commands refused because they were not finite (the previous one was held)."""
+        return self._limiter.rejected

@@ -22,12 +22,12 @@ from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 
 from shape_compliance.live.foxglove_server import is_loopback, LiveServer
-from shape_compliance.nodes.recorder_node import subscription_qos
 from shape_compliance.parameter_schema import load_schema
 from shape_compliance.recording.bag_reader import get_message_type
 from shape_compliance.recording.schema import DefinitionNotFoundError
 from shape_compliance.ros_common.parameters import declare_parameters
 from shape_compliance.ros_common.spin import run
+from shape_compliance.ros_common.topics import subscription_qos, topics_to_take
 from shape_compliance.ros_common.usage import answer_command_line
 
 __all__ = ['FoxgloveView', 'main']
@@ -44,10 +44,6 @@ DISCOVERY_PERIOD = 0.25  # s, as the recorder's
 
 def _absolute(topic: str) -> str:
     return topic if topic.startswith('/') else '/' + topic
-
-
-def _is_hidden(topic: str) -> bool:
-    return any(part.startswith('_') for part in topic.split('/'))
 
 
 class FoxgloveView(Node):
@@ -86,21 +82,10 @@ class FoxgloveView(Node):
         return self._server
 
     def _discover(self) -> None:
-        for name, types in self.get_topic_names_and_types():
-            if name in self._served or name in self._ignored:
-                continue
-            if self._wanted is not None:
-                if name not in self._wanted:
-                    continue
-            elif _is_hidden(name) and not self._include_hidden:
-                continue
-            if len(types) != 1:
-                self.get_logger().warning(f'not serving {name}: it has several types {types}')
-                self._ignored.add(name)
-                continue
-            publishers = self.get_publishers_info_by_topic(name)
-            if publishers:     # else wait, so that the subscription matches their QoS
-                self._serve(name, types[0], publishers)
+        for name, type_name, publishers in topics_to_take(
+                self, self._served, self._ignored, self._wanted, self._include_hidden,
+                'serving'):
+            self._serve(name, type_name, publishers)
 
     def _serve(self, name: str, type_name: str, publishers: list) -> None:
         try:

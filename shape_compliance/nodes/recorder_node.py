@@ -24,7 +24,6 @@ from typing import Any, Callable, Dict, List, Optional, Set
 
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
-from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
 from shape_compliance.parameter_schema import load_schema
 from shape_compliance.recording.bag_reader import get_message_type
@@ -32,11 +31,11 @@ from shape_compliance.recording.bag_writer import BagWriter
 from shape_compliance.recording.schema import DefinitionNotFoundError
 from shape_compliance.ros_common.parameters import declare_parameters
 from shape_compliance.ros_common.spin import run, StopFlag
+from shape_compliance.ros_common.topics import subscription_qos, topics_to_take
 from shape_compliance.ros_common.usage import answer_command_line
 
 __all__ = ['Recorder', 'main', 'subscription_qos']
 
-SUBSCRIPTION_DEPTH = 1000
 DISCOVERY_PERIOD = 0.25  # s; cheap (a local graph query), and bounds what a new topic loses
 FLUSH_CHECK_PERIOD = 0.25
 SPIN_SLICE = 0.05
@@ -49,29 +48,6 @@ HELP_EXAMPLE = ('example:\n  recorder --ros-args -p output:=runs/trial_3 '
                 '-p topics:="[\'/joint_states\', \'/shape_controller/shape_state\']"')
 # After a stop request, keep taking what DDS already delivered for this long.
 DRAIN_TIME = 0.1
-
-
-def subscription_qos(offered: List[QoSProfile]) -> QoSProfile:
-    """Return a subscription QoS that matches every offering publisher, as rosbag2 does.
-
-    Reliable only if all publishers are, transient-local only if all are; keep-last with a deep
-    queue so bursts are not dropped while the writer is busy.
-
-    :param offered: QoS profiles of the topic's publishers
-    :return: the profile to subscribe with
-    """
-    reliable = bool(offered) and all(
-        p.reliability == ReliabilityPolicy.RELIABLE for p in offered)
-    latched = bool(offered) and all(
-        p.durability == DurabilityPolicy.TRANSIENT_LOCAL for p in offered)
-    return QoSProfile(
-        history=HistoryPolicy.KEEP_LAST, depth=SUBSCRIPTION_DEPTH,
-        reliability=ReliabilityPolicy.RELIABLE if reliable else ReliabilityPolicy.BEST_EFFORT,
-        durability=DurabilityPolicy.TRANSIENT_LOCAL if latched else DurabilityPolicy.VOLATILE)
-
-
-def _is_hidden(topic: str) -> bool:
-    return any(part.startswith('_') for part in topic.split('/'))
 
 
 class Recorder(Node):
@@ -149,22 +125,10 @@ class Recorder(Node):
     def _discover(self) -> None:
         if self._bag.closed:
             return
-        for name, types in self.get_topic_names_and_types():
-            if name in self._subscribed or name in self._ignored:
-                continue
-            if self._wanted is not None:
-                if name not in self._wanted:
-                    continue
-            elif _is_hidden(name) and not self._include_hidden:
-                continue
-            if len(types) != 1:
-                self.get_logger().warning(f'not recording {name}: it has several types {types}')
-                self._ignored.add(name)
-                continue
-            publishers = self.get_publishers_info_by_topic(name)
-            if not publishers:
-                continue  # wait for a publisher, so the subscription can match its QoS
-            self._subscribe(name, types[0], publishers)
+        for name, type_name, publishers in topics_to_take(
+                self, self._subscribed, self._ignored, self._wanted, self._include_hidden,
+                'recording'):
+            self._subscribe(name, type_name, publishers)
 
     def _subscribe(self, name: str, type_name: str, publishers: list) -> None:
         try:
