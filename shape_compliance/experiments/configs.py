@@ -12,7 +12,6 @@ from typing import Any, Dict, Mapping, Optional
 import numpy as np
 import yaml
 
-from shape_compliance.factory import DEFAULTS
 
 #: config/ of the source tree; an installed package uses its share directory instead.
 REPO_CONFIG = Path(__file__).resolve().parents[2] / 'config'
@@ -64,14 +63,17 @@ def controller_config_path(name: str) -> Path:
 
 def controller_dict(name: str, overrides: Optional[Mapping[str, Any]] = None
                     ) -> Dict[str, Any]:
-    """The factory keys of a controller config (node-only keys such as ``rate`` dropped).
+    """The controller node's parameters of a controller config, with overrides.
+
+    The factory reads the controller's keys and checks all of them against the schema, so a
+    misspelt key is an error there, not silently dropped; the loop's keys (``rate``, ...)
+    pass through to the node in nodes mode.
 
     :param name: stem in config/ or a path.
     :param overrides: values to set on top.
     :return: a dict for :func:`shape_compliance.factory.build_controller`.
     """
     params = controller_parameters(controller_config_path(name))
-    params = {k: v for k, v in params.items() if k in DEFAULTS}
     params.update(overrides or {})
     return params
 
