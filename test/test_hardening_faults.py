@@ -51,7 +51,10 @@ class Run:
     def start(self):
         self.start_bridge()
         self.start_controller()
-        assert self.probe.wait_for(lambda: len(self.probe.states) > 100, 30.0), \
+        # Both running: the controller's states flow, and so do the bridge's joint states (the
+        # controller runs on its timer without them, so its states alone do not say it).
+        assert self.probe.wait_for(lambda: len(self.probe.states) > 100 and
+                                   len(self.joint_states) > 100, 30.0), \
             self.group.log('controller') + self.group.log('sim_bridge')
 
     def spin(self, seconds):
