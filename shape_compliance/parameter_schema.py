@@ -356,6 +356,22 @@ SCHEMA_DIR = Path(__file__).resolve().parent / 'schemas'
 _LOADED: Dict[str, ParameterSchema] = {}
 
 
+def flat_parameters(params: Mapping[str, Any]) -> Dict[str, Any]:
+    """Nested mappings of parameters as ROS names them: ``{'sea': {'k': 1}}`` -> ``sea.k``.
+
+    :param params: flat or nested parameters.
+    :return: flat parameters.
+    """
+    out: Dict[str, Any] = {}
+    for key, value in params.items():
+        if isinstance(value, Mapping):
+            for sub, inner in flat_parameters(value).items():
+                out[f'{key}.{sub}'] = inner
+        else:
+            out[str(key)] = value
+    return out
+
+
 def load_schema(node: str) -> ParameterSchema:
     """Return the schema of one of this package's nodes (read once, then cached).
 

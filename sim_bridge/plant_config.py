@@ -21,7 +21,7 @@ import math
 from pathlib import Path
 from typing import Any, Dict, List, Mapping, Optional, Tuple, Union
 
-from shape_compliance.parameter_schema import ParameterSchema
+from shape_compliance.parameter_schema import flat_parameters, ParameterSchema
 import yaml
 
 from .description import RobotDescription, Ros2Control
@@ -100,22 +100,6 @@ def plant_joint_names(config: PlantConfig) -> List[str]:
     if isinstance(config, HexapodConfig):
         return hexapod_joint_names()
     return snake_joint_names(config.snake.n_joints)
-
-
-def flat_parameters(params: Mapping[str, Any]) -> Dict[str, Any]:
-    """Nested mappings of parameters as ROS names them: ``{'sea': {'k': 1}}`` -> ``sea.k``.
-
-    :param params: flat or nested parameters.
-    :return: flat parameters.
-    """
-    out: Dict[str, Any] = {}
-    for key, value in params.items():
-        if isinstance(value, Mapping):
-            for sub, inner in flat_parameters(value).items():
-                out[f'{key}.{sub}'] = inner
-        else:
-            out[str(key)] = value
-    return out
 
 
 @functools.lru_cache(maxsize=None)

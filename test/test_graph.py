@@ -20,7 +20,7 @@ from shape_compliance.configuration import SCHEMA as CONTROLLER_SCHEMA
 from shape_compliance.experiments.configs import config_dir
 from shape_compliance.experiments.launch import entry_command
 from shape_compliance.nodes import controller_runtime
-from shape_compliance.parameter_schema import load_schema
+from shape_compliance.parameter_schema import flat_parameters, load_schema
 from sim_bridge import bridge_node
 from sim_bridge.plant_config import bridge_schema
 
@@ -68,16 +68,6 @@ GRAPHS = dict(every_graph())
 ENTRIES = [(name, e) for name, entries in GRAPHS.items() for e in entries]
 
 
-def _flat(params, prefix=''):
-    flat = {}
-    for key, value in params.items():
-        if isinstance(value, dict):
-            flat.update(_flat(value, f'{prefix}{key}.'))
-        else:
-            flat[f'{prefix}{key}'] = value
-    return flat
-
-
 @pytest.mark.parametrize('name', sorted(GRAPHS))
 def test_every_executable_of_ours_is_a_console_script(name):
     scripts = console_scripts()
@@ -100,7 +90,7 @@ def test_every_parameter_file_exists_and_fits_its_nodes_schema(name):
                 continue    # the controller manager's file (test_ros2_control_config)
             section = graph.node_parameters(path, entry.name)
             assert section, f'{path} has no section for /{entry.name}: {sorted(data)}'
-            SCHEMAS[entry.executable].validate(_flat(section))
+            SCHEMAS[entry.executable].validate(flat_parameters(section))
         if entry.package == graph.PACKAGE:
             SCHEMAS[entry.executable].validate(
                 {k: v for k, v in entry.parameters.items() if k != 'use_sim_time'})

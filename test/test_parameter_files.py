@@ -6,7 +6,7 @@ from pathlib import Path
 import pytest
 import yaml
 
-from shape_compliance.parameter_schema import ParameterError
+from shape_compliance.parameter_schema import flat_parameters, ParameterError
 
 REPO = Path(__file__).resolve().parents[1]
 _spec = importlib.util.spec_from_file_location('parameter_tables',
@@ -17,20 +17,11 @@ SCHEMAS = {schema.namespace: schema for _, schema in parameter_tables.schema_fil
 FILES = sorted(p for p in (REPO / 'config').glob('*.yaml'))
 
 
-def _flat(params, prefix=''):
-    # A parameter file may nest (sea: {stiffness: 10}); ROS reads that as sea.stiffness.
-    flat = {}
-    for key, value in params.items():
-        if isinstance(value, dict):
-            flat.update(_flat(value, f'{prefix}{key}.'))
-        else:
-            flat[f'{prefix}{key}'] = value
-    return flat
-
-
 def _sections(path):
     data = yaml.safe_load(path.read_text(encoding='utf-8'))
-    return {node.strip('/'): _flat(body['ros__parameters']) for node, body in data.items()}
+    # A file may nest (sea: {stiffness: 10}); ROS reads that as sea.stiffness.
+    return {node.strip('/'): flat_parameters(body['ros__parameters'])
+            for node, body in data.items()}
 
 
 @pytest.mark.parametrize('path', FILES, ids=lambda p: p.name)
