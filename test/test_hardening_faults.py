@@ -106,8 +106,10 @@ def test_bridge_restart_mid_run(run):
     run.start()
     assert run.group.stop(['sim_bridge'])['sim_bridge'] == 0
     run.spin(0.5)
+    before = len(run.joint_states)
     run.start_bridge()
-    assert run.probe.wait_for(lambda: len(run.joint_states) > 0 and
+    # The new bridge's joint states flowing (those of the old one do not count) and taken.
+    assert run.probe.wait_for(lambda: len(run.joint_states) > before + 100 and
                               not run.probe.states[-1].feedback_stale, 20.0)
     run.spin(1.0)
     run.normal_after()
