@@ -107,3 +107,46 @@ def test_misconfiguration_fails_at_start_naming_the_parameter(ros_env, tmp_path)
                                    '-p', 'shape_family:=nonsense'])
         assert group.wait('controller', 20.0) == 2
         assert "parameter 'shape_family'" in group.log('controller')
+
+
+def stamp_ns(stamp):
+    return stamp.sec * 1_000_000_000 + stamp.nanosec
+
+
+def test_deadline_thread_commands_decimates_telemetry_and_exits_cleanly(ros_env, tmp_path):
+    import signal
+    with ProcessGroup(ros_env, tmp_path) as group:
+        group.start('controller', [executable('controller'), '--ros-args',
+                                   '--params-file', CONFIG, '-p', 'rate:=200.0',
+                                   '-p', 'trigger:=deadline', '-p', 'shape_state_decimation:=4',
+                                   '-p', 'commands_array_decimation:=0'])
+        probe = Probe()
+        try:
+            assert probe.wait_for(lambda: len(probe.states) > 12, 15.0,
+                                  lambda: probe.joints.publish(good_state())), \
+                group.log('controller')
+            assert not probe.arrays
+            commands = [stamp_ns(c.header.stamp) for c in probe.commands]
+            states = [stamp_ns(s.header.stamp) for s in probe.states if
+                      stamp_ns(s.header.stamp) > commands[0]]
+            assert set(states) <= set(commands)
+            # Every fourth tick's state, and every tick commanded in between.
+            between = [sum(1 for c in commands if a < c <= b)
+                       for a, b in zip(states, states[1:])]
+            assert between and set(between) == {4}, between
+            assert all(np.all(np.isfinite(c.position)) for c in probe.commands)
+            proc = group.procs['controller']
+            proc.send_signal(signal.SIGTERM)
+            assert proc.wait(timeout=5.0) == 0, group.log('controller')
+            assert 'trigger deadline' in group.log('controller')
+        finally:
+            probe.close()
+
+
+def test_a_deadline_thread_refuses_sim_time(ros_env, tmp_path):
+    with ProcessGroup(ros_env, tmp_path) as group:
+        group.start('controller', [executable('controller'), '--ros-args', '-p',
+                                   'trigger:=deadline', '-p', 'use_sim_time:=true'])
+        assert group.wait('controller', 20.0) == 2
+        assert "parameter 'trigger': 'deadline' runs on the steady clock" in \
+            group.log('controller')

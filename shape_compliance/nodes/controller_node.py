@@ -23,22 +23,33 @@ class ControllerNode(Node):
 
     def __init__(self, stop: Optional[StopFlag] = None) -> None:
         super().__init__('shape_controller')
-        self.runtime = ControllerRuntime(self)
+        self.runtime = ControllerRuntime(
+            self, None if stop is None else (lambda: stop.set(drain=False)))
         self.controller = self.runtime.controller
         self.runtime.create_interfaces()
         self.runtime.activate()
         ctl = self.controller
+        rt = self.runtime
+        pace = 'on each joint state' if rt.lockstep else f'{1 / rt.period:g} Hz'
         self.get_logger().info(
-            f'{self.runtime.family} shape controller on {len(self.runtime.joint_names)} joints '
-            f'({ctl.shape.n_params} shape parameters), '
-            f"{'lockstep' if self.runtime.lockstep else str(1 / self.runtime.period) + ' Hz'}")
+            f'{rt.family} shape controller on {len(rt.joint_names)} joints '
+            f'({ctl.shape.n_params} shape parameters), {pace} (trigger {rt.trigger})')
+
+    def destroy_node(self) -> None:
+        """Stop the control thread (if any) before the node's publishers go."""
+        self.runtime.destroy_interfaces()
+        super().destroy_node()
+
+
+def _exit_code(node: ControllerNode) -> Optional[int]:
+    return 1 if node.runtime.loop_error is not None else None
 
 
 def main(args=None) -> int:
     """Run the controller node until SIGINT/SIGTERM."""
     code = answer_command_line(args, 'controller', SUMMARY, SCHEMA, topics_help())
     if code is None:
-        code = run(ControllerNode, args)
+        code = run(ControllerNode, args, on_stop=_exit_code)
     if args is None:
         sys.exit(code)
     return code

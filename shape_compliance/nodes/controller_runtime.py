@@ -12,8 +12,9 @@ driver).
 """
 
 import math
+import threading
 import time
-from typing import Any, Dict, List, Optional
+from typing import Any, Callable, Dict, List, Optional
 
 from builtin_interfaces.msg import Time as TimeMsg
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
@@ -38,6 +39,7 @@ from shape_compliance.loop_stats import LoopStats
 from shape_compliance.parameter_schema import ParameterError
 from shape_compliance.ros_common.parameters import declare_parameters, plain_value
 from shape_compliance.ros_common.spin import set_realtime_priority
+from shape_compliance.supervision.deadline import DeadlineLoop
 from shape_compliance.supervision.goal_envelope import GoalEnvelope, Verdict
 from shape_compliance.supervision.input_gate import JointStateGate
 from shape_compliance.supervision.keyed_goal import GoalKeys
@@ -70,23 +72,39 @@ _TWO_PI = 2.0 * math.pi
 LOOP_PARAMETERS = frozenset((
     'rate', 'trigger', 'feedback_timeout_periods', 'watchdog_action', 'tuning_ramp_time',
     'diagnostics_period', 'max_amplitude', 'max_offset', 'max_spatial_frequency',
-    'max_temporal_frequency', 'input_queue_depth', 'allow_extra_joints', 'thread_priority'))
+    'max_temporal_frequency', 'input_queue_depth', 'allow_extra_joints', 'thread_priority',
+    'deadline_spin_us', 'shape_state_decimation', 'commands_array_decimation'))
 
 
 class ControllerRuntime:
     """Everything between a ShapeController and the ROS graph, for one node."""
 
-    def __init__(self, node: Node) -> None:
+    def __init__(self, node: Node, on_failure: Optional[Callable[[], None]] = None) -> None:
         """Declare parameters on `node` and build the controller (no topics yet).
 
         :param node: a Node or LifecycleNode.
+        :param on_failure: called when the control thread ends on an error (the node should
+            stop: it no longer commands the robot).
         :raises ValueError: a ParameterError or ConfigError naming the bad parameter.
         """
         self.node = node
+        self._on_failure = on_failure
         self.config: Dict[str, Any] = declare_parameters(node, SCHEMA)
-        self.lockstep = self.config['trigger'] == 'joint_states'
+        trigger = self.config['trigger']
+        self.trigger = 'feedback' if trigger == 'joint_states' else trigger
+        self.lockstep = self.trigger == 'feedback'
+        if self.trigger == 'deadline' and node.get_parameter('use_sim_time').value:
+            raise ValueError("parameter 'trigger': 'deadline' runs on the steady clock; with "
+                             "use_sim_time use 'timer' or 'feedback'")
         self.controller = build_controller(self.config)
-        set_realtime_priority(self.config['thread_priority'], node.get_logger())
+        if self.trigger != 'deadline':
+            # The executor's thread runs the ticks; with 'deadline' the control thread does,
+            # and takes the priority itself when it starts.
+            set_realtime_priority(self.config['thread_priority'], node.get_logger())
+        # Held by each tick and by whatever changes the controller from a callback: with
+        # 'deadline' those run on different threads.
+        self._lock = threading.Lock()
+        self._loop: Optional[DeadlineLoop] = None
         self.family = self.config['shape_family']
         self.joint_names: List[str] = list(self.config['joint_names'])
         self._n_windows = self.controller.shape.n_windows
@@ -143,6 +161,7 @@ class ControllerRuntime:
         self._effort = np.zeros(len(self.joint_names))
         self._feedback_stamp = TimeMsg()
         self._started = False
+        self._ticks = 0
         self.watchdog.reset()
         self.clock.reset()
 
@@ -186,8 +205,8 @@ class ControllerRuntime:
                                 qos_overriding_options=overridable),
                             node.create_subscription(GaitGoal, _TOPIC['gait_goal'], self._on_goal,
                                                      10, qos_overriding_options=overridable)]
-        self._timer = None if self.lockstep else \
-            node.create_timer(self.period, self._on_timer)
+        self._timer = node.create_timer(self.period, self._on_timer) \
+            if self.trigger == 'timer' else None
         self._diag_timer = node.create_timer(self.config['diagnostics_period'],
                                              self.publish_diagnostics,
                                              clock=Clock(clock_type=ClockType.STEADY_TIME))
@@ -195,10 +214,33 @@ class ControllerRuntime:
         self._array_msg = Float64MultiArray()
         self._state_msg = ShapeState(shape_family=self.family,
                                      names=list(self.controller.shape.names))
+        if self.trigger == 'deadline':
+            self._loop = DeadlineLoop(self.period, self._on_timer,
+                                      spin_s=self.config['deadline_spin_us'] * 1e-6,
+                                      on_start=self._on_loop_start,
+                                      on_error=self._on_loop_error)
+            self._loop.start()
+
+    def _on_loop_start(self) -> None:
+        set_realtime_priority(self.config['thread_priority'], self.node.get_logger())
+
+    def _on_loop_error(self, exc: BaseException) -> None:
+        self.node.get_logger().fatal(f'control thread stopped: {exc!r}')
+        if self._on_failure is not None:
+            self._on_failure()
+
+    @property
+    def loop_error(self) -> Optional[BaseException]:
+        """What ended the control thread, if it failed."""
+        return None if self._loop is None else self._loop.error
 
     def destroy_interfaces(self) -> None:
         """Remove everything create_interfaces made."""
         node = self.node
+        if self._loop is not None:
+            # Before the publishers go: the thread publishes from them.
+            self._loop.stop()
+            self._loop = None
         for timer in (self._timer, self._diag_timer):
             if timer is not None:
                 node.destroy_timer(timer)
@@ -214,10 +256,11 @@ class ControllerRuntime:
 
     def activate(self) -> None:
         """Start integrating (the next joint state restarts the shape from the robot)."""
-        self.controller.reset()
-        self._reset_run_state()
-        self.stats.restart()
-        self._active = True
+        with self._lock:
+            self.controller.reset()
+            self._reset_run_state()
+            self.stats.restart()
+            self._active = True
 
     def deactivate(self) -> None:
         """Stop integrating and publishing commands."""
@@ -238,8 +281,10 @@ class ControllerRuntime:
             start = self.gate.start_positions(msg.position, order, len(msg.name))
             if start is None:
                 return
-            self.controller.start_from(start)
-            self._started = True
+            with self._lock:
+                self.controller.start_from(start)
+                self._started = True
+        # One assignment each: a tick on the control thread sees the old or the new array.
         self._effort = effort
         self.watchdog.feed(self.node.get_clock().now().nanoseconds)
         self._feedback_stamp = msg.header.stamp
@@ -315,7 +360,8 @@ class ControllerRuntime:
         verdict = self.envelope().evaluate(goal, family)
         if not verdict.accepted:
             return self._rejected(verdict)
-        self.controller.set_goal(goal)
+        with self._lock:
+            self.controller.set_goal(goal)
         self.node.get_logger().info(
             f'gait goal: offset {goal.offset:.3f} amplitude {goal.amplitude:.3f} '
             f'eta {goal.spatial_frequency:.3f} omega {goal.temporal_frequency:.3f}'
@@ -346,9 +392,10 @@ class ControllerRuntime:
             changes = SCHEMA.validate(changes)
         except ParameterError as exc:
             return SetParametersResult(successful=False, reason=str(exc))
-        if 'rate' in changes and self._timer is not None:
+        if 'rate' in changes and not self.lockstep:
             return SetParametersResult(successful=False,
-                                       reason='rate is fixed while the timer runs')
+                                       reason=f"rate is fixed while the loop runs (trigger "
+                                              f"'{self.trigger}')")
         if set(changes) - LOOP_PARAMETERS:
             try:
                 build_controller({**self.config, **changes})
@@ -367,8 +414,10 @@ class ControllerRuntime:
         self.watchdog.action = self.config['watchdog_action']
         self.clock.period = self.period
         if set(changes) - LOOP_PARAMETERS:
-            self._ramp = TuningRamp(self.controller, build_controller(self.config),
-                                    self.config['tuning_ramp_time'])
+            target = build_controller(self.config)
+            with self._lock:
+                self._ramp = TuningRamp(self.controller, target,
+                                        self.config['tuning_ramp_time'])
 
     # -- control tick ----------------------------------------------------------------------
 
@@ -376,6 +425,10 @@ class ControllerRuntime:
         self._tick(self.node.get_clock().now(), None)
 
     def _tick(self, now: Time, stamp) -> None:
+        with self._lock:
+            self._tick_locked(now, stamp)
+
+    def _tick_locked(self, now: Time, stamp) -> None:
         if not (self._started and self._active):
             return
         wall = time.perf_counter()
@@ -409,8 +462,14 @@ class ControllerRuntime:
         self._cmd_pub.publish(cmd)
         # Measured to the command's hand-over: the latency that matters to the robot.
         self.stats.stop(time.perf_counter())
-        self._array_msg.data = command
-        self._array_pub.publish(self._array_msg)
+        self._ticks += 1
+        every = self.config['commands_array_decimation']
+        if every and self._ticks % every == 0:
+            self._array_msg.data = command
+            self._array_pub.publish(self._array_msg)
+        every = self.config['shape_state_decimation']
+        if not every or self._ticks % every:
+            return
         state = self._state_msg
         state.header.stamp = stamp
         state.nominal = out.nominal.tolist()
@@ -446,7 +505,15 @@ class ControllerRuntime:
             rejected_commands=self.controller.rejected_commands,
             tuning_running=self._ramp is not None, received=self.gate.received,
             accepted=self.gate.accepted, rejected=self.rejected,
-            timing=self.stats.summary())
+            timing=self._timing())
+
+    def _timing(self) -> Dict[str, float]:
+        # Read while the control thread may be writing: a report can be one tick behind.
+        timing = self.stats.summary()
+        if self._loop is not None:
+            timing['overruns'] = float(self._loop.overruns)
+            timing['deadlines_skipped'] = float(self._loop.skipped)
+        return timing
 
     def publish_diagnostics(self) -> None:
         """Publish the loop's health on /diagnostics."""

@@ -60,6 +60,12 @@ class LifecycleControllerNode(LifecycleNode):
         self.runtime.destroy_interfaces()
         return TransitionCallbackReturn.SUCCESS
 
+    def destroy_node(self) -> None:
+        """Stop the control thread (if any) before the node's publishers go."""
+        if self.runtime is not None:
+            self.runtime.destroy_interfaces()
+        super().destroy_node()
+
     def on_shutdown(self, state: LifecycleState) -> TransitionCallbackReturn:
         """Stop and release everything."""
         if self.runtime is not None:

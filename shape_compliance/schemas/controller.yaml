@@ -284,10 +284,41 @@ shape_controller:
   trigger:
     type: string
     default_value: timer
-    description: '''timer'': integrate at `rate`; ''joint_states'': one step per joint state, stamped like it (lockstep with a simulator)'
+    description: >-
+      What starts a tick: 'timer', an rclpy timer at `rate` in the executor; 'deadline', a
+      control thread of its own on absolute deadlines at `rate` (steady clock, so not with
+      use_sim_time); 'feedback', each joint state, stamped like it (lockstep with a
+      simulator, or a robot whose modules report at their own rate); 'joint_states' is the
+      former name of 'feedback'
     read_only: true
     validation:
-      one_of<>: [[timer, joint_states]]
+      one_of<>: [[timer, deadline, feedback, joint_states]]
+  deadline_spin_us:
+    type: int
+    default_value: 0
+    description: >-
+      trigger 'deadline': stop sleeping this long before each deadline and poll the clock,
+      trading a busy core for less wake-up latency [us]
+    read_only: true
+    validation:
+      bounds<>: [0, 2000]
+  shape_state_decimation:
+    type: int
+    default_value: 1
+    description: >-
+      Publish ~/shape_state every this many ticks (1: every tick, what a bag of the run needs;
+      0: never)
+    validation:
+      bounds<>: [0, 100000]
+  commands_array_decimation:
+    type: int
+    default_value: 1
+    description: >-
+      Publish ~/commands (the Float64MultiArray for ros2_control) every this many ticks (1:
+      every tick, what a forward_command_controller needs; 0: never); ~/joint_commands is
+      always published every tick
+    validation:
+      bounds<>: [0, 100000]
   feedback_timeout_periods:
     type: int
     default_value: 5

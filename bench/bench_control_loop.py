@@ -1,21 +1,25 @@
-"""The controller at 1 kHz against a joint-state source in another process.
+"""The controller against a joint-state source in another process, at 1 kHz or any rate.
 
-The source publishes sensor_msgs/JointState at 1 kHz (wall clock), stamped with its send
+The source publishes sensor_msgs/JointState at ``--rate`` (wall clock), stamped with its send
 time, and listens for the controller's commands and ShapeState: both carry the tick's stamp,
 and ShapeState also the stamp of the joint state the tick integrated (`feedback_stamp`).
 Figures:
 
 - ticks on time: share of controller ticks that start within half a period of when due
   (the controller's own /diagnostics, `late_share`);
-- period jitter p99: |period - 1 ms| (diagnostics);
-- tick to published command p99: timer callback start to the command being handed to rmw
+- period jitter p99: |period - nominal| (diagnostics);
+- tick to published command p99: tick start to the command being handed to rmw
   (diagnostics, `compute_p99_us`; Float64MultiArray and ShapeState follow it);
 - loop delay p99: a JointState leaving the source to the source receiving the first
   command computed from it;
 - CPU share of the controller process (user + system time / wall time).
 
-The source is a stand-in with no physics, so the figures are the controller's and the
-middleware's. Usage: python bench/bench_loop_1khz.py [--seconds 20] [--rate 1000]
+The controller's ``--trigger`` is ``timer`` (an rclpy timer in the executor), ``deadline`` (its
+control thread on absolute deadlines) or ``feedback`` (a tick per arriving joint state: then
+ticks on time and jitter are the source's and the transport's). The source is a stand-in with
+no physics, so the figures are the controller's and the middleware's.
+
+Usage: python bench/bench_control_loop.py [--seconds 20] [--rate 1000] [--trigger deadline]
 """
 
 import argparse
@@ -51,6 +55,11 @@ def main() -> int:
     parser.add_argument('--config', default=str(REPO / 'config' / 'fig10_nine_windows.yaml'))
     parser.add_argument('--priority', type=int, default=0,
                         help="the controller's thread_priority (SCHED_FIFO, 0: normal)")
+    parser.add_argument('--trigger', default='timer', choices=('timer', 'deadline', 'feedback'))
+    parser.add_argument('--spin-us', type=int, default=0,
+                        help="the controller's deadline_spin_us (trigger deadline)")
+    parser.add_argument('--set', action='append', default=[], metavar='NAME:=VALUE',
+                        help='another controller parameter')
     args = parser.parse_args()
 
     env = private_ros_env(90)
@@ -66,7 +75,9 @@ def main() -> int:
         proc = group.start('controller', [
             executable('controller'), '--ros-args', '--params-file', args.config,
             '-p', f'rate:={args.rate}', '-p', 'diagnostics_period:=1.0',
-            '-p', 'feedback_timeout_periods:=50', '-p', f'thread_priority:={args.priority}'])
+            '-p', 'feedback_timeout_periods:=50', '-p', f'thread_priority:={args.priority}',
+            '-p', f'trigger:={args.trigger}', '-p', f'deadline_spin_us:={args.spin_us}',
+            *[arg for value in args.set for arg in ('-p', value)]])
         rclpy.init()
         node = Node('bench_source')
         qos = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
@@ -144,12 +155,16 @@ def main() -> int:
     jitter = max(float(s['jitter_p99_us']) for s in stats) if stats else float('nan')
     compute = max(float(s['compute_p99_us']) for s in stats) if stats else float('nan')
     rate = np.median([float(s['rate_hz']) for s in stats]) if stats else float('nan')
-    goal_delay = period * 1e6 + 500.0
+    # A timed loop waits up to one period for its tick; a tick per joint state does not.
+    goal_delay = 1000.0 if args.trigger == 'feedback' else period * 1e6 + 500.0
     policy = f'SCHED_FIFO {args.priority}' if args.priority else 'normal scheduler'
-    print(f'controller at {args.rate:.0f} Hz, {os.path.basename(args.config)}, '
-          f'{args.seconds:.0f} s, {os.cpu_count()} cores, {policy}')
+    spin = f', spin {args.spin_us} us' if args.spin_us else ''
+    extra = f', {" ".join(args.set)}' if args.set else ''
+    print(f'controller at {args.rate:.0f} Hz, trigger {args.trigger}{spin}{extra}, '
+          f'{os.path.basename(args.config)}, {args.seconds:.0f} s, {os.cpu_count()} cores, '
+          f'{policy}')
     print(f'  loop rate (median of 1 s windows)    {rate:10.1f} Hz')
-    print(f'  ticks on time (worst window)         {100 * (1 - late):10.2f} %   goal >= 99.5 %')
+    print(f'  ticks on time (worst window)         {100 * (1 - late):10.2f} %   goal >= 99.9 %')
     print(f'  period jitter p99 (worst window)     {jitter:10.1f} us  goal <= 250 us')
     print(f'  tick to published command p99        {compute:10.1f} us  goal <= 200 us')
     if delays.size:
