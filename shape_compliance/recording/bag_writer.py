@@ -21,17 +21,18 @@ import shutil
 import tempfile
 import time
 from types import TracebackType
-from typing import Any, Dict, List, Mapping, Optional, Type, Union
+from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple, Type, Union
 
-from mcap.writer import CompressionType, Writer
 import yaml
 
+from .mcap_writer import McapWriter
 from .qos import normalize_qos_profiles, QosProfiles, serialize_qos_profiles
 from .schema import message_definition, normalize_type_name
 from .schema import type_description_hash as _installed_type_hash
 
 __all__ = [
     'BagWriter',
+    'ChannelRecord',
     'DEFAULT_CHUNK_INTERVAL',
     'DEFAULT_CHUNK_SIZE',
     'DEFAULT_MIN_FREE_SPACE',
@@ -48,12 +49,11 @@ DEFAULT_CHUNK_INTERVAL = 1.0
 DEFAULT_MIN_FREE_SPACE = 64 * 1024 * 1024
 LIBRARY = 'shape_compliance.recording'
 
-_COMPRESSION = {
-    None: CompressionType.NONE, '': CompressionType.NONE, 'none': CompressionType.NONE,
-    'zstd': CompressionType.ZSTD, 'lz4': CompressionType.LZ4,
-}
-# Opcode, length, channel id, sequence, log time, publish time.
-_MESSAGE_RECORD_OVERHEAD = 1 + 8 + 2 + 4 + 8 + 8
+_COMPRESSION = {None: '', '': '', 'none': '', 'zstd': 'zstd', 'lz4': 'lz4'}
+
+#: One message for :meth:`BagWriter.write_records`: (channel id as :meth:`BagWriter.add_topic`
+#: returned it, log time [ns], publish time [ns], serialized data).
+ChannelRecord = Tuple[int, int, int, bytes]
 
 PathLike = Union[str, 'os.PathLike[str]']
 
@@ -137,7 +137,7 @@ def write_metadata_file(bag_path: PathLike, metadata: Mapping[str, Any]) -> None
 
 
 class _Topic:
-    __slots__ = ('name', 'type_name', 'channel_id', 'qos_profiles', 'type_hash', 'count')
+    __slots__ = ('name', 'type_name', 'channel_id', 'qos_profiles', 'type_hash')
 
     def __init__(self, name: str, type_name: str, channel_id: int,
                  qos_profiles: List[Dict[str, Any]], type_hash: str) -> None:
@@ -146,7 +146,6 @@ class _Topic:
         self.channel_id = channel_id
         self.qos_profiles = qos_profiles
         self.type_hash = type_hash
-        self.count = 0
 
 
 class BagWriter:
@@ -189,22 +188,17 @@ class BagWriter:
         self._file_name = file_name or f'{self._path.name}_0.mcap'
         self._topics: Dict[str, _Topic] = {}
         self._schemas: Dict[str, int] = {}
-        self._message_count = 0
-        self._start_ns: Optional[int] = None
-        self._end_ns = 0
-        self._chunk_bytes = 0
         self._chunk_opened = 0.0
         self._closed = False
         self._stream = None
         try:
             self._path.mkdir(parents=True, exist_ok=True)
             self._stream = open(self._path / self._file_name, 'xb')
-            # The mcap writer would cut chunks by size itself; a huge limit leaves both the size
-            # and the age bound to this class, which knows when a chunk was opened.
-            self._writer = Writer(self._stream, chunk_size=2**62,
-                                  compression=_COMPRESSION[key])
+            # The writer closes chunks only when told: the size and the age bound are this
+            # class's, which knows when a chunk was opened.
+            self._writer = McapWriter(self._stream, compression=_COMPRESSION[key])
             self._writer.start(profile='ros2', library=LIBRARY)
-            self._writer.flush()
+            self._stream.flush()
             self._write_metadata()
         except OSError as exc:
             if self._stream is not None:
@@ -225,7 +219,7 @@ class BagWriter:
     @property
     def message_count(self) -> int:
         """Return the number of messages written so far."""
-        return self._message_count
+        return self._writer.message_count
 
     @property
     def closed(self) -> bool:
@@ -237,7 +231,8 @@ class BagWriter:
 
         :return: mapping of topic name to count
         """
-        return {name: topic.count for name, topic in self._topics.items()}
+        counts = self._writer.channel_message_counts()
+        return {name: counts.get(topic.channel_id, 0) for name, topic in self._topics.items()}
 
     def has_topic(self, name: str) -> bool:
         """Tell whether a topic was added.
@@ -316,21 +311,41 @@ class BagWriter:
         if entry is None:
             raise KeyError(f'topic {topic!r} was not added to bag {self._path}')
         log_time_ns = int(log_time_ns)
-        if self._chunk_bytes == 0:
+        if self._writer.chunk_bytes == 0:
             self._chunk_opened = time.monotonic()
-        self._writer.add_message(entry.channel_id, log_time_ns, serialized,
-                                 log_time_ns if publish_time_ns is None else int(publish_time_ns),
-                                 sequence)
-        entry.count += 1
-        self._message_count += 1
-        if self._start_ns is None or log_time_ns < self._start_ns:
-            self._start_ns = log_time_ns
-        if log_time_ns > self._end_ns:
-            self._end_ns = log_time_ns
-        self._chunk_bytes += _MESSAGE_RECORD_OVERHEAD + len(serialized)
-        if self._chunk_bytes >= self._chunk_size:
+        self._writer.add_message(
+            entry.channel_id, log_time_ns, serialized,
+            log_time_ns if publish_time_ns is None else int(publish_time_ns), int(sequence))
+        self._bound_chunk()
+
+    def write_records(self, records: Sequence[ChannelRecord]) -> None:
+        """Append many serialized messages at once: the fast path, for a recorder's batches.
+
+        The chunk bounds hold as for :meth:`write`: the size bound per message, the age bound
+        per call.
+
+        :param records: (channel id from :meth:`add_topic`, log time [ns], publish time [ns],
+            CDR bytes) of each message, in order; times are ints
+        :raises KeyError: on a channel id that was not added; the records before it are written
+        :raises ValueError: if the bag is closed
+        :raises OSError: if the file cannot be written (e.g. the disk is full)
+        """
+        self._check_open()
+        writer = self._writer
+        position, count = 0, len(records)
+        while position < count:
+            if writer.chunk_bytes == 0:
+                self._chunk_opened = time.monotonic()
+            position = writer.add_messages(records, position, self._chunk_size)
+            if writer.chunk_bytes >= self._chunk_size:
+                self.flush()
+        self._bound_chunk()
+
+    def _bound_chunk(self) -> None:
+        chunk_bytes = self._writer.chunk_bytes
+        if chunk_bytes >= self._chunk_size:
             self.flush()
-        elif (self._chunk_interval is not None
+        elif (self._chunk_interval is not None and chunk_bytes
               and time.monotonic() - self._chunk_opened >= self._chunk_interval):
             self.flush()
 
@@ -351,14 +366,13 @@ class BagWriter:
         """
         self._check_open()
         self._writer.flush()
-        self._chunk_bytes = 0
 
     def flush_if_due(self) -> bool:
         """Flush if the open chunk is older than ``chunk_interval``; call this periodically.
 
         :return: True if a chunk was closed
         """
-        if (self._closed or self._chunk_bytes == 0 or self._chunk_interval is None
+        if (self._closed or self._writer.chunk_bytes == 0 or self._chunk_interval is None
                 or time.monotonic() - self._chunk_opened < self._chunk_interval):
             return False
         self.flush()
@@ -369,14 +383,16 @@ class BagWriter:
 
         :return: the mapping written to ``metadata.yaml``
         """
-        start = self._start_ns or 0
-        duration = self._end_ns - start if self._message_count else 0
+        count = self._writer.message_count
+        start, end = self._writer.time_range()
+        duration = end - start if count else 0
+        counts = self._writer.channel_message_counts()
         return {
             'version': METADATA_VERSION,
             'storage_identifier': 'mcap',
             'duration': {'nanoseconds': duration},
             'starting_time': {'nanoseconds_since_epoch': start},
-            'message_count': self._message_count,
+            'message_count': count,
             'topics_with_message_count': [
                 {
                     'topic_metadata': {
@@ -386,7 +402,7 @@ class BagWriter:
                         'offered_qos_profiles': topic.qos_profiles,
                         'type_description_hash': topic.type_hash,
                     },
-                    'message_count': topic.count,
+                    'message_count': counts.get(topic.channel_id, 0),
                 }
                 for topic in self._topics.values()
             ],
@@ -398,7 +414,7 @@ class BagWriter:
                 'path': self._file_name,
                 'starting_time': {'nanoseconds_since_epoch': start},
                 'duration': {'nanoseconds': duration},
-                'message_count': self._message_count,
+                'message_count': count,
             }],
             'custom_data': dict(self._custom_data),
             'ros_distro': self._ros_distro,
