@@ -11,10 +11,13 @@ empty records every topic that has a publisher, looking for new ones every secon
 
 Messages are taken as raw CDR bytes and stored unchanged. The receive time on the node's clock
 is the log time (so ``use_sim_time`` is honoured); the wall-clock receive time is the publish
-time. On SIGINT or SIGTERM the bag is closed complete (summary, metadata.yaml) and the process
-exits 0; if the output cannot be opened it exits 2 before subscribing to anything; if writing
-fails later it closes what it has and exits 1. Killed outright, the bag loses at most the last
-``chunk_interval`` and is completed by ``python -m shape_compliance.recording.recovery``.
+time. A callback only stamps the message and queues it; a writer thread
+(:class:`~shape_compliance.recording.writer_thread.BagWriterThread`) writes the queue in
+batches every ``WRITE_PERIOD``. On SIGINT or SIGTERM the queue is written and the bag closed
+complete (summary, metadata.yaml), and the process exits 0; if the output cannot be opened it
+exits 2 before subscribing to anything; if writing fails later it closes what it has and exits
+1. Killed outright, the bag loses at most the last ``chunk_interval`` plus ``WRITE_PERIOD`` and
+is completed by ``python -m shape_compliance.recording.recovery``.
 """
 
 import datetime
@@ -29,6 +32,7 @@ from shape_compliance.parameter_schema import load_schema
 from shape_compliance.recording.bag_reader import get_message_type
 from shape_compliance.recording.bag_writer import BagWriter
 from shape_compliance.recording.schema import DefinitionNotFoundError
+from shape_compliance.recording.writer_thread import BagWriterThread
 from shape_compliance.ros_common.parameters import declare_parameters
 from shape_compliance.ros_common.spin import run, StopFlag
 from shape_compliance.ros_common.topics import subscription_qos, topics_to_take
@@ -37,7 +41,10 @@ from shape_compliance.ros_common.usage import answer_command_line
 __all__ = ['Recorder', 'main', 'subscription_qos']
 
 DISCOVERY_PERIOD = 0.25  # s; cheap (a local graph query), and bounds what a new topic loses
-FLUSH_CHECK_PERIOD = 0.25
+SIM_TIME_CHECK_PERIOD = 0.25
+# s; the writer thread's batches. Short against chunk_interval (what a kill may lose), long
+# enough that a batch at 3 kHz is a few hundred messages.
+WRITE_PERIOD = 0.05
 SPIN_SLICE = 0.05
 #: The recorder's parameters (schemas/recorder.yaml).
 SCHEMA = load_schema('recorder')
@@ -78,16 +85,17 @@ class Recorder(Node):
             compression=None if compression == 'none' else compression,
             chunk_interval=chunk_interval if chunk_interval > 0.0 else None,
             min_free_space=params['min_free_space_mb'] * 2**20)
+        self._failure: Optional[BaseException] = None
+        self._writer = BagWriterThread(self._bag, WRITE_PERIOD, on_error=self._fail)
         try:
             self._start(duration)
         except BaseException:
-            self._bag.close()  # never leave an unfinished file behind a failed start
+            self._writer.close()  # never leave an unfinished file behind a failed start
             raise
 
     def _start(self, duration: float) -> None:
-        self._failure: Optional[BaseException] = None
         # Asking the clock per message costs a lock; use_sim_time rarely changes, so the flag
-        # is refreshed with the periodic flush check instead.
+        # is refreshed periodically instead.
         self._sim_time = self.get_clock().ros_time_is_active
         self._subscribed: Dict[str, object] = {}
         self._ignored: Set[str] = set()
@@ -99,7 +107,7 @@ class Recorder(Node):
         # would never fire and no topic would ever be found.
         steady = Clock(clock_type=ClockType.STEADY_TIME)
         self.create_timer(DISCOVERY_PERIOD, self._discover, clock=steady)
-        self.create_timer(FLUSH_CHECK_PERIOD, self._flush_if_due, clock=steady)
+        self.create_timer(SIM_TIME_CHECK_PERIOD, self._check_sim_time, clock=steady)
         if duration > 0.0:
             self._duration_timer = self.create_timer(duration, self._on_duration, clock=steady)
         self._discover()
@@ -123,8 +131,10 @@ class Recorder(Node):
         return self._failure
 
     def _discover(self) -> None:
-        if self._bag.closed:
+        if self._writer.closed:
             return
+        if self._wanted is not None and self._wanted <= self._subscribed.keys() | self._ignored:
+            return  # every named topic is taken: no graph query needed
         for name, type_name, publishers in topics_to_take(
                 self, self._subscribed, self._ignored, self._wanted, self._include_hidden,
                 'recording'):
@@ -140,40 +150,38 @@ class Recorder(Node):
         offered = [p.qos_profile for p in publishers]
         type_hash = str(publishers[0].topic_type_hash or '')
         try:
-            self._bag.add_topic(name, type_name, offered, type_description_hash=type_hash)
+            channel = self._writer.add_topic(name, type_name, offered,
+                                             type_description_hash=type_hash)
         except DefinitionNotFoundError as exc:
             # rosbag2 too records a type it has no definition for, with an empty one.
             self.get_logger().warning(f'{name}: {exc}; recording it without a definition')
-            self._bag.add_topic(name, type_name, offered, type_description_hash=type_hash,
-                                schema_text='', schema_encoding='unknown')
+            channel = self._writer.add_topic(name, type_name, offered,
+                                             type_description_hash=type_hash,
+                                             schema_text='', schema_encoding='unknown')
         self._subscribed[name] = self.create_subscription(
-            message_type, name, self._make_callback(name), subscription_qos(offered), raw=True)
+            message_type, name, self._make_callback(channel), subscription_qos(offered),
+            raw=True)
         self.get_logger().info(f'subscribed to {name} [{type_name}]')
 
-    def _make_callback(self, topic: str) -> Callable[[bytes], None]:
-        write = self._bag.write
+    def _make_callback(self, channel: int) -> Callable[[bytes], None]:
+        # Everything else (the bag's bookkeeping, chunks, the disk) is the writer thread's.
+        append = self._writer.append
         clock = self.get_clock()
         wall_ns = time.time_ns
 
         def on_message(data: bytes) -> None:
             received = wall_ns()
             # Without sim time the node clock is the system clock: skip building a Time.
-            log_time = clock.now().nanoseconds if self._sim_time else received
-            try:
-                write(topic, data, log_time, received)
-            except (OSError, ValueError) as exc:
-                self._fail(exc)
+            append((channel, clock.now().nanoseconds if self._sim_time else received,
+                    received, data))
 
         return on_message
 
-    def _flush_if_due(self) -> None:
+    def _check_sim_time(self) -> None:
         self._sim_time = self.get_clock().ros_time_is_active
-        try:
-            self._bag.flush_if_due()
-        except OSError as exc:
-            self._fail(exc)
 
     def _fail(self, exc: BaseException) -> None:
+        # Called on the writer thread: logging and the stop request are both thread-safe.
         if self._failure is None:
             self._failure = exc
             self.get_logger().error(f'writing {self._bag.path} failed: {exc}')
@@ -184,10 +192,10 @@ class Recorder(Node):
         for subscription in self._subscribed.values():
             self.destroy_subscription(subscription)
         self._subscribed.clear()
-        if self._bag.closed:
+        if self._writer.closed:
             return
         try:
-            self._bag.close()
+            self._writer.close()  # writes what is queued, joins the thread, closes the bag
         except OSError as exc:
             # E.g. the disk filled up: what reached it is still recoverable.
             if self._failure is None:
@@ -196,8 +204,19 @@ class Recorder(Node):
                   f'python -m shape_compliance.recording.recovery {self._bag.path}',
                   file=sys.stderr, flush=True)
             return
+        finally:
+            if self._failure is None and self._writer.failure is not None:
+                self._failure = self._writer.failure  # from the last batch, on this thread
+            if self._writer.unwritten:
+                print(f'recorder: {self._writer.unwritten} messages received after the '
+                      f'failure were not written', file=sys.stderr, flush=True)
         print(f'bag complete: {self._bag.path} ({self._bag.message_count} messages)',
               flush=True)
+
+    def destroy_node(self) -> None:
+        """Close the bag (if :meth:`close_bag` has not) before the node goes."""
+        self.close_bag()
+        super().destroy_node()
 
 
 def main(args: Optional[List[str]] = None) -> int:
