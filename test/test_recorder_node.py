@@ -205,3 +205,68 @@ def test_killed_recorder_loses_at_most_the_last_interval(ros, tmp_path):
         assert_bag_has_run(bag)
     finally:
         stop(process)
+
+
+def test_write_failure_in_a_batch_stops_the_node_and_keeps_the_bag(ros_env, tmp_path, capsys):
+    """In process: a disk error in a batch reaches the node, which stops without draining."""
+    import errno
+    import threading
+
+    from rclpy.executors import SingleThreadedExecutor
+    from rclpy.parameter import Parameter
+
+    from shape_compliance.nodes.recorder_node import Recorder
+
+    context = Context()
+    rclpy.init(context=context, domain_id=int(ros_env['ROS_DOMAIN_ID']))
+    executor = SingleThreadedExecutor(context=context)
+    source = rclpy.create_node('recorder_failure_source', context=context)
+    recorder = None
+    try:
+        # The publisher first: the recorder takes a named topic once it has one.
+        joints = source.create_publisher(JointState, JOINTS_TOPIC, QoSProfile(depth=100))
+        stops = []
+        stopped = threading.Event()
+
+        def request_stop(drain: bool = True) -> None:
+            stops.append((drain, threading.current_thread().name))
+            stopped.set()
+
+        bag = tmp_path / 'bag'
+        recorder = Recorder(request_stop, context=context, parameter_overrides=[
+            Parameter('output', value=str(bag)),
+            Parameter('topics', value=[JOINTS_TOPIC])])
+        executor.add_node(source)
+        executor.add_node(recorder)
+
+        def spin_until(condition, what: str) -> None:
+            deadline = time.monotonic() + 20.0
+            while not condition():
+                assert time.monotonic() < deadline, what
+                executor.spin_once(timeout_sec=0.01)
+
+        spin_until(lambda: joints.get_subscription_count() == 1, 'recorder never subscribed')
+        for i in range(10):
+            joints.publish(joint_state(i))
+        spin_until(lambda: recorder.bag.message_count == 10, 'the first messages never landed')
+
+        def disk_full(records):
+            raise OSError(errno.ENOSPC, 'No space left on device')
+
+        recorder.bag.write_records = disk_full
+        joints.publish(joint_state(10))
+        spin_until(stopped.is_set, 'the write error never stopped the recorder')
+        assert stops == [(False, 'bag_writer')]  # no draining after a write error
+        assert isinstance(recorder.failure, OSError)
+        assert recorder.failure.errno == errno.ENOSPC
+        recorder.close_bag()
+        assert is_finished_mcap(bag / 'bag_0.mcap')
+        assert [m for _, m, _ in read_bag(bag)] == [joint_state(i) for i in range(10)]
+        out = capsys.readouterr().out
+        assert 'bag complete' in out and '(10 messages)' in out
+    finally:
+        executor.shutdown()
+        if recorder is not None:
+            recorder.destroy_node()  # closes the bag too, had the test failed before
+        source.destroy_node()
+        rclpy.try_shutdown(context=context)
