@@ -166,13 +166,15 @@ class Recorder(Node):
     def _make_callback(self, channel: int) -> Callable[[bytes], None]:
         # Everything else (the bag's bookkeeping, chunks, the disk) is the writer thread's.
         append = self._writer.append
-        clock = self.get_clock()
+        # The rcl clock itself: Clock.now() would wrap each reading in a checked Time (3 us
+        # against 1 here), and under sim time every message reads it.
+        sim_now = self.get_clock().handle.get_now
         wall_ns = time.time_ns
 
         def on_message(data: bytes) -> None:
             received = wall_ns()
-            # Without sim time the node clock is the system clock: skip building a Time.
-            append((channel, clock.now().nanoseconds if self._sim_time else received,
+            # Without sim time the node clock is the system clock: the wall time is the log time.
+            append((channel, sim_now().nanoseconds if self._sim_time else received,
                     received, data))
 
         return on_message
