@@ -2,6 +2,7 @@
 
 import io
 from pathlib import Path
+import struct
 
 from mcap.reader import make_reader
 from mcap.writer import CompressionType, Writer
@@ -112,6 +113,9 @@ def test_chunk_limit_and_unknown_channel():
     with pytest.raises(KeyError, match='channel 2'):
         writer.add_messages(records[3:5] + [(2, T0, T0, b'y')] + records[5:])
     assert writer.message_count == 5  # those before the bad one are in
+    with pytest.raises(struct.error):
+        writer.add_messages([(1, T0 + 50, -1, b'negative publish time')])
+    assert writer.message_count == 5
     writer.add_message(1, T0 + 99, b'z', T0 + 100, sequence=42)
     writer.finish()
     reader = make_reader(io.BytesIO(stream.getvalue()), validate_crcs=True)

@@ -176,6 +176,7 @@ class McapWriter:
         :return: index of the first message not taken (``len(messages)`` when all were)
         :raises KeyError: on a channel id that was not registered; the messages before it
             are in the chunk
+        :raises struct.error: on a time or channel id out of range (the same holds)
         """
         pack = _MESSAGE_HEADER.pack
         append = self._parts.append
@@ -186,32 +187,37 @@ class McapWriter:
         position = start
         count = len(messages)
         unknown = None
-        while position < count:
-            channel_id, log_time, publish_time, data = messages[position]
-            entries = index.get(channel_id)
-            if entries is None:
-                # The first message of a channel in this chunk: the only place to check it.
-                if channel_id not in self._channels:
-                    unknown = channel_id
+        try:
+            while position < count:
+                channel_id, log_time, publish_time, data = messages[position]
+                entries = index.get(channel_id)
+                if entries is None:
+                    # The first message of a channel in this chunk: the only place to check it.
+                    if channel_id not in self._channels:
+                        unknown = channel_id
+                        break
+                    entries = index[channel_id] = array('Q')
+                size = len(data)
+                # Packed first: a time that does not fit raises before anything is added.
+                header = pack(_OPCODE_MESSAGE, _MESSAGE_FIELDS + size, channel_id, 0, log_time,
+                              publish_time)
+                position += 1
+                entries.append(log_time)
+                entries.append(offset)
+                append(header)
+                append(data)
+                offset += MESSAGE_RECORD_OVERHEAD + size
+                if first is None or log_time < first:
+                    first = log_time
+                if log_time > last:
+                    last = log_time
+                if offset >= limit > 0:
                     break
-                entries = index[channel_id] = array('Q')
-            position += 1
-            entries.append(log_time)
-            entries.append(offset)
-            size = len(data)
-            append(pack(_OPCODE_MESSAGE, _MESSAGE_FIELDS + size, channel_id, 0, log_time,
-                        publish_time))
-            append(data)
-            offset += MESSAGE_RECORD_OVERHEAD + size
-            if first is None or log_time < first:
-                first = log_time
-            if log_time > last:
-                last = log_time
-            if offset >= limit > 0:
-                break
-        if first is not None:
-            self._chunk_start, self._chunk_end = first, last
-        self._chunk_bytes = offset
+        finally:
+            # Also on an error: the chunk holds exactly the messages before it.
+            if first is not None:
+                self._chunk_start, self._chunk_end = first, last
+            self._chunk_bytes = offset
         if unknown is not None:
             raise KeyError(f'channel {unknown} was not registered')
         return position
