@@ -2,6 +2,10 @@
 
 - :mod:`.schema`: complete ``ros2msg`` message definitions, as rosbag2 stores them.
 - :mod:`.bag_writer`: :class:`~.bag_writer.BagWriter`, serialized messages to a bag directory.
+- :mod:`.mcap_writer`: :class:`~.mcap_writer.McapWriter`, the chunked MCAP file under it, with a
+  batch path.
+- :mod:`.writer_thread`: :class:`~.writer_thread.BagWriterThread`, a bag written on a thread of
+  its own from a lock-free queue (the recorder node's).
 - :mod:`.bag_reader`: :func:`~.bag_reader.read_bag` and :func:`~.bag_reader.topic_arrays`.
 - :mod:`.recovery`: :func:`~.recovery.recover`, completing a bag whose recorder was killed.
 """
