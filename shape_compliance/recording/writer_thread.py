@@ -133,7 +133,7 @@ class BagWriterThread:
             if self._failure is None:
                 # Records appended while the thread was finishing its last round.
                 self._write_queued()
-        except (OSError, ValueError, KeyError) as exc:
+        except Exception as exc:  # as on the thread: kept, and the bag still closed
             self._failure = exc
         finally:
             self._unwritten = len(self._queue)
