@@ -5,7 +5,7 @@ Usage::
     recorder --ros-args -p output:=runs/trial_3 -p topics:="['/joint_states', '/shape_state']"
 
 Parameters: ``output`` (bag directory, default ``runs/<timestamp>``), ``topics`` (names to record;
-empty records every topic that has a publisher, looking for new ones every second),
+empty records every topic that has a publisher, looking for new ones every 0.25 s),
 ``compression`` (``none``, ``zstd``, ``lz4``), ``duration`` (seconds, 0 = until stopped), and
 ``chunk_size``, ``chunk_interval``, ``min_free_space_mb``, ``include_hidden``.
 
