@@ -181,11 +181,16 @@ class ControllerRuntime:
         """
         node = self.node
         make_pub = node.create_lifecycle_publisher if lifecycle else node.create_publisher
-        qos = QoSProfile(depth=10, history=HistoryPolicy.KEEP_LAST,
-                         reliability=ReliabilityPolicy.RELIABLE)
-        self._cmd_pub = make_pub(JointState, _TOPIC['joint_commands'], qos)
-        self._array_pub = make_pub(Float64MultiArray, _TOPIC['commands'], qos)
-        self._state_pub = make_pub(ShapeState, _TOPIC['shape_state'], qos)
+        # A reliable reader that falls behind (a recorder whose process got no CPU for a while)
+        # is refilled from the writer's history once the middleware's own buffer is full:
+        # 1 s of telemetry at 1 kHz, and 0.1 s of commands, which a driver wants fresh.
+        commands_qos = QoSProfile(depth=100, history=HistoryPolicy.KEEP_LAST,
+                                  reliability=ReliabilityPolicy.RELIABLE)
+        state_qos = QoSProfile(depth=1000, history=HistoryPolicy.KEEP_LAST,
+                               reliability=ReliabilityPolicy.RELIABLE)
+        self._cmd_pub = make_pub(JointState, _TOPIC['joint_commands'], commands_qos)
+        self._array_pub = make_pub(Float64MultiArray, _TOPIC['commands'], commands_qos)
+        self._state_pub = make_pub(ShapeState, _TOPIC['shape_state'], state_qos)
         self._status_pub = make_pub(GaitGoalStatus, _TOPIC['gait_goal_status'], 10)
         self._diag_pub = make_pub(DiagnosticArray, _TOPIC['diagnostics'], 10)
         # qos_overrides.<topic>.subscription.{reliability,depth,...} let a best-effort sensor
