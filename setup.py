@@ -46,6 +46,7 @@ setup(
             'experiment = shape_compliance.experiments.runner:main',
             'controller_lifecycle = shape_compliance.nodes.lifecycle_controller_node:main',
             'sim_bridge = sim_bridge.bridge_node:main',
+            'node_container = shape_compliance.ros_common.container:main',
         ],
     },
 )

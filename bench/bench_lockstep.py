@@ -7,11 +7,14 @@ The same peg scenario (default ``fig3b_random_pegs``) and controller (default
 * bare: the simulator alone, its joints commanded with the controller's nominal wave
   (computed beforehand), reading the joint state every tick;
 * in-process: the simulator and ``ShapeController.step`` in one Python loop, no ROS;
-* ROS lockstep: ``sim_bridge`` (mode lockstep) and ``controller`` (trigger joint_states) as
-  separate processes on a private domain; the factor is the bridge's own (sim seconds over
-  wall seconds from its first tick to its last).
+* ROS lockstep, two processes: ``sim_bridge`` (mode lockstep) and ``controller`` (trigger
+  joint_states) as separate processes on a private domain;
+* ROS lockstep, composed: the same two nodes, with the same arguments, in one
+  ``node_container`` process (one context, one executor).
 
-Prints the three factors and the ratio lockstep / bare (the goal is >= 0.75).
+The ROS factors are the bridge's own (sim seconds over wall seconds from its first tick to
+its last). Prints the four factors and the ratios to the bare loop (the goal for the composed
+one is >= 75 %). ``--profile FILE`` runs the composed case once more under py-spy.
 """
 
 import argparse
@@ -19,15 +22,20 @@ import os
 from pathlib import Path
 import re
 import sys
+import shutil
 import time
+from typing import List, Optional
 
 import yaml
 
-from shape_compliance.experiments.launch import executable, private_ros_env, ProcessGroup
+from shape_compliance.experiments.configs import config_dir
+from shape_compliance.experiments.launch import entry_command, private_ros_env, ProcessGroup
 from shape_compliance.factory import build_controller, with_defaults
+from shape_compliance.graph import compose, NodeEntry
 from sim_bridge.scenarios import load_scenario
 
 CONFIG = Path(__file__).resolve().parents[1] / 'config'
+PY_SPY = shutil.which('py-spy') or 'py-spy'
 
 
 def controller_params(path: Path) -> dict:
@@ -74,23 +82,46 @@ def in_process(scenario: str, params: dict, seconds: float, rate: float) -> floa
     return seconds / wall
 
 
-def over_ros(scenario: str, config: Path, seconds: float, rate: float, pose_rate: float,
-             log_dir: Path) -> float:
-    """Real-time factor the bridge reports for a lockstep run with the controller."""
+def lockstep_entries(scenario: str, config: Path, seconds: float, rate: float,
+                     pose_rate: float) -> List[NodeEntry]:
+    """Controller and bridge in lockstep, as graph entries (the controller first)."""
+    controller = NodeEntry('controller', 'controller', 'shape_controller',
+                           parameter_files=(str(config),),
+                           parameters={'use_sim_time': True, 'trigger': 'joint_states',
+                                       'rate': float(rate)})
+    bridge = NodeEntry('sim_bridge', 'sim_bridge', 'sim_bridge',
+                       parameters={'scenario': scenario, 'mode': 'lockstep',
+                                   'duration': float(seconds), 'publish_rate': float(rate),
+                                   'pose_rate': float(pose_rate), 'lockstep_timeout': 5.0,
+                                   'wait_for_subscribers': 1})
+    return [controller, bridge]
+
+
+def over_ros(entries: List[NodeEntry], seconds: float, log_dir: Path, composed: bool,
+             profile: Optional[Path] = None) -> float:
+    """Real-time factor the bridge reports for a lockstep run with the controller.
+
+    :param entries: controller and bridge (:func:`lockstep_entries`).
+    :param seconds: simulated seconds.
+    :param log_dir: where the logs go.
+    :param composed: both as nodes of one process (``node_container``), else one each.
+    :param profile: with `composed`, sample the container with py-spy into this file.
+    :return: the factor.
+    """
     env = private_ros_env(40 + os.getpid() % 50)
+    if composed:
+        entries = [compose(entries)]
     with ProcessGroup(env, log_dir) as group:
-        group.start('controller', [executable('controller'), '--ros-args', '--params-file',
-                                   str(config), '-p', 'use_sim_time:=true',
-                                   '-p', 'trigger:=joint_states', '-p', f'rate:={rate}'])
-        group.start('sim_bridge', [executable('sim_bridge'), '--ros-args',
-                                   '-p', f'scenario:={scenario}', '-p', 'mode:=lockstep',
-                                   '-p', f'duration:={seconds}', '-p', f'publish_rate:={rate}',
-                                   '-p', f'pose_rate:={pose_rate}',
-                                   '-p', 'lockstep_timeout:=5.0',
-                                   '-p', 'wait_for_subscribers:=1'])
-        code = group.wait('sim_bridge', timeout=60 + 20 * seconds)
-        group.stop(['controller'])
-        log = group.log('sim_bridge')
+        for entry in entries:
+            command = entry_command(entry, config_dir(), log_dir)
+            if profile is not None and composed:
+                command = [PY_SPY, 'record', '--native', '--rate', '200',
+                           '--format', 'raw', '--output', str(profile), '--', *command]
+            group.start(entry.key, command)
+        bridge = entries[-1].key
+        code = group.wait(bridge, timeout=60 + 20 * seconds)
+        group.stop([e.key for e in entries[:-1]])
+        log = group.log(bridge)
     match = re.search(r'real-time factor ([0-9.]+)', log)
     if code != 0 or match is None:
         print(log, file=sys.stderr)
@@ -111,18 +142,29 @@ def main() -> None:
     parser.add_argument('--controller', type=Path,
                         default=CONFIG / 'fig10_three_windows.yaml')
     parser.add_argument('--logs', type=Path, default=Path('/tmp/bench_lockstep'))
+    parser.add_argument('--profile', type=Path, default=None,
+                        help='also run the composed case under py-spy (--native), raw '
+                             'samples to this file (not timed)')
     args = parser.parse_args()
     params = controller_params(args.controller)
+    entries = lockstep_entries(args.scenario, args.controller, args.seconds, args.rate,
+                               args.pose_rate)
     rtf_bare = bare(args.scenario, params, args.seconds, args.rate)
     rtf_proc = in_process(args.scenario, params, args.seconds, args.rate)
-    rtf_ros = over_ros(args.scenario, args.controller, args.seconds, args.rate,
-                       args.pose_rate, args.logs)
+    rtf_ros = over_ros(entries, args.seconds, args.logs / 'two_processes', composed=False)
+    rtf_comp = over_ros(entries, args.seconds, args.logs / 'composed', composed=True)
     print(f'scenario {args.scenario}, {args.controller.name}, {args.seconds:g} s simulated, '
           f'1 kHz physics, {args.rate:g} Hz ticks, {os.cpu_count()} CPUs')
-    print(f'bare simulator loop      real-time factor {rtf_bare:6.2f}')
-    print(f'in-process sim + control real-time factor {rtf_proc:6.2f}')
-    print(f'ROS lockstep (2 procs)   real-time factor {rtf_ros:6.2f}')
-    print(f'ratio lockstep / bare    {rtf_ros / rtf_bare:6.1%}  (goal >= 75 %)')
+    print(f'bare simulator loop        real-time factor {rtf_bare:6.2f}')
+    print(f'in-process sim + control   real-time factor {rtf_proc:6.2f}')
+    print(f'ROS lockstep, 2 processes  real-time factor {rtf_ros:6.2f}  '
+          f'{rtf_ros / rtf_bare:6.1%} of bare')
+    print(f'ROS lockstep, composed     real-time factor {rtf_comp:6.2f}  '
+          f'{rtf_comp / rtf_bare:6.1%} of bare  (goal >= 75 %)')
+    if args.profile is not None:
+        over_ros(entries, args.seconds, args.logs / 'profiled', composed=True,
+                 profile=args.profile)
+        print(f'py-spy samples of the composed process: {args.profile}')
 
 
 if __name__ == '__main__':

@@ -18,7 +18,7 @@ launcher starts them only where their package is installed, and says so otherwis
 
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple, Union
+from typing import Any, Callable, Dict, List, Mapping, Optional, Sequence, Tuple, Union
 
 import yaml
 
@@ -41,6 +41,16 @@ FORWARD_COMMANDS = f'/{FORWARD_CONTROLLER}/commands'
 CONTROLLER_INPUT = 'joint_states'
 CONTROLLER_COMMANDS = '~/commands'
 CONTROLLER_JOINT_COMMANDS = '~/joint_commands'
+#: The executable that holds several nodes in one process (:mod:`..ros_common.container`).
+CONTAINER = 'node_container'
+#: The key of the simulation graph's container entry (controller and bridge).
+COMPOSED = 'composed'
+#: The node class of each executable of ours a container can hold, as ``module:Class``: the
+#: container loads it by name, as a component container loads a plugin.
+COMPONENTS: Dict[str, str] = {
+    'controller': 'shape_compliance.nodes.controller_node:ControllerNode',
+    'sim_bridge': 'sim_bridge.bridge_node:SimBridgeNode',
+}
 
 
 @dataclass(frozen=True)
@@ -50,6 +60,8 @@ class NodeEntry:
     ``parameter_files`` are absolute paths or names relative to the package's ``config/``
     directory, applied in order; ``parameters`` come after them and win. ``remappings`` are
     (from, to) pairs in the node's own names (``joint_states``, ``~/commands``).
+    A container entry (:func:`compose`) runs ``composed``, each with its own files,
+    parameters, remappings and namespace, in one process; it has none of its own.
     """
 
     key: str
@@ -62,6 +74,7 @@ class NodeEntry:
     remappings: Tuple[Tuple[str, str], ...] = ()
     arguments: Tuple[str, ...] = ()
     optional: bool = False
+    composed: Tuple['NodeEntry', ...] = ()
 
     def parameter_paths(self, config_dir: Union[str, Path]) -> List[str]:
         """Return the parameter files as paths, relative names resolved in `config_dir`.
@@ -100,6 +113,9 @@ SIMULATION_ARGUMENTS: Tuple[LaunchArgument, ...] = (
     LaunchArgument('lockstep', 'false',
                    'Bridge in lockstep with the controller (one command per joint state)',
                    _BOOLS),
+    LaunchArgument('composed', 'false',
+                   f'Controller and bridge as nodes of one process ({CONTAINER}: one context, '
+                   'one executor)', _BOOLS),
     LaunchArgument('namespace', '', 'Namespace of every node'),
 )
 
@@ -176,7 +192,7 @@ def simulation_graph(robot: str = 'snake', controller_config: str = '',
                      bag: str = '', record_topics: Sequence[str] = (), planner_plan: str = '',
                      lockstep: bool = False, control_rate: Optional[float] = None,
                      wait_for_topics: Sequence[str] = (), namespace: str = '',
-                     watchers: int = 0) -> List[NodeEntry]:
+                     watchers: int = 0, composed: bool = False) -> List[NodeEntry]:
     """The simulation: [recorder], [gait planner], controller, bridge, in start order.
 
     :param robot: 'snake' or 'hexapod' (picks the default parameter files).
@@ -194,6 +210,8 @@ def simulation_graph(robot: str = 'snake', controller_config: str = '',
     :param namespace: namespace of every node.
     :param watchers: with lockstep, other subscribers of the joint states the bridge waits
         for (a live view), so that it cannot start before the controller listens.
+    :param composed: controller and bridge as nodes of one process, in one entry
+        (:data:`COMPOSED`, see :func:`compose`) in the place of theirs.
     :return: the entries.
     :raises ValueError: for an unknown robot.
     """
@@ -232,7 +250,28 @@ def simulation_graph(robot: str = 'snake', controller_config: str = '',
             bridge['wait_for_topics'] = ' '.join(wait_for_topics)
     graph.append(NodeEntry('sim_bridge', 'sim_bridge', 'sim_bridge', namespace=namespace,
                            parameter_files=(bridge_config or bridge_file,), parameters=bridge))
+    if composed:
+        # The controller first: its subscription exists before the bridge's first tick.
+        graph[-2:] = [compose(graph[-2:])]
     return graph
+
+
+def compose(entries: Sequence[NodeEntry], key: str = COMPOSED) -> NodeEntry:
+    """One container entry that runs `entries` as nodes of one process, in this order.
+
+    :param entries: nodes of this package whose executable is in :data:`COMPONENTS`.
+    :param key: the container's key (its process and log name).
+    :return: the entry (executable :data:`CONTAINER`).
+    :raises ValueError: for a node a container cannot hold, or one with non-ROS arguments
+        (a node's class takes only its ROS arguments).
+    """
+    for entry in entries:
+        if entry.package != PACKAGE or entry.executable not in COMPONENTS:
+            raise ValueError(f'{entry.key}: a container holds only '
+                             f"{', '.join(COMPONENTS)}, not {entry.executable}")
+        if entry.arguments or entry.composed:
+            raise ValueError(f'{entry.key}: a composed node takes ROS arguments only')
+    return NodeEntry(key, CONTAINER, key, composed=tuple(entries))
 
 
 def robot_state_publisher(description: str, use_sim_time: bool = False,
@@ -339,6 +378,43 @@ def ros_arguments(entry: NodeEntry, parameter_files: Sequence[str]) -> List[str]
     for source, target in entry.remappings:
         args += ['-r', f'{source}:={target}']
     return args
+
+
+def container_arguments(entry: NodeEntry,
+                        parameter_files: Callable[[NodeEntry], Sequence[str]]) -> List[str]:
+    """The command line of a container after the executable: one ``--node`` part per node.
+
+    :param entry: a container entry (:func:`compose`).
+    :param parameter_files: a composed node's parameter files as paths (a launcher may
+        substitute its own copies, as for :func:`ros_arguments`).
+    :return: the arguments (``--node module:Class --ros-args ...`` per node).
+    """
+    args: List[str] = []
+    for node in entry.composed:
+        args += ['--node', COMPONENTS[node.executable],
+                 *ros_arguments(node, parameter_files(node))]
+    return args
+
+
+def wildcard_parameter_files(entry: NodeEntry, files: Sequence[str],
+                             work_dir: Union[str, Path]) -> List[str]:
+    """A namespaced node's parameter files as one file of its sections under ``/**``.
+
+    A file's ``/<name>:`` section does not reach a namespaced node; ``/**:`` does.
+
+    :param entry: the node.
+    :param files: its parameter files as paths.
+    :param work_dir: where the merged file is written (``<key>.params.yaml``).
+    :return: `files` as they are without a namespace, else the one merged file.
+    """
+    if not entry.namespace or not files:
+        return list(files)
+    merged: Dict[str, Any] = {}
+    for path in files:
+        merged.update(node_parameters(path, entry.name))
+    copy = Path(work_dir) / f'{entry.key}.params.yaml'
+    copy.write_text(yaml.safe_dump({'/**': {'ros__parameters': merged}}), encoding='utf-8')
+    return [str(copy)]
 
 
 def node_parameters(path: Union[str, Path], node: str) -> Dict[str, Any]:

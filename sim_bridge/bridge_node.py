@@ -79,7 +79,7 @@ see :class:`sim_bridge.simulator.Push`.
 """
 
 import sys
-from typing import Optional, Sequence
+from typing import List, Optional, Sequence
 
 from builtin_interfaces.msg import Time as TimeMsg
 from geometry_msgs.msg import Pose, PoseArray, TransformStamped
@@ -131,11 +131,13 @@ class SimBridgeNode(Node):
 
     :param stop: an object with ``set()``; called when the run is over (``duration``
         reached, or the snake left the pegs with ``stop_when_out_of_pegs``).
+    :param cli_args: this node's own ROS arguments (in a node container; default: the
+        process's).
     :raises ValueError: on an invalid parameter value or scenario.
     """
 
-    def __init__(self, stop=None) -> None:
-        super().__init__('sim_bridge')
+    def __init__(self, stop=None, cli_args: Optional[List[str]] = None) -> None:
+        super().__init__('sim_bridge', cli_args=cli_args)
         self._stop = stop
         # A bad value ends the start in one ParameterError line naming it and its rule.
         p = declare_parameters(self, bridge_schema())
@@ -332,6 +334,10 @@ class SimBridgeNode(Node):
         """
         return self.run.summary()
 
+    def on_stop(self) -> None:
+        """Log the run's summary (after spinning, alone or in a node container)."""
+        self.get_logger().info(self.summary())
+
     def destroy_node(self) -> None:
         """Close the simulator, then destroy the node."""
         self.sim.close()
@@ -399,11 +405,8 @@ def main(args: Optional[Sequence[str]] = None) -> int:
     if code is not None:
         return code
 
-    def on_stop(node: SimBridgeNode) -> None:
-        node.get_logger().info(node.summary())
-
     return run(lambda stop: SimBridgeNode(stop), list(args) if args is not None else None,
-               on_stop=on_stop)
+               on_stop=SimBridgeNode.on_stop)
 
 
 if __name__ == '__main__':

@@ -21,12 +21,11 @@ import tempfile
 import time
 from typing import Dict, List, Optional, Sequence
 
-import yaml
-
 from shape_compliance.experiments.configs import config_dir
-from shape_compliance.graph import (LaunchArgument, node_parameters, NodeEntry,
+from shape_compliance.graph import (container_arguments, LaunchArgument, NodeEntry,
                                     parse_arguments, robot_graph, ROBOT_ARGUMENTS,
-                                    ros_arguments, SIMULATION_ARGUMENTS, simulation_graph)
+                                    ros_arguments, SIMULATION_ARGUMENTS, simulation_graph,
+                                    wildcard_parameter_files)
 
 #: The graphs of the launch files, by the launch file's stem.
 GRAPHS = {'simulation': (SIMULATION_ARGUMENTS, simulation_graph),
@@ -60,7 +59,7 @@ def executable(name: str) -> str:
 
 
 def entry_command(entry: NodeEntry, config: Path, work_dir: Path) -> List[str]:
-    """The command line of a graph entry: the executable and :func:`ros_arguments`.
+    """The command line of a graph entry: the executable and its arguments.
 
     :param entry: a node of :mod:`shape_compliance.graph` (of this package).
     :param config: the package's config directory.
@@ -68,16 +67,12 @@ def entry_command(entry: NodeEntry, config: Path, work_dir: Path) -> List[str]:
     :return: the command.
     :raises FileNotFoundError: when the executable is not installed.
     """
-    files = entry.parameter_paths(config)
-    if entry.namespace and files:
-        # A file's '/<name>:' section does not reach a namespaced node; '/**:' does.
-        merged: Dict[str, object] = {}
-        for path in files:
-            merged.update(node_parameters(path, entry.name))
-        copy = Path(work_dir) / f'{entry.key}.params.yaml'
-        copy.write_text(yaml.safe_dump({'/**': {'ros__parameters': merged}}), encoding='utf-8')
-        files = [str(copy)]
-    return [executable(entry.executable), *ros_arguments(entry, files)]
+    def files(node: NodeEntry) -> List[str]:
+        return wildcard_parameter_files(node, node.parameter_paths(config), work_dir)
+
+    if entry.composed:
+        return [executable(entry.executable), *container_arguments(entry, files)]
+    return [executable(entry.executable), *ros_arguments(entry, files(entry))]
 
 
 class ProcessGroup:

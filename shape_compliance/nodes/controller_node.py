@@ -5,7 +5,7 @@ lives in :class:`shape_compliance.controller.ShapeController`.
 """
 
 import sys
-from typing import Optional
+from typing import List, Optional
 
 from rclpy.node import Node
 
@@ -19,10 +19,17 @@ SUMMARY = ('The shape controller node (/shape_controller): joint efforts in,\n'
 
 
 class ControllerNode(Node):
-    """A shape controller that runs from the moment it starts."""
+    """A shape controller that runs from the moment it starts.
 
-    def __init__(self, stop: Optional[StopFlag] = None) -> None:
-        super().__init__('shape_controller')
+    :param stop: the process's stop flag: set when the control thread fails (a node
+        container stops with it).
+    :param cli_args: this node's own ROS arguments (in a node container; default: the
+        process's).
+    """
+
+    def __init__(self, stop: Optional[StopFlag] = None,
+                 cli_args: Optional[List[str]] = None) -> None:
+        super().__init__('shape_controller', cli_args=cli_args)
         self.runtime = ControllerRuntime(
             self, None if stop is None else (lambda: stop.set(drain=False)))
         self.controller = self.runtime.controller

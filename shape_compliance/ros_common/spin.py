@@ -12,7 +12,7 @@ import os
 import signal
 import sys
 import threading
-from typing import Callable, List, Optional
+from typing import Callable, List, Optional, Sequence
 
 import rclpy
 from rclpy.node import Node
@@ -101,32 +101,58 @@ def run(build: Callable[[StopFlag], Node], args: Optional[List[str]] = None,
         (unless the stop asked not to drain).
     :return: process exit code (0 on a clean stop, 2 if the node could not be built).
     """
+    def stopped(nodes: List[Node]) -> Optional[int]:
+        return on_stop(nodes[0]) if on_stop is not None else None
+
+    return run_nodes([build], args, stopped, slice_s, drain_s)
+
+
+def run_nodes(builds: Sequence[Callable[[StopFlag], Node]], args: Optional[List[str]] = None,
+              on_stop: Optional[Callable[[List[Node]], Optional[int]]] = None,
+              slice_s: float = 0.05, drain_s: float = 0.0) -> int:
+    """:func:`run` for several nodes in one process: one context, one executor, one stop.
+
+    The nodes are built in order and share the stop flag, so any of them ends the run for
+    all (as a component container holds them); they are destroyed in reverse order.
+
+    :param builds: one maker per node; each receives the stop flag.
+    :param args: command line of the process (default sys.argv): its ROS arguments apply to
+        every node, as global arguments do.
+    :param on_stop: called with the nodes after spinning ends, before they are destroyed; a
+        number it returns is the exit code.
+    :param slice_s: longest wait of one spin slice [s].
+    :param drain_s: after a stop, keep taking what was already delivered for this long [s].
+    :return: process exit code (0 on a clean stop, 2 if a node could not be built).
+    """
     stop = StopFlag()
     stop.install()
     rclpy.init(args=args if args is not None else sys.argv,
                signal_handler_options=SignalHandlerOptions.NO)
-    node = None
+    nodes: List[Node] = []
     executor = None
     try:
         try:
-            node = build(stop)
+            for build in builds:
+                nodes.append(build(stop))
         except (ValueError, OSError) as exc:
             # One line, no traceback: a ParameterError or ConfigError names the parameter.
             print(f'error: {exc}', file=sys.stderr, flush=True)
             return 2
         executor = make_executor()
-        executor.add_node(node)
+        for node in nodes:
+            executor.add_node(node)
         # spin_until_future_complete handles every event of a slice in C++; a spin_once loop
         # would come back to Python after every single message.
         while not stop and rclpy.ok():
             executor.spin_until_future_complete(stop.wake, timeout_sec=slice_s)
         if drain_s > 0.0 and stop.drain and rclpy.ok():
             executor.spin_until_future_complete(Future(), timeout_sec=drain_s)
-        code = on_stop(node) if on_stop is not None else None
+        code = on_stop(nodes) if on_stop is not None else None
         return 0 if code is None else int(code)
     finally:
+        # The executor first: it runs in this thread, so no callback runs after this.
         if executor is not None:
             executor.shutdown()
-        if node is not None:
+        for node in reversed(nodes):
             node.destroy_node()
         rclpy.try_shutdown()
