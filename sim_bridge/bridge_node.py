@@ -31,6 +31,9 @@ reads it)::
   pub  /tf_static                        tf2_msgs/TFMessage (latched) fixed frames (feet, camera)
   pub  /sim/pegs                         visualization_msgs/MarkerArray (latched) pegs, obstacles
 
+``sim/external_force``, ``sim/body_poses`` and ``/tf`` are computed and sent only while
+something subscribes to them (checked at every sample, so a late subscriber gets the next).
+
 ``tf.link_transforms``: robot_state_publisher's job on a Jazzy install (the launch files start
 it); ``auto`` publishes them here only where robot_state_publisher is not installed (the PyPI
 venv), from the joint states, with :class:`sim_bridge.kinematics.TreeKinematics`.
@@ -78,6 +81,7 @@ and ``balance`` (bool: cancel the net force and yaw moment of all balanced pushe
 see :class:`sim_bridge.simulator.Push`.
 """
 
+from array import array
 import sys
 from typing import List, Optional, Sequence
 
@@ -252,14 +256,16 @@ class SimBridgeNode(Node):
         :param state: the state.
         """
         if state is not self._state:
-            # A tick said again is the very same message.
-            js = JointState()
+            # A tick said again is the very same message; arrays of doubles skip the
+            # generated setters' per-element checks, and the names are set once.
+            js = self._state_msg
+            if js is None:
+                js = self._state_msg = JointState(name=self.names)
             js.header.stamp = _stamp(state.stamp_ns)
-            js.name = self.names
-            js.position = state.position
-            js.velocity = state.velocity
-            js.effort = state.effort
-            self._state, self._state_msg = state, js
+            js.position = array('d', state.position)
+            js.velocity = array('d', state.velocity)
+            js.effort = array('d', state.effort)
+            self._state = state
         self._js_pub.publish(self._state_msg)
 
     def _fill_tf(self, frames, stamp: TimeMsg) -> None:
@@ -282,10 +288,16 @@ class SimBridgeNode(Node):
         """
         stamp = _stamp(time_ns)
         self._clock_pub.publish(ClockMsg(clock=stamp))
-        total, per_push = self.sim.external_force()
-        self._force_pub.publish(Float64MultiArray(data=[total] + per_push.tolist()))
-        if poses:
+        # What nobody subscribes to is neither computed nor sent: in lockstep every
+        # microsecond of a tick is one the simulation waits (a recorder subscribes to all).
+        if self._force_pub.get_subscription_count():
+            total, per_push = self.sim.external_force()
+            self._force_pub.publish(Float64MultiArray(data=[total] + per_push.tolist()))
+        if not poses:
+            return
+        if self._pose_pub.get_subscription_count():
             self._pose_pub.publish(self._poses(stamp))
+        if self._tf_pub.get_subscription_count():
             # /tf with the poses, not every joint state: at 200 Hz its 19 transforms cost a
             # third of a tick, enough for a realtime bridge on a busy machine to fall behind.
             com, orn = self.sim.base_pose()
