@@ -22,11 +22,16 @@ def _quiet(_):
 
 @pytest.mark.ros
 @pytest.mark.slow
-def test_fig2_through_the_nodes_matches_fast_mode(ros_env, tmp_path):
-    rows = run_experiment('fig2', 'nodes', output=tmp_path, log=_quiet)
+@pytest.mark.parametrize('composed', [False, True], ids=['processes', 'composed'])
+def test_fig2_through_the_nodes_matches_fast_mode(ros_env, tmp_path, composed):
+    # Composed (controller and bridge as nodes of one process) or not, the same ticks.
+    rows = run_experiment('fig2', 'nodes', output=tmp_path, log=_quiet, composed=composed)
     assert rows[0]['check'] == 'PASS', rows
     run = tmp_path / 'runs' / 'fig2-nodes' / 'fig2-00'
     assert (run / 'bag' / 'metadata.yaml').is_file()
+    logs = {p.name for p in (run / 'logs').iterdir()}
+    assert logs == ({'composed.log', 'recorder.log'} if composed else
+                    {'controller.log', 'recorder.log', 'sim_bridge.log'})
     counts = {}
     for topic, _, _ in read_bag(run / 'bag'):
         counts[topic] = counts.get(topic, 0) + 1

@@ -50,11 +50,12 @@ def console_scripts():
 def every_graph():
     """Every graph the launch files can build, over their boolean and robot arguments."""
     plan = str(REPO / 'test' / 'data' / 'plan.yaml')
-    for robot, sim_time, record, lockstep in itertools.product(
-            graph.ROBOTS, (True, False), (True, False), (True, False)):
-        yield f'simulation-{robot}-{sim_time}-{record}-{lockstep}', graph.simulation_graph(
-            robot=robot, use_sim_time=sim_time, record=record, lockstep=lockstep,
-            planner_plan=plan, bag='/tmp/bag')
+    for robot, sim_time, record, lockstep, composed in itertools.product(
+            graph.ROBOTS, (True, False), (True, False), (True, False), (True, False)):
+        yield (f'simulation-{robot}-{sim_time}-{record}-{lockstep}-{composed}',
+               graph.simulation_graph(robot=robot, use_sim_time=sim_time, record=record,
+                                      lockstep=lockstep, planner_plan=plan, bag='/tmp/bag',
+                                      composed=composed))
     for robot, lifecycle, ros2_control in itertools.product(
             graph.CONTROLLERS_FILES, (True, False), (True, False)):
         controller = graph.ROBOTS[robot][1]
@@ -64,6 +65,13 @@ def every_graph():
             namespace='robot1')
 
 
+def flat(entries):
+    """The entries, each container followed by the nodes it holds."""
+    for entry in entries:
+        yield entry
+        yield from entry.composed
+
+
 GRAPHS = dict(every_graph())
 ENTRIES = [(name, e) for name, entries in GRAPHS.items() for e in entries]
 
@@ -71,7 +79,7 @@ ENTRIES = [(name, e) for name, entries in GRAPHS.items() for e in entries]
 @pytest.mark.parametrize('name', sorted(GRAPHS))
 def test_every_executable_of_ours_is_a_console_script(name):
     scripts = console_scripts()
-    for entry in GRAPHS[name]:
+    for entry in flat(GRAPHS[name]):
         if entry.package == graph.PACKAGE:
             assert entry.executable in scripts, f'{entry.executable} is not in setup.py'
             assert not entry.optional
@@ -82,7 +90,10 @@ def test_every_executable_of_ours_is_a_console_script(name):
 
 @pytest.mark.parametrize('name', sorted(GRAPHS))
 def test_every_parameter_file_exists_and_fits_its_nodes_schema(name):
-    for entry in GRAPHS[name]:
+    for entry in flat(GRAPHS[name]):
+        if entry.composed:
+            assert not entry.parameter_files and not entry.parameters
+            continue
         for path in entry.parameter_paths(CONFIG):
             assert Path(path).is_file(), f'{entry.key}: {path} does not exist'
             data = yaml.safe_load(Path(path).read_text(encoding='utf-8'))
@@ -98,7 +109,7 @@ def test_every_parameter_file_exists_and_fits_its_nodes_schema(name):
 
 @pytest.mark.parametrize('name', sorted(GRAPHS))
 def test_every_remapped_topic_is_one_the_node_uses(name):
-    for entry in GRAPHS[name]:
+    for entry in flat(GRAPHS[name]):
         if entry.package != graph.PACKAGE:
             continue
         for source, _ in entry.remappings:
@@ -175,6 +186,31 @@ def test_a_namespaced_node_gets_its_files_section_under_a_wildcard(tmp_path):
     written = yaml.safe_load(Path(command[command.index('--params-file') + 1]).read_text())
     own = yaml.safe_load((CONFIG / 'fig2_whole_body.yaml').read_text())
     assert written == {'/**': own['/shape_controller']}
+
+
+def test_composed_puts_controller_and_bridge_in_one_container_entry():
+    apart = graph.simulation_graph(record=True, lockstep=True)
+    together = graph.simulation_graph(record=True, lockstep=True, composed=True)
+    assert [e.key for e in apart] == ['recorder', 'controller', 'sim_bridge']
+    assert [e.key for e in together] == ['recorder', graph.COMPOSED]
+    container = together[1]
+    assert container.executable == graph.CONTAINER
+    # The same nodes with the same arguments, the controller first.
+    assert container.composed == tuple(apart[1:])
+    assert set(graph.COMPONENTS) >= {e.executable for e in container.composed}
+    args = graph.parse_arguments(graph.SIMULATION_ARGUMENTS, {'composed': 'true'})
+    assert args['composed'] is True
+
+
+def test_the_container_names_each_executables_node_class():
+    # A container loads a node class by name: the graph's names are classes of the
+    # executables' own modules (the console script's module).
+    import importlib
+    scripts = console_scripts()
+    for exe, name in graph.COMPONENTS.items():
+        module, cls = name.split(':')
+        assert scripts[exe].split(':')[0] == module
+        assert hasattr(importlib.import_module(module), cls)
 
 
 def test_the_launch_files_build_the_graphs():

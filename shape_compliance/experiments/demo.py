@@ -7,8 +7,9 @@ travelling activation windows, ``config/fig10_nine_windows.yaml``) and under the
 held rigid (compliance off: F_sigma = 0, the nominal shape commanded). First the compliant
 controller's friction offset F_offset is measured in a short free run without pegs (in this
 process, as the protocol does once per controller); then each crossing runs recorder,
-controller and PyBullet bridge as separate processes on a private ROS domain in lockstep,
-and the bags are read back for the plot: the peg array from above with both head paths and
+controller and PyBullet bridge as separate processes on a private ROS domain in lockstep
+(``--composed``: controller and bridge as nodes of one process, ``node_container``), and the
+bags are read back for the plot: the peg array from above with both head paths and
 both bodies at the end, the distance of each, and the compliant window amplitudes sigma_d
 against their nominal values.
 
@@ -132,13 +133,14 @@ def _metric(trace: Trace, params: Mapping[str, Any]) -> 'fig10.TrialMetric':
 
 def _cross(spec: RunSpec, rigid_spec: RunSpec, out: Path, domain: int,
            params: Mapping[str, Any], limit: float, pegs: int, duration: float,
-           watchers: int = 0) -> dict:
+           watchers: int = 0, composed: bool = False) -> dict:
     """Run the compliant and the rigid crossing through the nodes; their traces and metrics."""
     results = {}
+    how = 'composed in one process' if composed else 'each a process'
     for name, run, run_dir in (('compliant', spec, out), ('rigid', rigid_spec, out / 'rigid')):
         print(f'{name}: running {duration:g} s through recorder, controller and sim_bridge '
-              f'on ROS domain {domain} (lockstep), {pegs} pegs ...', flush=True)
-        trace = run_spec(run, run_dir, domain, watchers)
+              f'({how}) on ROS domain {domain} (lockstep), {pegs} pegs ...', flush=True)
+        trace = run_spec(run, run_dir, domain, watchers, composed)
         metric = _metric(trace, params)
         bag = Path(trace.meta['bag'])
         bad = bad_commands(bag, limit)
@@ -191,6 +193,9 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     parser.add_argument('--duration', type=float, default=40.0,
                         help='simulated seconds (the trial may end earlier, at the hull)')
     parser.add_argument('--domain-id', type=int, default=None)
+    parser.add_argument('--composed', action='store_true',
+                        help='controller and sim_bridge as nodes of one process '
+                             '(node_container: one context, one executor)')
     parser.add_argument('--foxglove', metavar='[HOST:]PORT',
                         help='serve the crossings live to Foxglove (default host 127.0.0.1)')
     args = parser.parse_args(argv)
@@ -234,7 +239,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
               flush=True)
     try:
         results = _cross(spec, rigid_spec, out, domain, params, limit, pegs, args.duration,
-                         watchers=0 if live is None else 1)
+                         watchers=0 if live is None else 1, composed=args.composed)
     finally:
         if live is not None:
             live.stop()

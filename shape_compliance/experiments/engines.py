@@ -15,13 +15,14 @@ MakeExecutor = Callable[[str, Path, str], Executor]
 
 
 @contextlib.contextmanager
-def engine(name: str = 'pool', jobs: Optional[int] = None, scheduler: Optional[str] = None
-           ) -> Iterator[MakeExecutor]:
+def engine(name: str = 'pool', jobs: Optional[int] = None, scheduler: Optional[str] = None,
+           composed: bool = False) -> Iterator[MakeExecutor]:
     """Where runs go: a factory of executors on the chosen engine, open for the block.
 
     :param name: 'pool' or 'dask' (implied by `scheduler`).
     :param jobs: worker processes (pool, local Dask cluster; default every core).
     :param scheduler: an existing Dask scheduler's address (``tcp://HOST:PORT``).
+    :param composed: nodes mode runs controller and bridge as nodes of one process.
     :return: a context manager yielding ``make(mode, run_root, label) -> Executor``; nodes
         mode always runs on the local executor (one run at a time unless `jobs` says more).
     """
@@ -33,7 +34,7 @@ def engine(name: str = 'pool', jobs: Optional[int] = None, scheduler: Optional[s
 
     def local(mode: str, run_root: Path, label: str) -> Executor:
         return Executor(mode, workers if (mode == 'fast' or jobs is not None) else 1,
-                        run_root, label)
+                        run_root, label, composed)
 
     if name == 'pool':
         yield local

@@ -48,17 +48,20 @@ def _init_worker(progress_queue) -> None:
 def run_job(job: Tuple[str, RunSpec], progress=None) -> Tuple[Optional[Trace], str]:
     """Run one spec: a pure function of it in fast mode (the same spec, the same trace).
 
-    :param job: (mode, spec).
+    :param job: (mode, spec) or (mode, spec, composed): nodes mode with controller and bridge
+        as nodes of one process when composed.
     :param progress: where simulated seconds go (default: the pool's queue, if any).
     :return: (trace, '') or (None, the traceback's text).
     """
-    mode, spec = job
+    mode, spec = job[:2]
+    composed = bool(job[2]) if len(job) > 2 else False
     progress = progress or _QueueProgress()
     try:
         if mode == 'fast':
             return run_fast(spec, progress), ''
         from shape_compliance.experiments.node_runs import default_domain, run_spec
-        trace = run_spec(spec, Path(spec.run_dir), default_domain(spec.index))
+        trace = run_spec(spec, Path(spec.run_dir), default_domain(spec.index),
+                         composed=composed)
         progress.advance(float(trace.meta.get('duration', spec.duration)))
         return trace, ''
     except Exception:   # noqa: B902 - reported with the spec's label by the parent
@@ -77,16 +80,19 @@ def longest_first(specs: Sequence[RunSpec]) -> List[int]:
 class Executor:
     """Runs lists of specs (in parallel), showing one progress line in simulated seconds."""
 
-    def __init__(self, mode: str, jobs: int, run_root: Path, label: str) -> None:
+    def __init__(self, mode: str, jobs: int, run_root: Path, label: str,
+                 composed: bool = False) -> None:
         """Prepare.
 
         :param mode: 'fast' or 'nodes'.
         :param jobs: worker processes (1: in this process).
         :param run_root: where per-run data goes.
         :param label: progress-line label.
+        :param composed: nodes mode: controller and bridge as nodes of one process.
         """
         self.mode, self.jobs, self.run_root, self.label = mode, max(1, int(jobs)), \
             Path(run_root), label
+        self.composed = bool(composed)
         self.failures: List[str] = []
 
     def sibling(self, mode: str) -> 'Executor':
@@ -95,7 +101,7 @@ class Executor:
         :param mode: 'fast' or 'nodes'.
         :return: the executor.
         """
-        return Executor(mode, self.jobs, self.run_root, self.label)
+        return Executor(mode, self.jobs, self.run_root, self.label, self.composed)
 
     def __call__(self, specs: Sequence[RunSpec], what: str = 'runs'
                  ) -> List[Tuple[RunSpec, Trace]]:
@@ -127,7 +133,7 @@ class Executor:
         jobs = min(self.jobs, len(specs))
         if jobs <= 1:
             for i, spec in enumerate(specs):
-                trace, error = run_job((self.mode, spec), bar)
+                trace, error = run_job((self.mode, spec, self.composed), bar)
                 self._done(i, spec, trace, error, out, bar)
             return
         ctx = multiprocessing.get_context('fork')
@@ -136,7 +142,7 @@ class Executor:
         with ctx.Pool(jobs, initializer=_init_worker, initargs=(progress_queue,)) as pool:
             # Longest first, so the last worker does not start a long run alone.
             for i in longest_first(specs):
-                pool.apply_async(run_job, ((self.mode, specs[i]),),
+                pool.apply_async(run_job, ((self.mode, specs[i], self.composed),),
                                  callback=lambda r, i=i: finished.put((i, r)))
             remaining = len(specs)
             while remaining:

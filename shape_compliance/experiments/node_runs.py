@@ -1,8 +1,10 @@
 """Nodes mode: one experiment run through the real nodes in lockstep, as the demo does it.
 
 recorder (use_sim_time) -> controller (trigger:=joint_states, use_sim_time) -> bridge
-(lockstep, wait_for_subscribers:=2), each its own process on a private ROS domain; the bridge
-exits after its ``duration`` and the others are stopped. The bag is then read back into a
+(lockstep, wait_for_subscribers:=2), each its own process on a private ROS domain, or
+(``composed``) the recorder in one process and controller and bridge as nodes of another
+(``node_container``: one context, one executor); the bridge exits after its ``duration``
+(and with it the container) and the others are stopped. The bag is then read back into a
 :class:`shape_compliance.experiments.trace.Trace`, so the figure modules analyse a nodes run
 exactly like a fast one.
 """
@@ -19,7 +21,7 @@ from shape_compliance.experiments.configs import write_bridge_yaml, write_contro
 from shape_compliance.experiments.launch import private_ros_env, ProcessGroup, wait_for
 from shape_compliance.experiments.run_spec import RunSpec
 from shape_compliance.experiments.trace import Trace, truncate
-from shape_compliance.graph import simulation_graph
+from shape_compliance.graph import COMPOSED, simulation_graph
 
 SHAPE_STATE = '/shape_controller/shape_state'
 BODY_POSES = '/sim/body_poses'
@@ -30,6 +32,8 @@ TOPICS = ['/joint_states', '/clock', SHAPE_STATE, '/shape_controller/joint_comma
 #: The bridge's recorded topics besides /joint_states: the recorder finds them only once the
 #: bridge runs, so the bridge waits for their subscriptions before its first tick.
 BRIDGE_TOPICS = ('/clock', BODY_POSES, '/sim/external_force', *DESCRIPTION_TOPICS)
+#: The controller's recorded topics.
+CONTROLLER_TOPICS = tuple(t for t in TOPICS if t.startswith('/shape_controller'))
 
 
 @dataclass
@@ -58,7 +62,8 @@ def default_domain(offset: int = 0) -> int:
 
 def run_nodes(controller_yaml: Path, bridge_params: Mapping[str, Any], out: Path,
               control_rate: float = 200.0, domain: Optional[int] = None,
-              timeout: Optional[float] = None, watchers: int = 0) -> NodesRun:
+              timeout: Optional[float] = None, watchers: int = 0,
+              composed: bool = False) -> NodesRun:
     """Run controller, bridge and recorder in lockstep until the bridge's duration.
 
     :param controller_yaml: the controller's parameter file.
@@ -70,6 +75,8 @@ def run_nodes(controller_yaml: Path, bridge_params: Mapping[str, Any], out: Path
     :param watchers: other subscribers of /joint_states on the domain (a live view): the
         bridge counts subscribers before its first tick, so it must count these too, or it
         could start before the controller listens.
+    :param composed: controller and bridge as nodes of one process (graph entry
+        ``composed``; its exit code stands for both).
     :return: what happened.
     :raises RuntimeError: when the recorder does not start.
     """
@@ -82,11 +89,17 @@ def run_nodes(controller_yaml: Path, bridge_params: Mapping[str, Any], out: Path
     bridge_yaml = write_bridge_yaml(out / 'sim_bridge.yaml', params)
     domain = default_domain() if domain is None else int(domain)
     bag = out / 'bag'
+    # Composed, the controller starts with the bridge: the bridge also waits for the
+    # recorder to take the controller's topics, so that a bag starts at tick 0 either way.
+    wait_topics = BRIDGE_TOPICS + (CONTROLLER_TOPICS if composed else ())
     # The simulation launch's graph, in lockstep and recorded: the same nodes and arguments.
     graph = {entry.key: entry for entry in simulation_graph(
         controller_config=str(controller_yaml), bridge_config=str(bridge_yaml),
         use_sim_time=True, record=True, bag=str(bag), record_topics=TOPICS, lockstep=True,
-        control_rate=float(control_rate), wait_for_topics=BRIDGE_TOPICS, watchers=watchers)}
+        control_rate=float(control_rate), wait_for_topics=wait_topics, watchers=watchers,
+        composed=composed)}
+    bridge = COMPOSED if composed else 'sim_bridge'
+    others = ['recorder'] if composed else ['controller', 'recorder']
     started = time.monotonic()
     with ProcessGroup(private_ros_env(domain), out / 'logs') as group:
         group.start_entry(graph['recorder'])
@@ -94,16 +107,17 @@ def run_nodes(controller_yaml: Path, bridge_params: Mapping[str, Any], out: Path
             raise RuntimeError('the recorder did not start; see ' + str(out / 'logs'))
         if group.procs['recorder'].poll() is not None:
             raise RuntimeError('the recorder exited:\n' + group.log('recorder'))
-        group.start_entry(graph['controller'])
-        lines = [f'subscribed to {t}' for t in TOPICS if t.startswith('/shape_controller')]
-        wait_for(lambda: all(line in group.log('recorder') for line in lines), 30)
-        group.start_entry(graph['sim_bridge'])
+        if not composed:
+            group.start_entry(graph['controller'])
+            lines = [f'subscribed to {t}' for t in CONTROLLER_TOPICS]
+            wait_for(lambda: all(line in group.log('recorder') for line in lines), 30)
+        group.start_entry(graph[bridge])
         limit = timeout if timeout is not None else max(120.0, 20.0 * duration)
-        code = group.wait('sim_bridge', timeout=limit)
-        codes: Dict[str, Optional[int]] = dict(group.stop(['controller', 'recorder']))
+        code = group.wait(bridge, timeout=limit)
+        codes: Dict[str, Optional[int]] = dict(group.stop(others))
         if code is None:
-            group.stop(['sim_bridge'])
-        codes['sim_bridge'] = code
+            group.stop([bridge])
+        codes[bridge] = code
     return NodesRun(bag, out / 'logs', codes, time.monotonic() - started)
 
 
@@ -150,7 +164,7 @@ def trace_from_bag(bag: Path, meta: Optional[Dict[str, Any]] = None) -> Trace:
 
 
 def run_spec(spec: RunSpec, run_dir: Path, domain: Optional[int] = None,
-             watchers: int = 0) -> Trace:
+             watchers: int = 0, composed: bool = False) -> Trace:
     """Run one experiment spec through the nodes and read its bag back.
 
     The controller gets the spec's controller parameters as its parameter file, the bridge
@@ -163,6 +177,7 @@ def run_spec(spec: RunSpec, run_dir: Path, domain: Optional[int] = None,
     :param run_dir: directory for the bag, logs and parameter files.
     :param domain: ROS domain id.
     :param watchers: other subscribers of /joint_states on the domain (see :func:`run_nodes`).
+    :param composed: controller and bridge as nodes of one process (see :func:`run_nodes`).
     :return: the trace (meta: exit codes, wall time, bag path).
     """
     run_dir = Path(run_dir)
@@ -171,9 +186,10 @@ def run_spec(spec: RunSpec, run_dir: Path, domain: Optional[int] = None,
                                             spec.controller_parameters())
     bridge = dict(spec.bridge, duration=float(spec.duration), pose_rate=float(spec.pose_rate))
     result = run_nodes(controller_yaml, bridge, run_dir, float(spec.control_rate), domain,
-                       watchers=watchers)
+                       watchers=watchers, composed=composed)
     meta = spec.meta()
-    meta.update(mode='nodes', wall=result.wall, codes=dict(result.codes), bag=str(result.bag))
+    meta.update(mode='nodes', wall=result.wall, codes=dict(result.codes), bag=str(result.bag),
+                composed=bool(composed))
     trace = trace_from_bag(result.bag, meta)
     if spec.stop is not None:
         for t, pos in zip(trace.pose_t, trace.positions):

@@ -42,7 +42,8 @@ def run_experiment(name: str, mode: str = 'fast', trials: Optional[int] = None, 
                    output: Path = Path('runs/experiments'), jobs: Optional[int] = None,
                    overrides: Optional[Mapping[str, Any]] = None,
                    log: Callable[[str], None] = print,
-                   make_executor: Optional[MakeExecutor] = None) -> List[Dict[str, str]]:
+                   make_executor: Optional[MakeExecutor] = None,
+                   composed: bool = False) -> List[Dict[str, str]]:
     """Run one experiment, write its figures and update the results table.
 
     :param name: experiment name (see :data:`EXPERIMENTS`).
@@ -55,6 +56,8 @@ def run_experiment(name: str, mode: str = 'fast', trials: Optional[int] = None, 
     :param log: where the summary lines go.
     :param make_executor: where the runs go (:func:`engine`; default the local pool with
         `jobs` workers).
+    :param composed: nodes mode with controller and bridge as nodes of one process (on the
+        default executor; :func:`engine` takes it for its own).
     :return: the rows written.
     """
     if name not in EXPERIMENTS:
@@ -71,7 +74,7 @@ def run_experiment(name: str, mode: str = 'fast', trials: Optional[int] = None, 
     module = _module(name)
     run_root = output / 'runs' / f'{name}-{mode}'
     execute = (make_executor(mode, run_root, name) if make_executor is not None
-               else Executor(mode, jobs, run_root, name))
+               else Executor(mode, jobs, run_root, name, composed))
     started = time.monotonic()
     rows = module.run(cfg, seed, trials, execute, output, mode)
     wall = time.monotonic() - started
@@ -112,8 +115,13 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
                         help='worker processes (default: all cores in fast mode, 1 in nodes)')
     parser.add_argument('--set', action='append', default=[], metavar='KEY=YAML',
                         help='override a top-level key of the experiment config')
+    parser.add_argument('--composed', action='store_true',
+                        help='nodes mode: controller and bridge as nodes of one process '
+                             '(node_container), the recorder in its own')
     add_engine_arguments(parser)
     args = parser.parse_args(argv)
+    if args.composed and args.mode != 'nodes':
+        parser.error('--composed needs --mode nodes')
     import yaml
     overrides = {}
     for item in args.set:
@@ -121,7 +129,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         overrides[key] = yaml.safe_load(value)
     names = EXPERIMENTS if args.name == 'all' else (args.name,)
     ok = True
-    with engine(args.engine, args.jobs, args.scheduler) as make:
+    with engine(args.engine, args.jobs, args.scheduler, args.composed) as make:
         for name in names:
             try:
                 rows = run_experiment(name, args.mode, args.trials, args.seed, args.output,
