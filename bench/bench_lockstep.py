@@ -1,7 +1,7 @@
 """Real-time factor of a lockstep run over ROS against the bare simulator loop.
 
 The same peg scenario (default ``fig3b_random_pegs``) and controller (default
-``config/fig10_three_windows.yaml``) three ways, each for ``--seconds`` of simulated time at
+``config/fig10_three_windows.yaml``) four ways, each for ``--seconds`` of simulated time at
 1 kHz physics and a ``--rate`` Hz control tick:
 
 * bare: the simulator alone, its joints commanded with the controller's nominal wave
@@ -13,8 +13,10 @@ The same peg scenario (default ``fig3b_random_pegs``) and controller (default
   ``node_container`` process (one context, one executor).
 
 The ROS factors are the bridge's own (sim seconds over wall seconds from its first tick to
-its last). Prints the four factors and the ratios to the bare loop (the goal for the composed
-one is >= 75 %). ``--profile FILE`` runs the composed case once more under py-spy.
+its last). The four cases run in turn, ``--rounds`` times; printed are every round's
+factors, the best of each case and its ratio to the best bare loop (the goal for the
+composed one is >= 75 %), and the ratio within each round. Where the composed time goes:
+``profile_composed.py``.
 """
 
 import argparse
@@ -22,9 +24,8 @@ import os
 from pathlib import Path
 import re
 import sys
-import shutil
 import time
-from typing import List, Optional
+from typing import List
 
 import yaml
 
@@ -35,7 +36,6 @@ from shape_compliance.graph import compose, NodeEntry
 from sim_bridge.scenarios import load_scenario
 
 CONFIG = Path(__file__).resolve().parents[1] / 'config'
-PY_SPY = shutil.which('py-spy') or 'py-spy'
 
 
 def controller_params(path: Path) -> dict:
@@ -97,15 +97,14 @@ def lockstep_entries(scenario: str, config: Path, seconds: float, rate: float,
     return [controller, bridge]
 
 
-def over_ros(entries: List[NodeEntry], seconds: float, log_dir: Path, composed: bool,
-             profile: Optional[Path] = None) -> float:
+def over_ros(entries: List[NodeEntry], seconds: float, log_dir: Path,
+             composed: bool) -> float:
     """Real-time factor the bridge reports for a lockstep run with the controller.
 
     :param entries: controller and bridge (:func:`lockstep_entries`).
     :param seconds: simulated seconds.
     :param log_dir: where the logs go.
     :param composed: both as nodes of one process (``node_container``), else one each.
-    :param profile: with `composed`, sample the container with py-spy into this file.
     :return: the factor.
     """
     env = private_ros_env(40 + os.getpid() % 50)
@@ -113,11 +112,7 @@ def over_ros(entries: List[NodeEntry], seconds: float, log_dir: Path, composed: 
         entries = [compose(entries)]
     with ProcessGroup(env, log_dir) as group:
         for entry in entries:
-            command = entry_command(entry, config_dir(), log_dir)
-            if profile is not None and composed:
-                command = [PY_SPY, 'record', '--native', '--rate', '200',
-                           '--format', 'raw', '--output', str(profile), '--', *command]
-            group.start(entry.key, command)
+            group.start(entry.key, entry_command(entry, config_dir(), log_dir))
         bridge = entries[-1].key
         code = group.wait(bridge, timeout=60 + 20 * seconds)
         group.stop([e.key for e in entries[:-1]])
@@ -133,7 +128,7 @@ def over_ros(entries: List[NodeEntry], seconds: float, log_dir: Path, composed: 
 
 
 def main() -> None:
-    """Print the three real-time factors and the ratio."""
+    """Print the four real-time factors of every round, the best of each, and the ratios."""
     parser = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
     parser.add_argument('--seconds', type=float, default=10.0, help='simulated s per case')
     parser.add_argument('--rate', type=float, default=200.0, help='control tick [Hz]')
@@ -141,30 +136,38 @@ def main() -> None:
     parser.add_argument('--scenario', default='fig3b_random_pegs')
     parser.add_argument('--controller', type=Path,
                         default=CONFIG / 'fig10_three_windows.yaml')
+    parser.add_argument('--rounds', type=int, default=3,
+                        help='rounds of the four cases, in turn (the best of each is taken)')
     parser.add_argument('--logs', type=Path, default=Path('/tmp/bench_lockstep'))
-    parser.add_argument('--profile', type=Path, default=None,
-                        help='also run the composed case under py-spy (--native), raw '
-                             'samples to this file (not timed)')
     args = parser.parse_args()
     params = controller_params(args.controller)
     entries = lockstep_entries(args.scenario, args.controller, args.seconds, args.rate,
                                args.pose_rate)
-    rtf_bare = bare(args.scenario, params, args.seconds, args.rate)
-    rtf_proc = in_process(args.scenario, params, args.seconds, args.rate)
-    rtf_ros = over_ros(entries, args.seconds, args.logs / 'two_processes', composed=False)
-    rtf_comp = over_ros(entries, args.seconds, args.logs / 'composed', composed=True)
+    cases = (('bare simulator loop', lambda: bare(args.scenario, params, args.seconds,
+                                                  args.rate)),
+             ('in-process sim + control', lambda: in_process(args.scenario, params,
+                                                             args.seconds, args.rate)),
+             ('ROS lockstep, 2 processes', lambda: over_ros(
+                 entries, args.seconds, args.logs / 'two_processes', composed=False)),
+             ('ROS lockstep, composed', lambda: over_ros(
+                 entries, args.seconds, args.logs / 'composed', composed=True)))
+    # In turn, not one case after the other: this machine's speed drifts over a minute, and
+    # the ratios are only fair between cases measured in the same minutes.
+    rounds: List[List[float]] = []
+    for i in range(max(1, args.rounds)):
+        rounds.append([run() for _, run in cases])
+        print(f'round {i + 1}: ' + ', '.join(f'{name} {rtf:.2f}' for (name, _), rtf in
+                                             zip(cases, rounds[-1])), flush=True)
+    best = [max(r[k] for r in rounds) for k in range(len(cases))]
     print(f'scenario {args.scenario}, {args.controller.name}, {args.seconds:g} s simulated, '
-          f'1 kHz physics, {args.rate:g} Hz ticks, {os.cpu_count()} CPUs')
-    print(f'bare simulator loop        real-time factor {rtf_bare:6.2f}')
-    print(f'in-process sim + control   real-time factor {rtf_proc:6.2f}')
-    print(f'ROS lockstep, 2 processes  real-time factor {rtf_ros:6.2f}  '
-          f'{rtf_ros / rtf_bare:6.1%} of bare')
-    print(f'ROS lockstep, composed     real-time factor {rtf_comp:6.2f}  '
-          f'{rtf_comp / rtf_bare:6.1%} of bare  (goal >= 75 %)')
-    if args.profile is not None:
-        over_ros(entries, args.seconds, args.logs / 'profiled', composed=True,
-                 profile=args.profile)
-        print(f'py-spy samples of the composed process: {args.profile}')
+          f'1 kHz physics, {args.rate:g} Hz ticks, {os.cpu_count()} CPUs, best of '
+          f'{len(rounds)} rounds')
+    for k, (name, _) in enumerate(cases):
+        ratio = '' if k == 0 else f'  {best[k] / best[0]:6.1%} of bare'
+        per_round = ' '.join(f'{r[k] / r[0]:.1%}' for r in rounds)
+        extra = '' if k == 0 else f'  (rounds: {per_round})'
+        goal = '  goal >= 75 %' if k == len(cases) - 1 else ''
+        print(f'{name:<26} real-time factor {best[k]:6.2f}{ratio}{extra}{goal}')
 
 
 if __name__ == '__main__':

@@ -5,10 +5,11 @@ arguments, from :func:`bench_lockstep.lockstep_entries`) are built in this proce
 context and one EventsExecutor, as ``node_container`` builds them
 (:func:`shape_compliance.ros_common.spin.run_nodes`). Before the run, the parts of a tick are
 wrapped with a wall-clock accumulator: the simulator's step, joint-state read and command
-write (what the bare loop does too), the controller's step, and every ``publish`` of both
-nodes by topic. What is left of the bridge's wall time (first tick to last) is the executor:
-taking and deserializing messages, dispatching the callbacks, and the nodes' Python around
-the parts. The wrappers cost about a microsecond per call, which is in the figures.
+write (what the bare loop does too), the controller's step, every ``publish`` of both nodes
+by topic, the garbage collector's passes, and the subscription callbacks (their own Python,
+the parts inside them out). What is left of the bridge's wall time (first tick to last) is
+the executor's: taking and deserializing the messages and dispatching them. The wrappers
+cost about a microsecond per call, which is in the figures.
 
 ``--skip TOPIC`` (repeatable) makes that topic's ``publish`` return at once: what a tick
 would cost without it (e.g. the controller's telemetry at a decimation), measured, not
@@ -17,6 +18,7 @@ estimated.
 
 import argparse
 from collections import defaultdict
+import gc
 import os
 from pathlib import Path
 import re
@@ -34,24 +36,49 @@ from shape_compliance.ros_common.spin import run_nodes
 
 
 class Timings:
-    """Wall seconds and calls per part."""
+    """Wall seconds and calls per part; a part's seconds are its own (nested parts out)."""
 
     def __init__(self) -> None:
         self.seconds: Dict[str, float] = defaultdict(float)
         self.calls: Dict[str, int] = defaultdict(int)
+        self.running = False  # from the bridge's first tick on: what the wall time covers
+        self._inner: List[float] = []  # per open part: the seconds of the parts inside it
 
     def wrap(self, part: str, fn: Callable, skip: bool = False) -> Callable:
         """`fn`, timed under `part` (a no-op when `skip`)."""
         clock = time.perf_counter
-        seconds, calls = self.seconds, self.calls
+        seconds, calls, inner = self.seconds, self.calls, self._inner
 
         def timed(*args, **kwargs):
+            inner.append(0.0)
             start = clock()
-            result = None if skip else fn(*args, **kwargs)
-            seconds[part] += clock() - start
-            calls[part] += 1
-            return result
+            try:
+                return None if skip else fn(*args, **kwargs)
+            finally:
+                took = clock() - start
+                nested = inner.pop()
+                seconds[part] += took - nested
+                calls[part] += 1
+                if inner:
+                    inner[-1] += took
         return timed
+
+
+def time_gc(timings: Timings) -> None:
+    """Account the cyclic garbage collector's passes under 'python gc' (by generation)."""
+    clock = time.perf_counter
+    started = [0.0]
+
+    def callback(phase: str, info: dict) -> None:
+        if phase == 'start':
+            started[0] = clock()
+            return
+        if not timings.running:
+            return
+        part = f"python gc, generation {info['generation']}"
+        timings.seconds[part] += clock() - started[0]
+        timings.calls[part] += 1
+    gc.callbacks.append(callback)
 
 
 def instrument(node, timings: Timings, skip: List[str]) -> None:
@@ -60,8 +87,19 @@ def instrument(node, timings: Timings, skip: List[str]) -> None:
         topic = pub.topic_name
         pub.publish = timings.wrap(f'{node.get_name()} publish {topic}', pub.publish,
                                    topic in skip)
+    for sub in node.subscriptions:
+        # The executor looks the callback up for every message: its own Python is timed.
+        sub.callback = timings.wrap(f'{node.get_name()} callback {sub.topic_name} (own)',
+                                    sub.callback)
     sim = getattr(node, 'sim', None)
     if sim is not None:
+        start = node.run.start
+
+        def started() -> None:
+            timings.running = True
+            start()
+        node.run.start = started
+        timings.running = node.run.started
         sim.step = timings.wrap('sim step (bare loop)', sim.step)
         sim.joint_state = timings.wrap('sim joint_state (bare loop)', sim.joint_state)
         sim.set_command = timings.wrap('sim set_command (bare loop)', sim.set_command)
@@ -169,6 +207,7 @@ def main() -> None:
     def on_stop(built):
         summary.append(built[-1].summary())
 
+    time_gc(timings)
     code = run_nodes([builder(e) for e in entries], ['profile_composed'], on_stop)
     if code != 0 or not summary:
         raise SystemExit(f'the run failed (exit code {code})')
@@ -189,7 +228,7 @@ def main() -> None:
         print(f'{part:<52} {timings.calls[part] / ticks:>10.2f} '
               f'{1e6 * seconds / ticks:>9.1f} {seconds / wall:>7.1%}')
     rest = wall - accounted
-    print(f"{'executor, takes, callbacks, node Python (the rest)':<52} {'':>10} "
+    print(f"{'executor: take, deserialize, dispatch (the rest)':<52} {'':>10} "
           f'{1e6 * rest / ticks:>9.1f} {rest / wall:>7.1%}')
     print(f'bare-loop parts {bare / wall:.1%} of the wall time: the most the composed run '
           f'can reach of the bare loop with these wrappers in')
