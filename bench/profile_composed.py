@@ -100,6 +100,13 @@ def instrument(node, timings: Timings, skip: List[str]) -> None:
             start()
         node.run.start = started
         timings.running = node.run.started
+        run = node.run
+        run.tick_state = timings.wrap('bridge: read and fault the tick state', run.tick_state)
+        run._check_metrics = timings.wrap('bridge: peg metrics (every pose tick)',
+                                          run._check_metrics)
+        run.commands.match = timings.wrap('bridge: match the command', run.commands.match)
+        node.joint_state = timings.wrap('bridge: fill the JointState', node.joint_state)
+        node.tick = timings.wrap('bridge: clock and ground truth messages', node.tick)
         sim.step = timings.wrap('sim step (bare loop)', sim.step)
         sim.joint_state = timings.wrap('sim joint_state (bare loop)', sim.joint_state)
         sim.set_command = timings.wrap('sim set_command (bare loop)', sim.set_command)

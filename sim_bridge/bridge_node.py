@@ -192,6 +192,7 @@ class SimBridgeNode(Node):
                 raise ParameterError('wait_for_topics', f'{topic!r} is not a topic name',
                                      p['wait_for_topics']) from None
         self._pose_msg: Optional[PoseArray] = None
+        self._clock_msg = ClockMsg()
         self._state: Optional[TickState] = None
         self._state_msg: Optional[JointState] = None
         if self._left_pub is not None:
@@ -287,7 +288,8 @@ class SimBridgeNode(Node):
         :param poses: whether to publish the body poses too.
         """
         stamp = _stamp(time_ns)
-        self._clock_pub.publish(ClockMsg(clock=stamp))
+        self._clock_msg.clock = stamp
+        self._clock_pub.publish(self._clock_msg)
         # What nobody subscribes to is neither computed nor sent: in lockstep every
         # microsecond of a tick is one the simulation waits (a recorder subscribes to all).
         if self._force_pub.get_subscription_count():

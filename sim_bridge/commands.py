@@ -14,6 +14,7 @@ REJECT_REASONS = ('bad_length', 'non_finite', 'unknown_names', 'malformed')
 
 # Distinct name orders remembered; a sender that varies its order forever costs a lookup.
 _ORDER_CACHE = 64
+_UNSEEN = object()
 
 
 class Match(NamedTuple):
@@ -39,7 +40,7 @@ class CommandMatcher:
         self.names = list(names)
         self.n = len(self.names)
         self._index = {name: i for i, name in enumerate(self.names)}
-        self._order_cache: Dict[Tuple[str, ...], Tuple[np.ndarray, np.ndarray]] = {}
+        self._order_cache: Dict[Tuple[str, ...], Optional[Tuple[np.ndarray, np.ndarray]]] = {}
 
     def match(self, names: Sequence[str], positions: Sequence[float],
               current: np.ndarray) -> Match:
@@ -68,13 +69,20 @@ class CommandMatcher:
         if n_pos != len(names):
             return Match(None, 'bad_length', f'{n_pos} positions for {len(names)} names')
         key = tuple(names)
-        order = self._order_cache.get(key)
-        if order is None:
+        order = self._order_cache.get(key, _UNSEEN)
+        if order is _UNSEEN:
             src = [i for i, name in enumerate(key) if name in self._index]
             dst = [self._index[key[i]] for i in src]
-            order = (np.array(src, dtype=int), np.array(dst, dtype=int))
+            # Every joint in joint order (what the controller sends): None, no indexing.
+            order = None if src == dst == list(range(self.n)) else \
+                (np.array(src, dtype=int), np.array(dst, dtype=int))
             if len(self._order_cache) < _ORDER_CACHE:
                 self._order_cache[key] = order
+        if order is None:
+            values = np.array(positions, dtype=float)
+            if not np.all(np.isfinite(values)):
+                return Match(None, 'non_finite', 'non-finite position')
+            return Match(values)
         src, dst = order
         if src.size == 0:
             return Match(None, 'unknown_names', f'no known joint in {list(key)[:4]}...')

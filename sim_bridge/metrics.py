@@ -10,7 +10,7 @@
 
 from fractions import Fraction
 import math
-from typing import Iterable, Optional, Sequence
+from typing import Iterable, List, Optional, Sequence, Tuple
 
 import numpy as np
 
@@ -124,7 +124,16 @@ class PegCrossing:
         self.front_bodies = int(front_bodies)
         self.head_path = 0.0
         self.left_at: Optional[float] = None
-        self._head_prev: Optional[np.ndarray] = None
+        self._head_prev: Optional[Tuple[float, float]] = None
+        # The hull's proper edges as floats, for a test of one point in plain Python: in a
+        # lockstep tick the dozen small numpy calls of points_in_hull cost more than the
+        # arithmetic (the same operations in the same order, so the same verdicts).
+        self._edges: List[Tuple[float, float, float, float, float]] = []
+        if self.hull is not None:
+            edges = np.roll(self.hull, -1, axis=0) - self.hull
+            length = np.hypot(edges[:, 0], edges[:, 1])
+            self._edges = [(float(h[0]), float(h[1]), float(e[0]), float(e[1]), float(n))
+                           for h, e, n in zip(self.hull, edges, length) if n > 0.0]
 
     @property
     def has_pegs(self) -> bool:
@@ -138,16 +147,26 @@ class PegCrossing:
         :param link_positions: body positions (n, >=2), head first.
         :return: True the one time the front half is found outside the hull.
         """
-        head = np.array(link_positions[0, :2], dtype=float)  # a copy: the caller may reuse
+        head = (float(link_positions[0, 0]), float(link_positions[0, 1]))
         if self._head_prev is not None:
-            self.head_path += float(np.linalg.norm(head - self._head_prev))
+            self.head_path += math.hypot(head[0] - self._head_prev[0],
+                                         head[1] - self._head_prev[1])
         self._head_prev = head
         if self.hull is None or self.left_at is not None:
             return False
-        if front_half_outside(link_positions, self.hull, self.front_bodies):
+        cx, cy = np.asarray(link_positions, dtype=float)[:self.front_bodies, :2].mean(
+            axis=0).tolist()
+        if not self._inside(cx, cy):
             self.left_at = t
             return True
         return False
+
+    def _inside(self, x: float, y: float, tol: float = 1e-9) -> bool:
+        # points_in_hull for one point: cross / |edge| is the signed distance to the edge.
+        for hx, hy, ex, ey, length in self._edges:
+            if (ex * (y - hy) - ey * (x - hx)) / length < -tol:
+                return False
+        return True
 
     def restart(self) -> None:
         """The robot was put back: the path goes on from its new head position."""

@@ -15,7 +15,7 @@ import yaml
 from sim_bridge.bridge_run import BridgeRun, TickState
 from sim_bridge.commands import CommandMatcher
 from sim_bridge.faults import BridgeFaults, FAULT_STREAM, FeedbackFaults
-from sim_bridge.metrics import PegCrossing
+from sim_bridge.metrics import convex_hull, front_half_outside, PegCrossing
 from sim_bridge.pacing import Lockstep, LockstepPacer, RealtimePacer
 from sim_bridge.plant_config import plant_from_parameters
 from sim_bridge.sea import SEAParams
@@ -148,6 +148,19 @@ def test_commands_by_name_and_the_reasons_for_rejecting_one():
                                      (['joint_01'], ['abc'], 'malformed')):
         m = matcher.match(names, positions, now)
         assert m.command is None and m.reason == reason, (names, positions, m)
+
+
+def test_peg_crossing_decides_as_the_stopping_rule_does():
+    # The crossing's own one-point test must agree with front_half_outside (fast mode's rule)
+    # everywhere, the hull's edges included.
+    rng = np.random.default_rng(3)
+    pegs = rng.uniform(-1.0, 1.0, (25, 2))
+    hull = convex_hull(pegs)
+    bodies = rng.uniform(-0.3, 0.3, (19, 3))
+    for offset in list(rng.uniform(-1.5, 1.5, (300, 2))) + [hull[0] - bodies[:9, :2].mean(0)]:
+        moved = bodies + [offset[0], offset[1], 0.0]
+        crossing = PegCrossing(pegs)
+        assert crossing.update(0.0, moved) == front_half_outside(moved, hull)
 
 
 def test_peg_crossing_front_half_rule_and_head_path():
