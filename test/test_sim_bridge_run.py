@@ -140,6 +140,12 @@ def test_commands_by_name_and_the_reasons_for_rejecting_one():
     m = matcher.match(['joint_05', 'joint_01', 'bogus'], [-0.3, 0.4, 9.0], now)
     assert m.command[0] == 0.4 and m.command[4] == -0.3 and np.count_nonzero(m.command) == 2
     assert np.array_equal(matcher.match([], [0.1] * 18, now).command, [0.1] * 18)
+    # Every joint in joint order (the controller's commands), then in another order.
+    every = [0.01 * k for k in range(18)]
+    for _ in range(2):  # the first time, then from the cache
+        assert np.array_equal(matcher.match(NAMES, every, now).command, every)
+        assert np.array_equal(matcher.match(NAMES[::-1], every, now).command, every[::-1])
+    assert matcher.match(NAMES, every[:-1] + [math.nan], now).reason == 'non_finite'
     for names, positions, reason in (([], [math.nan] * 18, 'non_finite'),
                                      ([], [0.1] * 17, 'bad_length'),
                                      (['joint_01'], [math.inf], 'non_finite'),
