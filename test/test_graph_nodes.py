@@ -61,9 +61,11 @@ def test_the_simulation_runs_in_a_namespace_with_its_files(ros_env, tmp_path):
                     entry = dataclasses.replace(entry, parameters={'duration': 30.0})
                 group.start_entry(entry)
             got = listener.got
+            # The bridge's joint states too: the controller runs on its timer without them,
+            # and the bridge (loadURDF) can still be starting when the controller's flow.
             ok = listener.wait_for(lambda: len(got['/robot1/shape_controller/shape_state']) > 5
-                                   and len(got['/robot1/shape_controller/joint_commands']) > 5,
-                                   60.0)
+                                   and len(got['/robot1/shape_controller/joint_commands']) > 5
+                                   and len(got['/robot1/joint_states']) > 0, 60.0)
             logs = {k: group.log(k)[-1500:] for k in group.procs}
         assert ok, logs
         # The controller's file section reached the namespaced node: the hexapod's family.
