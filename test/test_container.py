@@ -58,6 +58,13 @@ def test_a_container_entry_runs_each_node_with_its_own_arguments(tmp_path):
         graph.compose(graph.simulation_graph(record=True)[:1])
 
 
+def test_composition_is_an_option_of_nodes_mode():
+    from shape_compliance.experiments.runner import main
+    with pytest.raises(SystemExit) as refused:
+        main(['fig2', '--composed'])      # fast mode has no nodes to compose
+    assert refused.value.code == 2
+
+
 def _container(*nodes):
     command = [executable(graph.CONTAINER)]
     for name, args in nodes:
