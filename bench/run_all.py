@@ -19,7 +19,7 @@ BENCH = Path(__file__).resolve().parent
 QUICK_ARGS = {
     'bench_control_loop.py': ['--seconds', '5'],
     'bench_sim.py': ['--seconds', '2'],
-    'bench_lockstep.py': ['--seconds', '3'],
+    'bench_lockstep.py': ['--seconds', '3', '--rounds', '1'],
     'bench_fig10.py': ['--trials', '1'],
     'bench_engine.py': ['--trials', '4', '--duration', '4'],
 }
