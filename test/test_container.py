@@ -88,8 +88,9 @@ def test_two_nodes_in_one_process_keep_their_own_arguments_and_stop_together(ros
         finally:
             probe.close()
         log = group.log('container')
-        assert '[shape_controller]: serpenoid shape controller' in log and '200.0 Hz' in log
-        assert '[two.other]: serpenoid shape controller' in log and '100.0 Hz' in log
+        lines = {line.split(']: ')[0].rsplit('[', 1)[-1]: line for line in log.splitlines()
+                 if 'serpenoid shape controller' in line}
+        assert '200 Hz' in lines['shape_controller'] and '100 Hz' in lines['two.other'], log
         proc = group.procs['container']
         proc.send_signal(signal.SIGINT)
         assert proc.wait(timeout=10.0) == 0, group.log('container')
