@@ -32,7 +32,7 @@ import yaml
 from shape_compliance.experiments.configs import config_dir
 from shape_compliance.experiments.launch import entry_command, private_ros_env, ProcessGroup
 from shape_compliance.factory import build_controller, with_defaults
-from shape_compliance.graph import compose, NodeEntry
+from shape_compliance.graph import compose, NodeEntry, simulation_graph
 from sim_bridge.scenarios import load_scenario
 
 CONFIG = Path(__file__).resolve().parents[1] / 'config'
@@ -84,11 +84,14 @@ def in_process(scenario: str, params: dict, seconds: float, rate: float) -> floa
 
 def lockstep_entries(scenario: str, config: Path, seconds: float, rate: float,
                      pose_rate: float) -> List[NodeEntry]:
-    """Controller and bridge in lockstep, as graph entries (the controller first)."""
-    controller = NodeEntry('controller', 'controller', 'shape_controller',
-                           parameter_files=(str(config),),
-                           parameters={'use_sim_time': True, 'trigger': 'joint_states',
-                                       'rate': float(rate)})
+    """Controller and bridge in lockstep, as graph entries (the controller first).
+
+    The controller is the simulation graph's; the bridge runs the scenario alone (the graph's
+    bridge file would change its plant against the bare loop's).
+    """
+    controller = next(e for e in simulation_graph(controller_config=str(config),
+                                                  lockstep=True, control_rate=rate)
+                      if e.key == 'controller')
     bridge = NodeEntry('sim_bridge', 'sim_bridge', 'sim_bridge',
                        parameters={'scenario': scenario, 'mode': 'lockstep',
                                    'duration': float(seconds), 'publish_rate': float(rate),

@@ -232,7 +232,9 @@ def simulation_graph(robot: str = 'snake', controller_config: str = '',
         graph.append(NodeEntry('gait_planner', 'gait_planner', 'gait_planner',
                                namespace=namespace, parameters=dict(sim_time),
                                arguments=('--plan', str(planner_plan))))
-    controller: Dict[str, Any] = dict(sim_time)
+    # Nothing in a simulation reads the ros2_control array (the bridge takes ~/joint_commands):
+    # not publishing it is one topic less in every tick.
+    controller: Dict[str, Any] = dict(sim_time, commands_array_decimation=0)
     if lockstep:
         controller['trigger'] = 'joint_states'
     if control_rate is not None:
