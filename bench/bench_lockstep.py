@@ -14,8 +14,10 @@ The same peg scenario (default ``fig3b_random_pegs``) and controller (default
 
 The ROS factors are the bridge's own (sim seconds over wall seconds from its first tick to
 its last). The four cases run in turn, ``--rounds`` times; printed are every round's
-factors, the best of each case and its ratio to the best bare loop (the goal for the
-composed one is >= 75 %), and the ratio within each round. Where the composed time goes:
+factors, the best of each case and its ratio to the best bare loop, and the ratio to the bare
+loop within each round with their median (the goal for the composed one is >= 75 %): this
+machine's speed drifts by 10-30 % over a minute, so a ratio of cases measured seconds apart
+is the steadier figure. Where the composed time goes:
 ``profile_composed.py``.
 """
 
@@ -23,6 +25,7 @@ import argparse
 import os
 from pathlib import Path
 import re
+from statistics import median
 import sys
 import time
 from typing import List
@@ -139,7 +142,7 @@ def main() -> None:
     parser.add_argument('--scenario', default='fig3b_random_pegs')
     parser.add_argument('--controller', type=Path,
                         default=CONFIG / 'fig10_three_windows.yaml')
-    parser.add_argument('--rounds', type=int, default=3,
+    parser.add_argument('--rounds', type=int, default=5,
                         help='rounds of the four cases, in turn (the best of each is taken)')
     parser.add_argument('--logs', type=Path, default=Path('/tmp/bench_lockstep'))
     args = parser.parse_args()
@@ -163,14 +166,15 @@ def main() -> None:
                                              zip(cases, rounds[-1])), flush=True)
     best = [max(r[k] for r in rounds) for k in range(len(cases))]
     print(f'scenario {args.scenario}, {args.controller.name}, {args.seconds:g} s simulated, '
-          f'1 kHz physics, {args.rate:g} Hz ticks, {os.cpu_count()} CPUs, best of '
-          f'{len(rounds)} rounds')
+          f'1 kHz physics, {args.rate:g} Hz ticks, {os.cpu_count()} CPUs, {len(rounds)} rounds')
+    print(f"{'':<26} {'best':>6}  {'best / best bare':>16}  {'median of the rounds':>20}  "
+          'per round')
     for k, (name, _) in enumerate(cases):
-        ratio = '' if k == 0 else f'  {best[k] / best[0]:6.1%} of bare'
-        per_round = ' '.join(f'{r[k] / r[0]:.1%}' for r in rounds)
-        extra = '' if k == 0 else f'  (rounds: {per_round})'
-        goal = '  goal >= 75 %' if k == len(cases) - 1 else ''
-        print(f'{name:<26} real-time factor {best[k]:6.2f}{ratio}{extra}{goal}')
+        ratios = [r[k] / r[0] for r in rounds]
+        cells = '' if k == 0 else (f'  {best[k] / best[0]:>16.1%}  {median(ratios):>20.1%}  '
+                                   + ' '.join(f'{x:.1%}' for x in ratios))
+        goal = '  (goal >= 75 %)' if k == len(cases) - 1 else ''
+        print(f'{name:<26} {best[k]:6.2f}{cells}{goal}')
 
 
 if __name__ == '__main__':

@@ -175,9 +175,9 @@ class SimBridgeNode(Node):
                              durability=DurabilityPolicy.TRANSIENT_LOCAL)
         self._left_pub = self.create_publisher(Bool, 'sim/left_pegs', latched) \
             if self.run.pegs.has_pegs else None
-        self.create_subscription(JointState, p['command_topic'], self._on_command, qos,
-                                 qos_overriding_options=QoSOverridingOptions
-                                 .with_default_policies())
+        self._command_sub = self.create_subscription(
+            JointState, p['command_topic'], self._on_command, qos,
+            qos_overriding_options=QoSOverridingOptions.with_default_policies())
         # Wall-clock timers even when use_sim_time is set: this node is the one making /clock.
         steady = Clock(clock_type=ClockType.STEADY_TIME)
         period = 1.0 / self.run.tick_rate if self.run.mode == 'realtime' \
@@ -232,8 +232,12 @@ class SimBridgeNode(Node):
 
     # ----------------------------------------------------------------------------- the run
     def _start_clock(self) -> None:
+        # In lockstep the answer to tick 0 needs its way back too: started before the
+        # controller's publisher is matched (at once, in one process), the first command is
+        # lost and the run waits an idle period for the tick to be said again.
         if self._wait_for and (self._js_pub.get_subscription_count() < self._wait_for or any(
-                self.count_subscribers(topic) == 0 for topic in self._wait_topics)):
+                self.count_subscribers(topic) == 0 for topic in self._wait_topics) or (
+                self.run.mode == 'lockstep' and self._command_sub.get_publisher_count() == 0)):
             return
         self._wait_for = 0
         self.run.start()

@@ -72,7 +72,8 @@ sim_bridge:
     type: int
     default_value: 0
     description: 'Publish nothing until /joint_states has this many subscribers (e.g. 2: controller
-      and recorder), so that a recorded run starts at its first tick'
+      and recorder), so that a recorded run starts at its first tick; in lockstep also until the
+      command topic has a publisher (the way back for the first answer)'
     read_only: true
     validation:
       bounds<>: [0, 100]
