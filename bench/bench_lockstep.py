@@ -8,7 +8,7 @@ The same peg scenario (default ``fig3b_random_pegs``) and controller (default
   (computed beforehand), reading the joint state every tick;
 * in-process: the simulator and ``ShapeController.step`` in one Python loop, no ROS;
 * ROS lockstep, two processes: ``sim_bridge`` (mode lockstep) and ``controller`` (trigger
-  joint_states) as separate processes on a private domain;
+  feedback) as separate processes on a private domain;
 * ROS lockstep, composed: the same two nodes, with the same arguments, in one
   ``node_container`` process (one context, one executor).
 

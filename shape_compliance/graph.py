@@ -236,7 +236,7 @@ def simulation_graph(robot: str = 'snake', controller_config: str = '',
     # not publishing it is one topic less in every tick.
     controller: Dict[str, Any] = dict(sim_time, commands_array_decimation=0)
     if lockstep:
-        controller['trigger'] = 'joint_states'
+        controller['trigger'] = 'feedback'
     if control_rate is not None:
         controller['rate'] = float(control_rate)
     graph.append(NodeEntry('controller', 'controller', 'shape_controller', namespace=namespace,

@@ -48,7 +48,7 @@ def test_a_container_entry_runs_each_node_with_its_own_arguments(tmp_path):
     assert [command[i + 1] for i in starts] == [CONTROLLER, graph.COMPONENTS['sim_bridge']]
     controller, bridge = command[starts[0]:starts[1]], command[starts[1]:]
     assert '__node:=shape_controller' in controller and '__ns:=/robot1' in controller
-    assert 'trigger:=joint_states' in controller and 'mode:=lockstep' not in controller
+    assert 'trigger:=feedback' in controller and 'mode:=lockstep' not in controller
     assert '__node:=sim_bridge' in bridge and 'mode:=lockstep' in bridge
     # Each node's file section, under the wildcard a namespaced node reads.
     files = [command[i + 1] for i, arg in enumerate(command) if arg == '--params-file']

@@ -173,7 +173,7 @@ def test_the_command_line_says_what_the_entry_says(tmp_path):
     controller = commands['controller']
     assert controller[controller.index('--params-file') + 1] == \
         str(config_dir() / 'fig2_whole_body.yaml')
-    assert 'trigger:=joint_states' in controller and 'rate:=500.0' in controller
+    assert 'trigger:=feedback' in controller and 'rate:=500.0' in controller
     bridge = commands['sim_bridge']
     assert 'mode:=lockstep' in bridge and 'wait_for_subscribers:=2' in bridge
     assert 'wait_for_topics:=/clock' in bridge

@@ -1,6 +1,6 @@
 """Nodes mode: one experiment run through the real nodes in lockstep, as the demo does it.
 
-recorder (use_sim_time) -> controller (trigger:=joint_states, use_sim_time) -> bridge
+recorder (use_sim_time) -> controller (trigger:=feedback, use_sim_time) -> bridge
 (lockstep, wait_for_subscribers:=2), each its own process on a private ROS domain, or
 (``composed``) the recorder in one process and controller and bridge as nodes of another
 (``node_container``: one context, one executor); the bridge exits after its ``duration``
