@@ -158,8 +158,9 @@ class ControllerRuntime:
         return self.watchdog.stale
 
     def _reset_run_state(self) -> None:
-        self._effort = np.zeros(len(self.joint_names))
-        self._feedback_stamp = TimeMsg()
+        # (effort, stamp) of the newest accepted joint state, replaced as one: a tick on the
+        # control thread integrates an effort and reports the stamp of the same message.
+        self._feedback = (np.zeros(len(self.joint_names)), TimeMsg())
         self._started = False
         self._ticks = 0
         self.watchdog.reset()
@@ -289,10 +290,8 @@ class ControllerRuntime:
             with self._lock:
                 self.controller.start_from(start)
                 self._started = True
-        # One assignment each: a tick on the control thread sees the old or the new array.
-        self._effort = effort
+        self._feedback = (effort, msg.header.stamp)
         self.watchdog.feed(self.node.get_clock().now().nanoseconds)
-        self._feedback_stamp = msg.header.stamp
         if self.lockstep:
             self._tick(Time.from_msg(msg.header.stamp), msg.header.stamp)
 
@@ -459,7 +458,8 @@ class ControllerRuntime:
             self._cmd_pub.publish(self._cmd_msg)
             self.stats.stop(time.perf_counter())
             return
-        out = self.controller.step(dt, None if stale else self._effort)
+        effort, feedback_stamp = self._feedback
+        out = self.controller.step(dt, None if stale else effort)
         command = out.command.tolist()
         cmd = self._cmd_msg
         cmd.header.stamp = stamp
@@ -483,7 +483,7 @@ class ControllerRuntime:
         state.external_force = out.external_force.tolist()
         state.shape_force = out.shape_force.tolist()
         state.phase = out.phase % _TWO_PI
-        state.feedback_stamp = self._feedback_stamp
+        state.feedback_stamp = feedback_stamp
         state.feedback_stale = stale
         self._state_pub.publish(state)
 
