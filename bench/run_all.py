@@ -18,6 +18,7 @@ import time
 BENCH = Path(__file__).resolve().parent
 QUICK_ARGS = {
     'bench_control_loop.py': ['--seconds', '5'],
+    'bench_loop_floor.py': ['--seconds', '3'],
     'bench_sim.py': ['--seconds', '2'],
     'bench_lockstep.py': ['--seconds', '3', '--rounds', '1'],
     'bench_fig10.py': ['--trials', '1'],
@@ -26,9 +27,10 @@ QUICK_ARGS = {
 #: Further runs of a benchmark with other arguments (the first run has none).
 VARIANTS = {
     'bench_control_loop.py': [
-        ['--trigger', 'deadline'], ['--trigger', 'deadline', '--priority', '50'],
-        ['--priority', '50'],
+        ['--trigger', 'deadline'], ['--trigger', 'deadline', '--spin-us', '300'],
+        ['--priority', '50'], ['--trigger', 'deadline', '--priority', '50'],
         ['--rate', '200'], ['--rate', '200', '--trigger', 'deadline'],
+        ['--rate', '200', '--trigger', 'deadline', '--spin-us', '300'],
         ['--rate', '200', '--trigger', 'feedback'],
         ['--rate', '100'], ['--rate', '100', '--trigger', 'deadline']],
 }
