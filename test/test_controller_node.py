@@ -143,10 +143,15 @@ def test_deadline_thread_commands_decimates_telemetry_and_exits_cleanly(ros_env,
             probe.close()
 
 
-def test_a_deadline_thread_refuses_sim_time(ros_env, tmp_path):
+@pytest.mark.parametrize('arguments, message', [
+    (['use_sim_time:=true'], "parameter 'trigger': 'deadline' runs on the steady clock"),
+    (['rate:=1000.0', 'deadline_spin_us:=1000'],
+     "parameter 'deadline_spin_us': must be less than one period (1000 us at rate 1000 Hz)")])
+def test_a_deadline_thread_refuses_sim_time_and_a_whole_period_of_spin(
+        ros_env, tmp_path, arguments, message):
     with ProcessGroup(ros_env, tmp_path) as group:
         group.start('controller', [executable('controller'), '--ros-args', '-p',
-                                   'trigger:=deadline', '-p', 'use_sim_time:=true'])
+                                   'trigger:=deadline',
+                                   *[arg for value in arguments for arg in ('-p', value)]])
         assert group.wait('controller', 20.0) == 2
-        assert "parameter 'trigger': 'deadline' runs on the steady clock" in \
-            group.log('controller')
+        assert message in group.log('controller')

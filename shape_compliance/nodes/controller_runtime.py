@@ -96,6 +96,9 @@ class ControllerRuntime:
         if self.trigger == 'deadline' and node.get_parameter('use_sim_time').value:
             raise ValueError("parameter 'trigger': 'deadline' runs on the steady clock; with "
                              "use_sim_time use 'timer' or 'feedback'")
+        if self.trigger == 'deadline' and self.config['deadline_spin_us'] * 1e-6 >= self.period:
+            raise ValueError(f"parameter 'deadline_spin_us': must be less than one period "
+                             f"({self.period * 1e6:.0f} us at rate {self.config['rate']:g} Hz)")
         self.controller = build_controller(self.config)
         if self.trigger != 'deadline':
             # The executor's thread runs the ticks; with 'deadline' the control thread does,
