@@ -13,28 +13,15 @@ NAMES = [f'joint_{i:02d}' for i in range(1, 19)]
 CONFIG = 'config/fig2_whole_body.yaml'
 
 
-class Probe:
-    """A test-side node that feeds the controller and records what it says."""
+class SpunNode:
+    """A test-side node in a context of its own, spun by hand in the test's thread."""
 
-    def __init__(self):
+    def __init__(self, name):
         self.context = rclpy.Context()
         rclpy.init(context=self.context)
-        self.node = Node('probe', context=self.context)
-        self.commands, self.arrays, self.states, self.status = [], [], [], []
-        n = self.node
-        n.create_subscription(JointState, '/shape_controller/joint_commands',
-                              self.commands.append, 100)
-        n.create_subscription(Float64MultiArray, '/shape_controller/commands',
-                              self.arrays.append, 100)
-        n.create_subscription(ShapeState, '/shape_controller/shape_state', self.states.append, 100)
-        n.create_subscription(GaitGoalStatus, '/shape_controller/gait_goal_status',
-                              self.status.append, 10)
-        self.diagnostics = []
-        n.create_subscription(DiagnosticArray, '/diagnostics', self.diagnostics.append, 10)
-        self.joints = n.create_publisher(JointState, '/joint_states', 100)
-        self.goals = n.create_publisher(GaitGoal, '/shape_controller/gait_goal', 10)
+        self.node = Node(name, context=self.context)
         self.executor = rclpy.executors.SingleThreadedExecutor(context=self.context)
-        self.executor.add_node(n)
+        self.executor.add_node(self.node)
 
     def spin(self, seconds, publish=None):
         end = time.monotonic() + seconds
@@ -55,6 +42,26 @@ class Probe:
         self.executor.shutdown()
         self.node.destroy_node()
         rclpy.shutdown(context=self.context)
+
+
+class Probe(SpunNode):
+    """A test-side node that feeds the controller and records what it says."""
+
+    def __init__(self):
+        super().__init__('probe')
+        self.commands, self.arrays, self.states, self.status = [], [], [], []
+        n = self.node
+        n.create_subscription(JointState, '/shape_controller/joint_commands',
+                              self.commands.append, 100)
+        n.create_subscription(Float64MultiArray, '/shape_controller/commands',
+                              self.arrays.append, 100)
+        n.create_subscription(ShapeState, '/shape_controller/shape_state', self.states.append, 100)
+        n.create_subscription(GaitGoalStatus, '/shape_controller/gait_goal_status',
+                              self.status.append, 10)
+        self.diagnostics = []
+        n.create_subscription(DiagnosticArray, '/diagnostics', self.diagnostics.append, 10)
+        self.joints = n.create_publisher(JointState, '/joint_states', 100)
+        self.goals = n.create_publisher(GaitGoal, '/shape_controller/gait_goal', 10)
 
 
 def diagnostic_values(array):

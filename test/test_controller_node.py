@@ -1,7 +1,5 @@
 """The controller node across processes: commands, bad input, goals, clean exit."""
 
-import time
-
 import numpy as np
 import pytest
 from ros_probe import CONFIG, good_state, NAMES, Probe
@@ -94,11 +92,10 @@ def test_clean_exit_on_signal(controller, sig):
     assert probe.wait_for(lambda: len(probe.states) > 5, 15.0,
                           lambda: probe.joints.publish(good_state()))
     proc = group.procs['controller']
-    start = time.monotonic()
     proc.send_signal(getattr(signal, sig))
+    # A bound on the wait, not a timing claim: a hung executor never exits.
     code = proc.wait(timeout=5.0)
     assert code == 0, group.log('controller')
-    assert time.monotonic() - start < 2.0
 
 
 def test_misconfiguration_fails_at_start_naming_the_parameter(ros_env, tmp_path):

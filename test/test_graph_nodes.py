@@ -5,12 +5,9 @@ the launch files turn into launch_ros Nodes.
 """
 
 import dataclasses
-import time
 
-import rclpy
-from rclpy.node import Node
 from rclpy.qos import QoSProfile, ReliabilityPolicy
-from ros_probe import good_state
+from ros_probe import good_state, SpunNode
 from sensor_msgs.msg import JointState
 from shape_compliance_msgs.msg import ShapeState
 from std_msgs.msg import Float64MultiArray
@@ -19,33 +16,21 @@ from shape_compliance import graph
 from shape_compliance.experiments.launch import ProcessGroup
 
 
-class Listener:
-    """A test-side node in its own context: subscriptions on given topics, one publisher."""
+class Listener(SpunNode):
+    """A test-side node: subscriptions on given topics, one joint-state publisher."""
 
     def __init__(self, topics, publish_topic=None, reliability=ReliabilityPolicy.RELIABLE):
-        self.context = rclpy.Context()
-        rclpy.init(context=self.context)
-        self.node = Node('listener', context=self.context)
+        super().__init__('listener')
         self.got = {topic: [] for topic in topics}
         for topic, kind in topics.items():
             self.node.create_subscription(kind, topic, self.got[topic].append, 50)
         self.pub = None if publish_topic is None else self.node.create_publisher(
             JointState, publish_topic, QoSProfile(depth=10, reliability=reliability))
-        self.executor = rclpy.executors.SingleThreadedExecutor(context=self.context)
-        self.executor.add_node(self.node)
 
     def wait_for(self, predicate, timeout, publish=False):
-        end = time.monotonic() + timeout
-        while time.monotonic() < end and not predicate():
-            if publish:
-                self.pub.publish(good_state())
-            self.executor.spin_once(timeout_sec=0.005)
-        return predicate()
-
-    def close(self):
-        self.executor.shutdown()
-        self.node.destroy_node()
-        rclpy.shutdown(context=self.context)
+        """:meth:`SpunNode.wait_for`; `publish` sends a good joint state every spin."""
+        send = (lambda: self.pub.publish(good_state())) if publish else None
+        return super().wait_for(predicate, timeout, send)
 
 
 def test_the_simulation_runs_in_a_namespace_with_its_files(ros_env, tmp_path):
