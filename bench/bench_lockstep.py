@@ -133,15 +133,20 @@ def over_ros(entries: List[NodeEntry], seconds: float, log_dir: Path,
     return float(match.group(1))
 
 
-def main() -> None:
-    """Print the four real-time factors of every round, the best of each, and the ratios."""
-    parser = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
+def add_run_arguments(parser: argparse.ArgumentParser) -> None:
+    """The arguments of one lockstep run (also profile_composed's)."""
     parser.add_argument('--seconds', type=float, default=10.0, help='simulated s per case')
     parser.add_argument('--rate', type=float, default=200.0, help='control tick [Hz]')
     parser.add_argument('--pose-rate', type=float, default=50.0, help='/sim/body_poses [Hz]')
     parser.add_argument('--scenario', default='fig3b_random_pegs')
     parser.add_argument('--controller', type=Path,
                         default=CONFIG / 'fig10_three_windows.yaml')
+
+
+def main() -> None:
+    """Print the four real-time factors of every round, the best of each, and the ratios."""
+    parser = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
+    add_run_arguments(parser)
     parser.add_argument('--rounds', type=int, default=5,
                         help='rounds of the four cases, in turn (the best of each is taken)')
     parser.add_argument('--logs', type=Path, default=Path('/tmp/bench_lockstep'))

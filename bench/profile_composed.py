@@ -20,13 +20,12 @@ import argparse
 from collections import defaultdict
 import gc
 import os
-from pathlib import Path
 import re
 import sys
 import time
 from typing import Callable, Dict, List
 
-from bench_lockstep import CONFIG, lockstep_entries
+from bench_lockstep import add_run_arguments, lockstep_entries
 
 from shape_compliance.experiments.configs import config_dir
 from shape_compliance.experiments.launch import private_ros_env
@@ -177,12 +176,7 @@ def echo_round_trip(ticks: int = 4000, joints: int = 18) -> float:
 def main() -> None:
     """Run one composed lockstep run and print where its time went."""
     parser = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
-    parser.add_argument('--seconds', type=float, default=10.0, help='simulated s')
-    parser.add_argument('--rate', type=float, default=200.0, help='control tick [Hz]')
-    parser.add_argument('--pose-rate', type=float, default=50.0, help='/sim/body_poses [Hz]')
-    parser.add_argument('--scenario', default='fig3b_random_pegs')
-    parser.add_argument('--controller', type=Path,
-                        default=CONFIG / 'fig10_three_windows.yaml')
+    add_run_arguments(parser)
     parser.add_argument('--skip', action='append', default=[], metavar='TOPIC',
                         help='do not publish this topic (resolved name)')
     parser.add_argument('--echo', action='store_true',

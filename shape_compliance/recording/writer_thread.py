@@ -60,11 +60,6 @@ class BagWriterThread:
         self._thread.start()
 
     @property
-    def bag(self) -> BagWriter:
-        """Return the bag written to (use it through this object while the thread runs)."""
-        return self._bag
-
-    @property
     def failure(self) -> Optional[BaseException]:
         """Return the error that stopped the writing, if any."""
         return self._failure
