@@ -36,7 +36,7 @@ REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
 
 from shape_compliance.experiments.launch import (executable, private_ros_env,  # noqa: E402
-                                                 ProcessGroup)
+                                                 process_domain, ProcessGroup)
 
 NAMES = [f'joint_{i:02d}' for i in range(1, 19)]
 
@@ -62,7 +62,7 @@ def main() -> int:
                         help='another controller parameter')
     args = parser.parse_args()
 
-    env = private_ros_env(90)
+    env = private_ros_env(process_domain())
     os.environ.update({k: env[k] for k in ('ROS_DOMAIN_ID', 'ROS_AUTOMATIC_DISCOVERY_RANGE')})
     import rclpy
     from diagnostic_msgs.msg import DiagnosticArray

@@ -33,7 +33,8 @@ from typing import List
 import yaml
 
 from shape_compliance.experiments.configs import config_dir
-from shape_compliance.experiments.launch import entry_command, private_ros_env, ProcessGroup
+from shape_compliance.experiments.launch import (entry_command, private_ros_env,
+                                                 process_domain, ProcessGroup)
 from shape_compliance.factory import build_controller, with_defaults
 from shape_compliance.graph import compose, NodeEntry, simulation_graph
 from sim_bridge.scenarios import load_scenario
@@ -113,7 +114,7 @@ def over_ros(entries: List[NodeEntry], seconds: float, log_dir: Path,
     :param composed: both as nodes of one process (``node_container``), else one each.
     :return: the factor.
     """
-    env = private_ros_env(40 + os.getpid() % 50)
+    env = private_ros_env(process_domain())
     if composed:
         entries = [compose(entries)]
     with ProcessGroup(env, log_dir) as group:

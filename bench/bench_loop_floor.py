@@ -25,7 +25,7 @@ import numpy as np
 REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
 
-from shape_compliance.experiments.launch import private_ros_env  # noqa: E402
+from shape_compliance.experiments.launch import private_ros_env, process_domain  # noqa: E402
 from shape_compliance.supervision.deadline import DeadlineLoop  # noqa: E402
 
 JOINTS = [f'joint_{i:02d}' for i in range(1, 19)]
@@ -90,7 +90,7 @@ def main() -> int:
         late = run_deadlines(args.seconds, spin)
         print(f'  wake lateness, spin {spin * 1e6:3.0f} us, idle process   {percentiles(late)}')
 
-    env = private_ros_env(91)
+    env = private_ros_env(process_domain())
     os.environ.update({k: env[k] for k in ('ROS_DOMAIN_ID', 'ROS_AUTOMATIC_DISCOVERY_RANGE')})
     import rclpy
     from rclpy.experimental import EventsExecutor

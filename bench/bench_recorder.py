@@ -24,10 +24,10 @@ import tempfile
 import time
 from typing import Dict, List
 
+from shape_compliance.experiments.launch import process_domain
 from shape_compliance.recording.bag_reader import read_raw_messages
 from shape_compliance.recording.bag_writer import BagWriter
 
-DOMAIN_ID = 64
 JOINTS = 18
 
 # The floor under any rclpy recorder: raw subscriptions whose callbacks do nothing, spun the
@@ -158,7 +158,8 @@ def bench_node(seconds: float, windows: int) -> None:
     from shape_compliance_msgs.msg import ShapeState
     from std_msgs.msg import Float64MultiArray
 
-    env = dict(os.environ, ROS_DOMAIN_ID=str(DOMAIN_ID), ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST')
+    domain = process_domain()
+    env = dict(os.environ, ROS_DOMAIN_ID=str(domain), ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST')
     os.environ.update(ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST')
     topics = ['/joint_states', '/shape_state', '/joint_commands']
     with tempfile.TemporaryDirectory() as root:
@@ -167,7 +168,7 @@ def bench_node(seconds: float, windows: int) -> None:
                                             stderr=subprocess.DEVNULL)
                      for name, command in _subscriber_commands(bag, topics).items()}
         context = Context()
-        rclpy.init(context=context, domain_id=DOMAIN_ID)
+        rclpy.init(context=context, domain_id=domain)
         node = rclpy.create_node('bench_publisher', context=context)
         try:
             qos = QoSProfile(depth=1000)

@@ -28,7 +28,7 @@ from typing import Callable, Dict, List
 from bench_lockstep import add_run_arguments, lockstep_entries
 
 from shape_compliance.experiments.configs import config_dir
-from shape_compliance.experiments.launch import private_ros_env
+from shape_compliance.experiments.launch import private_ros_env, process_domain
 from shape_compliance.graph import COMPONENTS, ros_arguments
 from shape_compliance.ros_common.container import load_class
 from shape_compliance.ros_common.spin import run_nodes
@@ -182,7 +182,7 @@ def main() -> None:
     parser.add_argument('--echo', action='store_true',
                         help='only the round trip of two bare nodes (the floor)')
     args = parser.parse_args()
-    os.environ.update(private_ros_env(40 + os.getpid() % 50))
+    os.environ.update(private_ros_env(process_domain()))
     if args.echo:
         print(f'two bare nodes in one process, JointState + /clock out, JointState back: '
               f'{1e6 * echo_round_trip():.1f} us per round trip')

@@ -1,6 +1,5 @@
 """End-to-end tests of the ``recorder`` node, run as a separate process on its own domain."""
 
-import os
 from pathlib import Path
 import signal
 import subprocess
@@ -19,7 +18,6 @@ from shape_compliance.recording.recovery import recover
 
 pytestmark = pytest.mark.ros
 
-DOMAIN_ID = 62
 JOINT_COUNT = 200
 SHAPE_COUNT = 5
 # Test-specific names: another test run that happens to share the domain cannot mix in.
@@ -28,13 +26,11 @@ SHAPE_TOPIC = '/recorder_test/shape_state'
 
 
 @pytest.fixture
-def ros(monkeypatch):
-    """Environment for the recorder process, and a node of ours on the same isolated domain."""
-    monkeypatch.setenv('ROS_DOMAIN_ID', str(DOMAIN_ID))
-    monkeypatch.setenv('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
-    env = dict(os.environ)
+def ros(ros_env):
+    """Environment for the recorder process, and a node of ours on the same leased domain."""
+    env = dict(ros_env)
     context = Context()
-    rclpy.init(context=context, domain_id=DOMAIN_ID)
+    rclpy.init(context=context, domain_id=int(env['ROS_DOMAIN_ID']))
     node = rclpy.create_node('recorder_test_publisher', context=context)
     try:
         yield env, node

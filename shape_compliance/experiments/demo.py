@@ -22,6 +22,7 @@ named; see the node for what serving other hosts exposes).
 """
 
 import argparse
+import contextlib
 from datetime import datetime
 from dataclasses import replace
 from pathlib import Path
@@ -33,11 +34,11 @@ import yaml
 
 from shape_compliance.experiments import fig10
 from shape_compliance.experiments.configs import controller_dict, experiment_config
-from shape_compliance.experiments.launch import executable, private_ros_env, ProcessGroup, \
-    wait_for
+from shape_compliance.experiments.launch import executable, lease_domain, private_ros_env, \
+    ProcessGroup, wait_for
 from shape_compliance.experiments.plotting import pyplot, save_figure
 from shape_compliance.experiments.lockstep import run_fast
-from shape_compliance.experiments.node_runs import default_domain, run_spec
+from shape_compliance.experiments.node_runs import run_spec
 from shape_compliance.experiments.run_spec import RunSpec
 from shape_compliance.experiments.trace import Trace
 from shape_compliance.factory import DEFAULTS
@@ -224,38 +225,41 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     spec = fig10.trial_spec(entry, params, cfg, args.seed, 0)
     # The same layout, start pose and gait with compliance off (F_sigma = 0).
     rigid_spec = replace(spec, open_loop=True, label=f'{spec.label}-rigid')
-    domain = args.domain_id if args.domain_id is not None else default_domain()
-    pegs = len(yaml.safe_load(spec.bridge['pegs']))
-    limit = float(params.get('joint_position_limit', DEFAULTS['joint_position_limit']))
-    live = None
-    if live_address is not None:
+    with contextlib.ExitStack() as held:
+        # The live view and both crossings share one domain, leased for the whole run.
+        domain = (args.domain_id if args.domain_id is not None
+                  else held.enter_context(lease_domain()))
+        pegs = len(yaml.safe_load(spec.bridge['pegs']))
+        limit = float(params.get('joint_position_limit', DEFAULTS['joint_position_limit']))
+        live = None
+        if live_address is not None:
+            try:
+                live = start_live_view(live_address, domain, out / 'logs')
+            except RuntimeError as exc:
+                print(f'error: {exc}', file=sys.stderr)
+                return 2
+            served = live.log('foxglove').split('foxglove: serving ', 1)[1].split()[0]
+            print(f'live view: open {served} in Foxglove (layout: foxglove/shape_compliance.json)',
+                  flush=True)
         try:
-            live = start_live_view(live_address, domain, out / 'logs')
-        except RuntimeError as exc:
-            print(f'error: {exc}', file=sys.stderr)
-            return 2
-        served = live.log('foxglove').split('foxglove: serving ', 1)[1].split()[0]
-        print(f'live view: open {served} in Foxglove (layout: foxglove/shape_compliance.json)',
-              flush=True)
-    try:
-        results = _cross(spec, rigid_spec, out, domain, params, limit, pegs, args.duration,
-                         watchers=0 if live is None else 1, composed=args.composed)
-    finally:
-        if live is not None:
-            live.stop()
-    trace, metric, bad = results['compliant']
-    rigid_trace, rigid_metric, rigid_bad = results['rigid']
-    png = plot(trace, spec, out / 'demo_crossing.png', (rigid_trace, rigid_metric), metric)
-    print(f'compliance: {metric.distance:.2f} m against {rigid_metric.distance:.2f} m rigid '
-          f'({metric.cycles_per_metre:.2f} against {rigid_metric.cycles_per_metre:.2f} cycles '
-          'per metre)')
-    print(f'commands non-finite or beyond the limit: {bad + rigid_bad}')
-    print(f'bag:  {out / "bag"} (rigid: {out / "rigid" / "bag"})')
-    print(f'plot: {png}')
-    codes = list(trace.meta['codes'].values()) + list(rigid_trace.meta['codes'].values())
-    ok = all(c == 0 for c in codes) and bad + rigid_bad == 0 and metric.displacement > 0.1
-    print('crossing done' if ok else 'crossing FAILED')
-    return 0 if ok else 1
+            results = _cross(spec, rigid_spec, out, domain, params, limit, pegs, args.duration,
+                             watchers=0 if live is None else 1, composed=args.composed)
+        finally:
+            if live is not None:
+                live.stop()
+        trace, metric, bad = results['compliant']
+        rigid_trace, rigid_metric, rigid_bad = results['rigid']
+        png = plot(trace, spec, out / 'demo_crossing.png', (rigid_trace, rigid_metric), metric)
+        print(f'compliance: {metric.distance:.2f} m against {rigid_metric.distance:.2f} m rigid '
+              f'({metric.cycles_per_metre:.2f} against {rigid_metric.cycles_per_metre:.2f} cycles '
+              'per metre)')
+        print(f'commands non-finite or beyond the limit: {bad + rigid_bad}')
+        print(f'bag:  {out / "bag"} (rigid: {out / "rigid" / "bag"})')
+        print(f'plot: {png}')
+        codes = list(trace.meta['codes'].values()) + list(rigid_trace.meta['codes'].values())
+        ok = all(c == 0 for c in codes) and bad + rigid_bad == 0 and metric.displacement > 0.1
+        print('crossing done' if ok else 'crossing FAILED')
+        return 0 if ok else 1
 
 
 if __name__ == '__main__':

@@ -59,9 +59,8 @@ def run_job(job: Tuple[str, RunSpec], progress=None) -> Tuple[Optional[Trace], s
     try:
         if mode == 'fast':
             return run_fast(spec, progress), ''
-        from shape_compliance.experiments.node_runs import default_domain, run_spec
-        trace = run_spec(spec, Path(spec.run_dir), default_domain(spec.index),
-                         composed=composed)
+        from shape_compliance.experiments.node_runs import run_spec
+        trace = run_spec(spec, Path(spec.run_dir), composed=composed)
         progress.advance(float(trace.meta.get('duration', spec.duration)))
         return trace, ''
     except Exception:   # noqa: B902 - reported with the spec's label by the parent

@@ -11,6 +11,8 @@ Run a graph of the launch files without ROS's launch (the venv)::
     python -m shape_compliance.experiments.launch simulation robot:=hexapod record:=true
 """
 
+import contextlib
+import fcntl
 import os
 from pathlib import Path
 import shutil
@@ -19,7 +21,7 @@ import subprocess
 import sys
 import tempfile
 import time
-from typing import Dict, List, Optional, Sequence
+from typing import Dict, Iterator, List, Optional, Sequence
 
 from shape_compliance.experiments.configs import config_dir
 from shape_compliance.graph import (container_arguments, LaunchArgument, NodeEntry,
@@ -45,6 +47,53 @@ def private_ros_env(domain_id: int, base: Optional[Dict[str, str]] = None) -> Di
     env.pop('ROS_STATIC_PEERS', None)
     env['PYTHONUNBUFFERED'] = '1'
     return env
+
+
+#: The domain ids leased by :func:`lease_domain` (Fast DDS maps 0-101 to valid ports).
+LEASED_DOMAINS = range(10, 100)
+
+
+@contextlib.contextmanager
+def lease_domain(first: Optional[int] = None) -> Iterator[int]:
+    """Hold a ROS domain id that no other lease on this machine holds, until the block ends.
+
+    Test runs, experiments and benchmarks started side by side would otherwise meet on one
+    domain and see each other's nodes. Each id is an exclusive lock on a file in the temporary
+    directory: the kernel drops it when the holder exits, so a killed process leaks nothing.
+
+    :param first: the id to try first (default: one chosen from the pid, so that processes
+        started together mostly take different ids without waiting on each other's locks).
+    :return: the domain id, held while the ``with`` block runs.
+    :raises RuntimeError: when every id is held.
+    """
+    folder = Path(tempfile.gettempdir()) / 'shape_compliance-ros-domains'
+    folder.mkdir(exist_ok=True)
+    ids = list(LEASED_DOMAINS)
+    start = (os.getpid() * 7 if first is None else first - ids[0]) % len(ids)
+    for domain in ids[start:] + ids[:start]:
+        handle = open(folder / f'{domain}.lock', 'a')
+        try:
+            fcntl.flock(handle, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError:
+            handle.close()
+            continue
+        try:
+            yield domain
+        finally:
+            handle.close()
+        return
+    raise RuntimeError(f'every ROS domain in {ids[0]}-{ids[-1]} is leased ({folder})')
+
+
+_PROCESS_LEASES = contextlib.ExitStack()
+
+
+def process_domain() -> int:
+    """A domain leased for the rest of this process's life (a benchmark's or a tool's main).
+
+    :return: the domain id (see :func:`lease_domain`).
+    """
+    return _PROCESS_LEASES.enter_context(lease_domain())
 
 
 def executable(name: str) -> str:

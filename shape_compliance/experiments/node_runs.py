@@ -9,8 +9,8 @@ recorder (use_sim_time) -> controller (trigger:=feedback, use_sim_time) -> bridg
 exactly like a fast one.
 """
 
+import contextlib
 from dataclasses import dataclass
-import os
 from pathlib import Path
 import time
 from typing import Any, Dict, Mapping, Optional
@@ -18,7 +18,8 @@ from typing import Any, Dict, Mapping, Optional
 import numpy as np
 
 from shape_compliance.experiments.configs import write_bridge_yaml, write_controller_yaml
-from shape_compliance.experiments.launch import private_ros_env, ProcessGroup, wait_for
+from shape_compliance.experiments.launch import (lease_domain, private_ros_env, ProcessGroup,
+                                                 wait_for)
 from shape_compliance.experiments.run_spec import RunSpec
 from shape_compliance.experiments.trace import Trace, truncate
 from shape_compliance.graph import COMPOSED, simulation_graph
@@ -51,15 +52,6 @@ class NodesRun:
         return all(code == 0 for code in self.codes.values())
 
 
-def default_domain(offset: int = 0) -> int:
-    """A ROS domain for this process (Fast DDS maps 0-101 to valid ports).
-
-    :param offset: added before wrapping, so parallel runs of one process differ.
-    :return: a domain id in [20, 100).
-    """
-    return 20 + (os.getpid() + 7 * offset) % 80
-
-
 def run_nodes(controller_yaml: Path, bridge_params: Mapping[str, Any], out: Path,
               control_rate: float = 200.0, domain: Optional[int] = None,
               timeout: Optional[float] = None, watchers: int = 0,
@@ -70,7 +62,7 @@ def run_nodes(controller_yaml: Path, bridge_params: Mapping[str, Any], out: Path
     :param bridge_params: ``/sim_bridge`` parameters (mode and waiting are set here).
     :param out: run directory (bag/, logs/, sim_bridge.yaml).
     :param control_rate: the controller's rate parameter [Hz] (the bridge's publish rate).
-    :param domain: ROS domain id (default :func:`default_domain`).
+    :param domain: ROS domain id (default: one leased for the run, :func:`lease_domain`).
     :param timeout: wall seconds to wait for the bridge (default 20 x duration, >= 120).
     :param watchers: other subscribers of /joint_states on the domain (a live view): the
         bridge counts subscribers before its first tick, so it must count these too, or it
@@ -87,7 +79,6 @@ def run_nodes(controller_yaml: Path, bridge_params: Mapping[str, Any], out: Path
                   lockstep_timeout=float(params.get('lockstep_timeout', 5.0)))
     duration = float(params['duration'])
     bridge_yaml = write_bridge_yaml(out / 'sim_bridge.yaml', params)
-    domain = default_domain() if domain is None else int(domain)
     bag = out / 'bag'
     # Composed, the controller starts with the bridge: the bridge also waits for the
     # recorder to take the controller's topics, so that a bag starts at tick 0 either way.
@@ -101,23 +92,26 @@ def run_nodes(controller_yaml: Path, bridge_params: Mapping[str, Any], out: Path
     bridge = COMPOSED if composed else 'sim_bridge'
     others = ['recorder'] if composed else ['controller', 'recorder']
     started = time.monotonic()
-    with ProcessGroup(private_ros_env(domain), out / 'logs') as group:
-        group.start_entry(graph['recorder'])
-        if not wait_for(lambda: bag.exists() or group.procs['recorder'].poll() is not None, 30):
-            raise RuntimeError('the recorder did not start; see ' + str(out / 'logs'))
-        if group.procs['recorder'].poll() is not None:
-            raise RuntimeError('the recorder exited:\n' + group.log('recorder'))
-        if not composed:
-            group.start_entry(graph['controller'])
-            lines = [f'subscribed to {t}' for t in CONTROLLER_TOPICS]
-            wait_for(lambda: all(line in group.log('recorder') for line in lines), 30)
-        group.start_entry(graph[bridge])
-        limit = timeout if timeout is not None else max(120.0, 20.0 * duration)
-        code = group.wait(bridge, timeout=limit)
-        codes: Dict[str, Optional[int]] = dict(group.stop(others))
-        if code is None:
-            group.stop([bridge])
-        codes[bridge] = code
+    with contextlib.ExitStack() as held:
+        domain = held.enter_context(lease_domain()) if domain is None else int(domain)
+        with ProcessGroup(private_ros_env(domain), out / 'logs') as group:
+            group.start_entry(graph['recorder'])
+            recorder = group.procs['recorder']
+            if not wait_for(lambda: bag.exists() or recorder.poll() is not None, 30):
+                raise RuntimeError('the recorder did not start; see ' + str(out / 'logs'))
+            if recorder.poll() is not None:
+                raise RuntimeError('the recorder exited:\n' + group.log('recorder'))
+            if not composed:
+                group.start_entry(graph['controller'])
+                lines = [f'subscribed to {t}' for t in CONTROLLER_TOPICS]
+                wait_for(lambda: all(line in group.log('recorder') for line in lines), 30)
+            group.start_entry(graph[bridge])
+            limit = timeout if timeout is not None else max(120.0, 20.0 * duration)
+            code = group.wait(bridge, timeout=limit)
+            codes: Dict[str, Optional[int]] = dict(group.stop(others))
+            if code is None:
+                group.stop([bridge])
+            codes[bridge] = code
     return NodesRun(bag, out / 'logs', codes, time.monotonic() - started)
 
 
