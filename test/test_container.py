@@ -82,7 +82,7 @@ def test_two_nodes_in_one_process_keep_their_own_arguments_and_stop_together(ros
         probe = Probe()
         try:
             # The first one takes /joint_states and answers on its own topics.
-            assert probe.wait_for(lambda: len(probe.commands) > 5, 20.0,
+            assert probe.wait_for(lambda: len(probe.commands) > 5, 60.0,
                                   lambda: probe.joints.publish(good_state())), \
                 group.log('container')
         finally:
@@ -93,7 +93,7 @@ def test_two_nodes_in_one_process_keep_their_own_arguments_and_stop_together(ros
         assert '200 Hz' in lines['shape_controller'] and '100 Hz' in lines['two.other'], log
         proc = group.procs['container']
         proc.send_signal(signal.SIGINT)
-        assert proc.wait(timeout=10.0) == 0, group.log('container')
+        assert proc.wait(timeout=60.0) == 0, group.log('container')
 
 
 def test_a_bad_parameter_of_one_node_stops_the_start_naming_it(ros_env, tmp_path):
@@ -101,6 +101,6 @@ def test_a_bad_parameter_of_one_node_stops_the_start_naming_it(ros_env, tmp_path
         group.start('container', _container(
             ('shape_controller', ['--params-file', CONFIG]),
             ('other', ['-p', 'shape_family:=nonsense'])))
-        assert group.wait('container', 30.0) == 2
+        assert group.wait('container', 60.0) == 2
         log = group.log('container')
         assert "parameter 'shape_family'" in log and 'Traceback' not in log

@@ -4,16 +4,21 @@
 over a scripted sequence (start from a measured pose, efforts, missing feedback, a goal
 change, a non-finite effort, a reset, a live gain ramp). It was written by this file's
 ``--write`` from the code before the controllers shared their command limiter and declared
-their interface; the test asks for equality bit for bit, not closeness.
+their interface. The test asks for the same computation (:mod:`same_computation`): floats
+within a few units in the last place, since another CPU's numpy rounds differently, and
+everything discrete exact: the guards' counts, which ticks held their command, the shapes.
 
     python test/test_controller_golden.py --write     # only when a change of results is meant
 """
 
+import os
 from pathlib import Path
+import subprocess
 import sys
 
 import numpy as np
 import pytest
+from same_computation import assert_same_computation
 import yaml
 
 from shape_compliance.factory import build_controller
@@ -107,10 +112,47 @@ def test_outputs_equal_the_recorded_ones(name):
     got = _outputs(CASES[name])
     assert sorted(got) == sorted(expected)
     for key, values in expected.items():
-        assert got[key].shape == values.shape, key
-        # Bit for bit: assert_array_equal would let -0.0 == 0.0 pass.
-        assert got[key].tobytes() == values.tobytes(), \
-            f'{name}: {key} differs (max |diff| {np.max(np.abs(got[key] - values)):.3g})'
+        assert_same_computation(got[key], values, f'{name}: {key}')
+    # The ticks whose command was held (equal to the one before) are the same ticks.
+    assert np.array_equal(_held(got['command']), _held(expected['command'])), name
+
+
+def _held(command: np.ndarray) -> np.ndarray:
+    """Per tick after the first, whether the whole command equals the tick before's."""
+    return np.all(np.diff(command, axis=0) == 0.0, axis=1)
+
+
+def test_the_recorded_outputs_hold_with_another_cpus_kernels():
+    # numpy picks its SIMD kernels at run time by CPU; with the best ones switched off this
+    # machine rounds as an older or another vendor's CPU does (bit for bit, it differed).
+    from numpy._core._multiarray_umath import __cpu_dispatch__, __cpu_features__
+    dispatched = [name for name in __cpu_dispatch__ if __cpu_features__.get(name)]
+    if not dispatched:
+        pytest.skip('numpy dispatches no SIMD kernels beyond its baseline on this CPU')
+    env = dict(os.environ, NPY_DISABLE_CPU_FEATURES=' '.join(dispatched))
+    result = subprocess.run([sys.executable, '-m', 'pytest', '-q', '-p', 'no:cacheprovider',
+                             __file__, '-k', 'test_outputs_equal_the_recorded_ones'],
+                            cwd=Path(__file__).parent, env=env, capture_output=True,
+                            text=True, timeout=600)
+    assert result.returncode == 0, result.stdout[-3000:] + result.stderr[-2000:]
+    assert f'{len(CASES)} passed' in result.stdout, result.stdout[-2000:]
+
+
+def test_a_change_of_one_part_in_a_billion_fails_the_comparison():
+    with np.load(FIXTURE) as data:
+        command = data['nine_windows/command']
+        rejected = data['nine_windows/rejected']
+    changed = command.copy()
+    changed[123, 4] += 1e-9
+    with pytest.raises(AssertionError, match='differs by 1e-09'):
+        assert_same_computation(changed, command, 'command')
+    near_zero = np.zeros(3)
+    with pytest.raises(AssertionError):
+        assert_same_computation(near_zero + 1e-9, near_zero, 'near zero')
+    with pytest.raises(AssertionError):
+        assert_same_computation(rejected + 1, rejected, 'rejected')
+    # One ulp, as another CPU's kernels give, passes.
+    assert_same_computation(np.nextafter(command, np.inf), command, 'command')
 
 
 def test_fixture_covers_the_guards():

@@ -24,7 +24,7 @@ def controller(ros_env, tmp_path):
 def test_commands_follow_the_shape_and_bad_input_is_rejected(controller):
     group, probe = controller
     pub = probe.joints
-    assert probe.wait_for(lambda: len(probe.states) > 20, 15.0,
+    assert probe.wait_for(lambda: len(probe.states) > 20, 60.0,
                           lambda: pub.publish(good_state())), group.log('controller')
     first = probe.commands[-1]
     assert list(first.name) == NAMES
@@ -45,8 +45,9 @@ def test_commands_follow_the_shape_and_bad_input_is_rejected(controller):
         for msg in bad:
             pub.publish(msg)
 
-    probe.spin(1.0, publish_bad)
-    assert len(probe.states) > count + 50          # still running
+    # Still running: it keeps publishing while the bad messages keep coming.
+    assert probe.wait_for(lambda: len(probe.states) > count + 50, 60.0, publish_bad), \
+        group.log('controller')
     for state in probe.states[count:]:
         assert np.allclose(state.desired, nominal, atol=1e-9), 'a bad message was integrated'
     for cmd in probe.commands:
@@ -58,30 +59,32 @@ def test_commands_follow_the_shape_and_bad_input_is_rejected(controller):
     basis = np.sin(1.5 * np.linspace(0, 2 * np.pi, 18))
     load = JointState(name=NAMES, position=[0.0] * 18, velocity=[0.0] * 18,
                       effort=list(2.0 * basis))
-    probe.spin(1.0, lambda: pub.publish(load))
-    a_d = [np.hypot(s.desired[1], s.desired[2]) for s in probe.states[count:]]
-    assert a_d[-1] < np.hypot(nominal[1], nominal[2]) - 0.05
+    flattened = np.hypot(nominal[1], nominal[2]) - 0.05
+    assert probe.wait_for(
+        lambda: len(probe.states) > count and
+        np.hypot(*probe.states[-1].desired[1:3]) < flattened,
+        60.0, lambda: pub.publish(load)), group.log('controller')
 
 
 def test_goals_are_checked_against_the_envelope(controller):
     group, probe = controller
     pub = probe.joints
-    assert probe.wait_for(lambda: len(probe.states) > 5, 15.0, lambda: pub.publish(good_state()))
+    assert probe.wait_for(lambda: len(probe.states) > 5, 60.0, lambda: pub.publish(good_state()))
     probe.goals.publish(GaitGoal(amplitude=5.0, spatial_frequency=1.5))
-    assert probe.wait_for(lambda: len(probe.status) == 1, 5.0, lambda: pub.publish(good_state()))
+    assert probe.wait_for(lambda: len(probe.status) == 1, 60.0, lambda: pub.publish(good_state()))
     assert not probe.status[0].accepted and 'amplitude' in probe.status[0].reason
     probe.goals.publish(GaitGoal(amplitude=float('nan'), spatial_frequency=1.5))
     probe.goals.publish(GaitGoal(amplitude=0.5, spatial_frequency=1.5, shape_family='windows'))
     probe.goals.publish(GaitGoal(amplitude=0.5, spatial_frequency=1.5, temporal_frequency=50.0))
     probe.goals.publish(GaitGoal(amplitude=0.5, spatial_frequency=1.5))
-    assert probe.wait_for(lambda: len(probe.status) == 5, 5.0, lambda: pub.publish(good_state()))
+    assert probe.wait_for(lambda: len(probe.status) == 5, 60.0, lambda: pub.publish(good_state()))
     verdicts = [(s.accepted, s.reason) for s in probe.status]
     assert [v[0] for v in verdicts] == [False, False, False, False, True], verdicts
     assert 'non-finite' in verdicts[1][1] and 'family' in verdicts[2][1]
     assert 'temporal_frequency' in verdicts[3][1]
     # The accepted goal is ramped to (0.5 rad at 0.5 rad/s from 0.8 takes 0.6 s).
-    probe.spin(1.5, lambda: pub.publish(good_state()))
-    assert np.hypot(*probe.states[-1].nominal[1:]) == pytest.approx(0.5, abs=1e-6)
+    assert probe.wait_for(lambda: abs(np.hypot(*probe.states[-1].nominal[1:]) - 0.5) < 1e-6,
+                          60.0, lambda: pub.publish(good_state())), group.log('controller')
     assert 'rejected gait goal' in group.log('controller')
 
 
@@ -89,12 +92,12 @@ def test_goals_are_checked_against_the_envelope(controller):
 def test_clean_exit_on_signal(controller, sig):
     import signal
     group, probe = controller
-    assert probe.wait_for(lambda: len(probe.states) > 5, 15.0,
+    assert probe.wait_for(lambda: len(probe.states) > 5, 60.0,
                           lambda: probe.joints.publish(good_state()))
     proc = group.procs['controller']
     proc.send_signal(getattr(signal, sig))
     # A bound on the wait, not a timing claim: a hung executor never exits.
-    code = proc.wait(timeout=5.0)
+    code = proc.wait(timeout=60.0)
     assert code == 0, group.log('controller')
 
 
@@ -102,7 +105,7 @@ def test_misconfiguration_fails_at_start_naming_the_parameter(ros_env, tmp_path)
     with ProcessGroup(ros_env, tmp_path) as group:
         group.start('controller', [executable('controller'), '--ros-args',
                                    '-p', 'shape_family:=nonsense'])
-        assert group.wait('controller', 20.0) == 2
+        assert group.wait('controller', 60.0) == 2
         assert "parameter 'shape_family'" in group.log('controller')
 
 
@@ -119,7 +122,7 @@ def test_deadline_thread_commands_decimates_telemetry_and_exits_cleanly(ros_env,
                                    '-p', 'commands_array_decimation:=0'])
         probe = Probe()
         try:
-            assert probe.wait_for(lambda: len(probe.states) > 12, 15.0,
+            assert probe.wait_for(lambda: len(probe.states) > 12, 60.0,
                                   lambda: probe.joints.publish(good_state())), \
                 group.log('controller')
             assert not probe.arrays
@@ -134,7 +137,7 @@ def test_deadline_thread_commands_decimates_telemetry_and_exits_cleanly(ros_env,
             assert all(np.all(np.isfinite(c.position)) for c in probe.commands)
             proc = group.procs['controller']
             proc.send_signal(signal.SIGTERM)
-            assert proc.wait(timeout=5.0) == 0, group.log('controller')
+            assert proc.wait(timeout=60.0) == 0, group.log('controller')
             assert 'trigger deadline' in group.log('controller')
         finally:
             probe.close()
@@ -150,5 +153,5 @@ def test_a_deadline_thread_refuses_sim_time_and_a_whole_period_of_spin(
         group.start('controller', [executable('controller'), '--ros-args', '-p',
                                    'trigger:=deadline',
                                    *[arg for value in arguments for arg in ('-p', value)]])
-        assert group.wait('controller', 20.0) == 2
+        assert group.wait('controller', 60.0) == 2
         assert message in group.log('controller')

@@ -51,7 +51,7 @@ def run_loop(ticks, **kwargs):
 
     loop = DeadlineLoop(0.001, tick, name='control-test', **kwargs)
     loop.start()
-    assert enough.wait(10.0), f'only {len(calls)} ticks'
+    assert enough.wait(60.0), f'only {len(calls)} ticks'
     loop.stop()
     assert not loop.running
     return loop, calls

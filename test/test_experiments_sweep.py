@@ -1,9 +1,12 @@
 """Sweeps: the grid, resuming, and the same rows in-process and on a Dask cluster."""
 
+import csv
+import io
 import os
 import signal
 
 import pytest
+from same_computation import assert_same_rows
 
 from shape_compliance.experiments import sweep
 from shape_compliance.experiments.cluster import client, DaskExecutor
@@ -80,8 +83,9 @@ def test_two_worker_dask_cluster_gives_the_in_process_rows(reference, tmp_path):
 
         got = sweep.run_sweep('fig10', GRID, TRIALS, 0, tmp_path, BASE, on_cluster,
                               log=lambda _: None)
-    assert got == rows
-    assert (tmp_path / 'sweep_fig10.csv').read_text() == text
+    # Computed in other processes: the same rows up to rounding.
+    assert_same_rows(got, rows)
+    assert_same_rows(_csv_rows(tmp_path / 'sweep_fig10.csv'), _csv_rows(text))
     # The traces were written here, by the client.
     assert len(list((tmp_path / 'runs').rglob('trace.npz'))) == len(GRID['compliance_scale']) \
         * TRIALS
@@ -115,5 +119,11 @@ def test_a_worker_killed_mid_run_has_its_trials_rerun(reference, tmp_path):
         c.wait_for_workers(2, timeout=120)
         assert _KillAfterFirstResult.killed[0] not in c.run(os.getpid).values()
     assert len(_KillAfterFirstResult.killed) == 1
-    assert got == rows
-    assert (tmp_path / 'sweep_fig10.csv').read_text() == text
+    assert_same_rows(got, rows)
+    assert_same_rows(_csv_rows(tmp_path / 'sweep_fig10.csv'), _csv_rows(text))
+
+
+def _csv_rows(source):
+    """The rows of a results file, from its path or its text."""
+    text = source.read_text() if hasattr(source, 'read_text') else source
+    return list(csv.DictReader(io.StringIO(text)))

@@ -61,7 +61,7 @@ def test_a_websocket_client_subscribes_and_decodes_shape_state(ros_env, tmp_path
         with ProcessGroup(ros_env, tmp_path) as group:
             group.start('foxglove', [executable('foxglove_view'), '--ros-args',
                                      '-p', 'port:=0', '-p', f'topics:=[{TOPIC}]'])
-            deadline = time.monotonic() + 20.0
+            deadline = time.monotonic() + 60.0
             while _served_port(group) is None and time.monotonic() < deadline:
                 assert group.procs['foxglove'].poll() is None, group.log('foxglove')
                 time.sleep(0.05)
@@ -72,7 +72,7 @@ def test_a_websocket_client_subscribes_and_decodes_shape_state(ros_env, tmp_path
                                          open_timeout=10) as ws:
                 channel = None
                 data = None
-                deadline = time.monotonic() + 30.0
+                deadline = time.monotonic() + 60.0
                 while data is None and time.monotonic() < deadline:
                     pub.publish(sent)
                     executor.spin_once(timeout_sec=0.01)

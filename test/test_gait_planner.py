@@ -31,10 +31,10 @@ def test_planner_sends_goals_and_reports_answers(ros_env, tmp_path):
                                    '--params-file', CONFIG])
         probe = Probe()
         try:
-            assert probe.wait_for(lambda: len(probe.states) > 5, 20.0,
+            assert probe.wait_for(lambda: len(probe.states) > 5, 60.0,
                                   lambda: probe.joints.publish(good_state()))
             group.start('planner', [executable('gait_planner'), '--plan', str(plan_file)])
-            done = probe.wait_for(lambda: group.procs['planner'].poll() is not None, 30.0,
+            done = probe.wait_for(lambda: group.procs['planner'].poll() is not None, 60.0,
                                   lambda: probe.joints.publish(good_state()))
             assert done and group.procs['planner'].returncode == 0, group.log('planner')
             assert [s.accepted for s in probe.status] == [True, False, True]
@@ -56,12 +56,12 @@ def test_set_gait_service_and_keyed_goals_end_to_end(ros_env, tmp_path):
         try:
             client = probe.node.create_client(SetGait, '/shape_controller/set_gait')
             keyed = probe.node.create_publisher(ShapeGoal, '/shape_controller/shape_goal', 10)
-            assert probe.wait_for(client.service_is_ready, 20.0), group.log('controller')
+            assert probe.wait_for(client.service_is_ready, 60.0), group.log('controller')
 
             def call(names, values):
                 future = client.call_async(SetGait.Request(goal=ShapeGoal(
                     names=names, values=values)))
-                assert probe.wait_for(future.done, 10.0)
+                assert probe.wait_for(future.done, 60.0)
                 return future.result()
 
             answer = call(['A2'], [0.3])
@@ -80,18 +80,18 @@ def test_set_gait_service_and_keyed_goals_end_to_end(ros_env, tmp_path):
             # The topic takes the same goals and answers on ~/gait_goal_status.
             seen = len(probe.status)
             keyed.publish(ShapeGoal(names=['A1'], values=[0.6]))
-            assert probe.wait_for(lambda: len(probe.status) > seen, 10.0,
+            assert probe.wait_for(lambda: len(probe.status) > seen, 60.0,
                                   lambda: None)
             status = probe.status[-1]
             assert status.accepted and list(status.shape_goal.names) == ['A1']
             # The planner sends a keyed goal through the service and reports the answers.
             group.start('planner', [executable('gait_planner'), '--service',
                                     '--set', 'A3=0.4', '--set', 'temporal_frequency=0.5'])
-            done = probe.wait_for(lambda: group.procs['planner'].poll() is not None, 30.0)
+            done = probe.wait_for(lambda: group.procs['planner'].poll() is not None, 60.0)
             assert done and group.procs['planner'].returncode == 0, group.log('planner')
             assert 'goal accepted' in group.log('planner')
             group.start('planner2', [executable('gait_planner'), '--service', '--set', 'A3=9'])
-            done = probe.wait_for(lambda: group.procs['planner2'].poll() is not None, 30.0)
+            done = probe.wait_for(lambda: group.procs['planner2'].poll() is not None, 60.0)
             assert done, group.log('planner2')
             assert 'goal rejected (AMPLITUDE)' in group.log('planner2')
             answer = call([], [])

@@ -80,14 +80,14 @@ def test_a_best_effort_driver_feeds_the_controller_through_a_qos_override(ros_en
         with ProcessGroup(ros_env, tmp_path / 'plain') as group:
             group.start_entry(_controller(driver, False))
             assert listener.wait_for(
-                lambda: listener.node.count_publishers('/fpc/commands') > 0, 30.0), \
+                lambda: listener.node.count_publishers('/fpc/commands') > 0, 60.0), \
                 group.log('controller')
             listener.wait_for(lambda: False, 1.5, publish=True)
             assert listener.pub.get_subscription_count() == 0 and arrays == []
-        listener.wait_for(lambda: listener.node.count_publishers('/fpc/commands') == 0, 10.0)
+        listener.wait_for(lambda: listener.node.count_publishers('/fpc/commands') == 0, 60.0)
         with ProcessGroup(ros_env, tmp_path / 'override') as group:
             group.start_entry(_controller(driver, True))
-            ok = listener.wait_for(lambda: len(arrays) > 5, 30.0, publish=True)
+            ok = listener.wait_for(lambda: len(arrays) > 5, 60.0, publish=True)
             assert ok, group.log('controller')
         assert len(arrays[-1].data) == 18
     finally:

@@ -46,7 +46,7 @@ def test_hostile_messages_are_rejected_and_counted(ros_env, tmp_path):
         probe = Probe()
         try:
             pub = probe.joints
-            assert probe.wait_for(lambda: len(probe.states) > 20, 20.0,
+            assert probe.wait_for(lambda: len(probe.states) > 20, 60.0,
                                   lambda: pub.publish(good_state())), group.log('controller')
             sent_states = 0
             for burst in range(20):
@@ -57,25 +57,31 @@ def test_hostile_messages_are_rejected_and_counted(ros_env, tmp_path):
                 probe.spin(0.02)
             for goal in bad_goals:
                 probe.goals.publish(goal)
-            probe.wait_for(lambda: len(probe.status) >= len(bad_goals), 10.0,
-                           lambda: pub.publish(good_state(0.2)))
-            probe.spin(0.5, lambda: pub.publish(good_state(0.2)))
+            assert probe.wait_for(lambda: len(probe.status) >= len(bad_goals), 60.0,
+                                  lambda: pub.publish(good_state(0.2))), group.log('controller')
+
+            def rejected_states(values) -> int:
+                return sum(int(v) for k, v in values.items()
+                           if k.startswith('rejected_') and
+                           k not in ('rejected_total', 'rejected_goal', 'rejected_commands'))
+
+            # Until a report counts every rejection. DDS may drop a few states on a loaded
+            # machine (KEEP_LAST queues): not more than 2 %, or this bound is reached.
+            assert probe.wait_for(lambda: probe.diagnostics and rejected_states(
+                diagnostic_values(probe.diagnostics[-1])) >= 0.98 * sent_states and
+                int(diagnostic_values(probe.diagnostics[-1])['rejected_goal']) == len(bad_goals),
+                60.0, lambda: pub.publish(good_state(0.2))), (sent_states, probe.diagnostics[-1:])
             assert group.procs['controller'].poll() is None, 'the controller died'
             values = diagnostic_values(probe.diagnostics[-1])
-            # Each joint state taken off the wire is accepted or counted as rejected. DDS may
-            # drop a few on a loaded machine (KEEP_LAST queues): not more than 2 %.
+            # Each joint state taken off the wire is accepted or counted as rejected.
             received = int(values['joint_states_received'])
-            rejected_states = sum(int(v) for k, v in values.items()
-                                  if k.startswith('rejected_') and
-                                  k not in ('rejected_total', 'rejected_goal',
-                                            'rejected_commands'))
-            assert received - rejected_states == int(values['joint_states_accepted']), values
-            assert rejected_states >= 0.98 * sent_states, (rejected_states, sent_states)
+            assert received - rejected_states(values) == int(values['joint_states_accepted']), \
+                values
             for reason in ('non_finite', 'bad_length', 'missing_names', 'unknown_names',
                            'duplicate_names'):
                 assert int(values[f'rejected_{reason}']) > 0, values
             assert int(values['rejected_goal']) == len(bad_goals)
-            assert int(values['rejected_total']) == rejected_states + len(bad_goals)
+            assert int(values['rejected_total']) == rejected_states(values) + len(bad_goals)
             assert [s.accepted for s in probe.status] == [False] * len(bad_goals)
             positions = np.array([c.position for c in probe.commands])
             assert np.all(np.isfinite(positions)) and np.all(np.abs(positions) <= 1.57)

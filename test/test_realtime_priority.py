@@ -21,7 +21,7 @@ print('result', ok, policy == os.SCHED_FIFO, os.sched_getparam(0).sched_priority
 
 def _run(priority: int) -> str:
     proc = subprocess.run([sys.executable, '-c', SCRIPT, str(priority)], capture_output=True,
-                          text=True, timeout=30)
+                          text=True, timeout=120)
     assert proc.returncode == 0, proc.stderr
     return proc.stdout
 

@@ -5,6 +5,7 @@ import time
 
 import numpy as np
 import pytest
+from same_computation import assert_same_computation
 
 rclpy = pytest.importorskip('rclpy')
 from rclpy.executors import SingleThreadedExecutor  # noqa: E402
@@ -18,8 +19,12 @@ pytestmark = pytest.mark.ros
 CONFIG = Path(__file__).resolve().parents[1] / 'config'
 
 
+def stamp_ns(stamp) -> int:
+    return stamp.sec * 10 ** 9 + stamp.nanosec
+
+
 def record_run(env, log_dir: Path, bridge_params, controller_config: Path,
-               timeout: float = 30.0):
+               timeout: float = 120.0):
     """Start controller and bridge (lockstep), collect /joint_states until the bridge exits.
 
     :return: (stamps [ns], positions, efforts, the bridge's log, the controller's log).
@@ -46,7 +51,13 @@ def record_run(env, log_dir: Path, bridge_params, controller_config: Path,
             end = time.monotonic() + timeout
             while time.monotonic() < end and group.procs['sim_bridge'].poll() is None:
                 executor.spin_once(timeout_sec=0.01)
-            for _ in range(20):  # the last few messages still in flight
+            # The last messages may still be in flight: wait for the final tick's state.
+            duration = next(float(p.split(':=')[1]) for p in bridge_params
+                            if p.startswith('duration:='))
+            last = round(duration * 1e9)
+            end = time.monotonic() + timeout
+            while time.monotonic() < end and not any(
+                    stamp_ns(s.header.stamp) >= last for s in states[-5:]):
                 executor.spin_once(timeout_sec=0.01)
             code = group.procs['sim_bridge'].poll()
             group.stop(['controller', 'sim_bridge'])
@@ -59,7 +70,7 @@ def record_run(env, log_dir: Path, bridge_params, controller_config: Path,
     # Tick 0 is said again until the controller answers, always the very same state.
     first = {}
     for s in states:
-        stamp = s.header.stamp.sec * 10 ** 9 + s.header.stamp.nanosec
+        stamp = stamp_ns(s.header.stamp)
         if stamp in first:
             assert list(first[stamp].effort) == list(s.effort)
         first.setdefault(stamp, s)
@@ -79,6 +90,8 @@ def test_two_lockstep_runs_of_a_seeded_scenario_are_identical(ros_env, tmp_path)
         assert run[0].tolist() == [k * 10_000_000 for k in range(61)], run[0]
         assert '0 lockstep misses' in run[3], run[3]
         assert "scenario 'fig3b_random_pegs'" in run[3] and 'seed 3' in run[3]
-    assert np.array_equal(a[1], b[1]) and np.array_equal(a[2], b[2])
+    # Two processes: the same computation, up to rounding.
+    assert_same_computation(a[1], b[1], 'positions')
+    assert_same_computation(a[2], b[2], 'efforts')
     # The run did something: the wave moved the joints and the noise is in the efforts.
     assert np.ptp(a[1][:, 0]) > 0.05

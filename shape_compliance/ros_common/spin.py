@@ -4,6 +4,11 @@ rclpy's EventsExecutor is 2-4x faster than the default executors here but hangs 
 own signal handlers fire, so rclpy is initialised without them, our handlers only set a
 flag, and the executor is spun in short slices until the flag or the node says stop.
 
+A slice's timeout alone does not end it: while a timer is overdue on every event (a node
+that has fallen behind on a loaded machine), EventsExecutor never returns from
+``spin_until_future_complete``. So a steady-clock timer of our own turns the flag into the
+completed future that ends the slice, and the drain after a stop ends on such a timer too.
+
 Exit codes of every node: 0 on a clean stop, 2 when the node cannot start (a bad parameter:
 one line on stderr naming it, no traceback), or what the node's ``on_stop`` returns.
 """
@@ -15,6 +20,7 @@ import threading
 from typing import Callable, List, Optional, Sequence
 
 import rclpy
+from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
 from rclpy.task import Future
@@ -141,12 +147,19 @@ def run_nodes(builds: Sequence[Callable[[StopFlag], Node]], args: Optional[List[
         executor = make_executor()
         for node in nodes:
             executor.add_node(node)
+        steady = Clock(clock_type=ClockType.STEADY_TIME)
+        # A signal only sets the flag (see StopFlag.wake); this completes the future.
+        nodes[0].create_timer(slice_s, lambda: stop.set() if stop and not stop.wake.done()
+                              else None, clock=steady)
         # spin_until_future_complete handles every event of a slice in C++; a spin_once loop
         # would come back to Python after every single message.
         while not stop and rclpy.ok():
             executor.spin_until_future_complete(stop.wake, timeout_sec=slice_s)
         if drain_s > 0.0 and stop.drain and rclpy.ok():
-            executor.spin_until_future_complete(Future(), timeout_sec=drain_s)
+            drained = Future()
+            nodes[0].create_timer(drain_s, lambda: drained.done() or drained.set_result(None),
+                                  clock=steady)
+            executor.spin_until_future_complete(drained, timeout_sec=drain_s)
         code = on_stop(nodes) if on_stop is not None else None
         return 0 if code is None else int(code)
     finally:
