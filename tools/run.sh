@@ -48,6 +48,8 @@ case "$job" in
   demo)
     exec "$venv/bin/demo" "$@" ;;
   test)
+    # numpy's SIMD kernels differ between CPUs: say which ones this run has.
+    "$venv/bin/python" -c 'import numpy; numpy.show_runtime()' 2>&1 | sed 's/^/[numpy] /' >&2
     "$venv/bin/python" -m flake8
     exec "$venv/bin/python" -m pytest -q -p no:cacheprovider "$@" ;;
   bench)

@@ -188,6 +188,24 @@ check_import() {
   fi
 }
 
+# Every console script the package declares is in the venv and answers --help: an import
+# alone does not say that the installer wrote them.
+check_executables() {
+  local names name out
+  names=$("$venv/bin/python" -c 'from importlib.metadata import distribution
+print(" ".join(sorted(e.name for e in distribution("shape_compliance").entry_points
+                      if e.group == "console_scripts")))') \
+    || die "the installed shape_compliance has no metadata in $venv; remove $venv and rerun"
+  [ -n "$names" ] || die "the installed shape_compliance declares no console scripts"
+  for name in $names; do
+    [ -x "$venv/bin/$name" ] || die "the console script '$name' was not installed into $venv/bin (pip $("$venv/bin/python" -m pip --version | cut -d' ' -f2)); remove $venv and rerun"
+    if ! out=$("$venv/bin/$name" --help 2>&1 </dev/null); then
+      printf '%s\n' "$out" | tail -3 >&2
+      die "'$venv/bin/$name --help' failed (lines above)"
+    fi
+  done
+}
+
 # The cmake exports in the wheels name the manylinux build's Python; point them at ours.
 # numpy >= 2 keeps its headers in numpy/_core/include, older numpy in numpy/core/include.
 fix_cmake_exports() {
@@ -300,6 +318,7 @@ main() {
     --no-deps --no-build-isolation -e "$repo"
   check_import 'shape_compliance_msgs.msg, tf2_msgs.msg, shape_compliance, sim_bridge' \
     "shape_compliance does not import in $venv (line above); remove $venv and rerun"
+  check_executables
   log "ready: $venv (Python $py_version)"
   printf '%s\n' "$venv"
 }
