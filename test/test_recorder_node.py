@@ -1,6 +1,7 @@
 """End-to-end tests of the ``recorder`` node, run as a separate process on its own domain."""
 
 from pathlib import Path
+import shutil
 import signal
 import subprocess
 import sys
@@ -9,6 +10,7 @@ import time
 import pytest
 import rclpy
 from rclpy.context import Context
+from rclpy.duration import Duration
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import JointState
 from shape_compliance_msgs.msg import ShapeState
@@ -97,8 +99,27 @@ def publish_run(node, process: subprocess.Popen) -> None:
         if i % 40 == 0:
             shapes.publish(shape_state(i // 40))
         time.sleep(0.0005)
-    # Reliable delivery on localhost: give the last samples time to arrive.
-    time.sleep(0.5)
+    # Reliable delivery: until the recorder has acknowledged every sample.
+    for publisher in (joints, shapes):
+        assert publisher.wait_for_all_acked(Duration(seconds=60)), 'samples never acknowledged'
+
+
+def wait_on_disk(bag: Path, tmp_path: Path) -> None:
+    """Wait until the unfinished bag on disk holds the whole run (read from a recovered copy)."""
+    deadline = time.monotonic() + 60.0
+    while True:
+        copy = tmp_path / f'copy-{time.monotonic_ns()}'
+        shutil.copytree(bag, copy)
+        try:
+            recover(copy)
+            count = sum(1 for t, _, _ in read_bag(copy, topics=[JOINTS_TOPIC]))
+        except Exception:  # noqa: B902 - a file caught mid-write: look again
+            count = -1
+        shutil.rmtree(copy)
+        if count == JOINT_COUNT:
+            return
+        assert time.monotonic() < deadline, f'{count} of {JOINT_COUNT} joint states on disk'
+        time.sleep(0.1)
 
 
 def assert_bag_has_run(bag: Path) -> None:
@@ -171,7 +192,7 @@ def test_log_time_follows_sim_time(ros, tmp_path):
             joints.publish(joint_state(i))
             clock.publish(sim)
             time.sleep(0.01)
-        time.sleep(0.3)
+        assert joints.wait_for_all_acked(Duration(seconds=60)), 'samples never acknowledged'
         process.send_signal(signal.SIGINT)
         process.communicate(timeout=60)
         assert process.returncode == 0
@@ -189,7 +210,7 @@ def test_killed_recorder_loses_at_most_the_last_interval(ros, tmp_path):
                              f"topics:=['{JOINTS_TOPIC}', '{SHAPE_TOPIC}']")
     try:
         publish_run(node, process)
-        time.sleep(0.5)  # more than chunk_interval + the flush check period
+        wait_on_disk(bag, tmp_path)
         process.kill()
         process.communicate(timeout=60)
         assert not is_finished_mcap(bag / 'bag_0.mcap')
