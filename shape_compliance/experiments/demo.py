@@ -40,7 +40,7 @@ from shape_compliance.experiments.plotting import pyplot, save_figure
 from shape_compliance.experiments.lockstep import run_fast
 from shape_compliance.experiments.node_runs import run_spec
 from shape_compliance.experiments.run_spec import RunSpec
-from shape_compliance.experiments.trace import Trace
+from shape_compliance.experiments.trace import ShortRecording, Trace
 from shape_compliance.factory import DEFAULTS
 from shape_compliance.recording.bag_reader import read_bag
 
@@ -126,6 +126,7 @@ def plot(trace: Trace, spec: RunSpec, path: Path,
 
 
 def _metric(trace: Trace, params: Mapping[str, Any]) -> 'fig10.TrialMetric':
+    trace.require('demo metric', control=2, poses=2)
     return fig10.trial_metric(trace.pose_t, trace.positions[:, 0, :2],
                               float(params.get('temporal_frequency', 1.0)),
                               float(trace.meta['duration']),
@@ -244,6 +245,9 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         try:
             results = _cross(spec, rigid_spec, out, domain, params, limit, pegs, args.duration,
                              watchers=0 if live is None else 1, composed=args.composed)
+        except ShortRecording as exc:
+            print(f'error: {exc}', file=sys.stderr)
+            return 1
         finally:
             if live is not None:
                 live.stop()

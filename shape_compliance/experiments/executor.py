@@ -15,8 +15,10 @@ from typing import Any, List, Optional, Sequence, Tuple
 from shape_compliance.experiments.lockstep import run_fast
 from shape_compliance.experiments.progress import Progress
 from shape_compliance.experiments.run_spec import RunSpec
-from shape_compliance.experiments.trace import Trace
+from shape_compliance.experiments.trace import ShortRecording, Trace
 
+#: Controller and pose samples a run must hold to be analysed (a start and an end).
+MIN_SAMPLES = 2
 _QUEUE = None   # worker side: where progress in simulated seconds goes
 
 
@@ -51,7 +53,7 @@ def run_job(job: Tuple[str, RunSpec], progress=None) -> Tuple[Optional[Trace], s
     :param job: (mode, spec) or (mode, spec, composed): nodes mode with controller and bridge
         as nodes of one process when composed.
     :param progress: where simulated seconds go (default: the pool's queue, if any).
-    :return: (trace, '') or (None, the traceback's text).
+    :return: (trace, '') or (None, the traceback's text; one line for a short recording).
     """
     mode, spec = job[:2]
     composed = bool(job[2]) if len(job) > 2 else False
@@ -63,6 +65,8 @@ def run_job(job: Tuple[str, RunSpec], progress=None) -> Tuple[Optional[Trace], s
         trace = run_spec(spec, Path(spec.run_dir), composed=composed)
         progress.advance(float(trace.meta.get('duration', spec.duration)))
         return trace, ''
+    except ShortRecording as exc:
+        return None, str(exc)
     except Exception:   # noqa: B902 - reported with the spec's label by the parent
         return None, traceback.format_exc()
 
@@ -167,9 +171,18 @@ class Executor:
 
     def _done(self, i: int, spec: RunSpec, trace: Optional[Trace], error: str,
               out: List[Optional[Trace]], bar: Progress) -> None:
+        if trace is not None:
+            # Every analysis needs a start and an end: fewer samples fail the run here, in
+            # one line, instead of in the middle of a report.
+            try:
+                trace.require(f'{spec.name} analysis', control=MIN_SAMPLES,
+                              poses=MIN_SAMPLES if spec.pose_rate > 0 else 0)
+            except ShortRecording as exc:
+                trace, error = None, str(exc)
         if trace is None:
             self.failures.append(f"{spec.label}: {error}")
-            print(f"\nrun {spec.label} failed:\n{error}", file=sys.stderr)
+            sep = '\n' if '\n' in error.strip() else ' '
+            print(f'\nrun {spec.label} failed:{sep}{error}', file=sys.stderr)
             return
         out[i] = trace
         # An early stop leaves simulated seconds unreported: count them as done.

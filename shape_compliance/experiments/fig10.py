@@ -60,7 +60,7 @@ from shape_compliance.experiments import statistics as st
 from shape_compliance.experiments.configs import controller_dict, with_plant
 from shape_compliance.experiments.plotting import pyplot, save_figure
 from shape_compliance.experiments.run_spec import HullExit, RunSpec
-from shape_compliance.experiments.trace import Trace
+from shape_compliance.experiments.trace import ShortRecording, Trace
 from shape_compliance.factory import build_controller
 from sim_bridge.metrics import (arc_length_travelled, convex_hull, cycles_per_metre,
                                 FRONT_BODIES, wave_cycles)
@@ -126,19 +126,26 @@ def trial_metric(pose_t: np.ndarray, head_xy: np.ndarray, omega: float, duration
     P = 2 pi / omega. That smoothed path spans T - P of the trial, so its length is scaled by
     T / (T - P): steady travel at speed v scores D = v T whatever the trial's length. A trial
     shorter than 1.5 periods has no usable average; its D is the net displacement of the
-    head (start to end).
+    head (start to end), 0 for a single sample.
 
-    :param pose_t: sample times [s], evenly spaced.
+    :param pose_t: sample times [s], evenly spaced (repeated stamps are tolerated).
     :param head_xy: (n, 2) head positions [m].
     :param omega: nominal temporal frequency [rad/s].
     :param duration: trial duration T [s].
     :param exited: whether the trial ended by leaving the hull.
     :return: the metric.
+    :raises ShortRecording: without any sample.
     """
     pose_t = np.asarray(pose_t, dtype=float)
-    head_xy = np.asarray(head_xy, dtype=float)[:, :2]
+    head_xy = np.asarray(head_xy, dtype=float)
+    if head_xy.ndim != 2 or not len(head_xy):
+        raise ShortRecording('fig10 metric: no pose samples')
+    head_xy = head_xy[:, :2]
     cycles = wave_cycles(omega, duration)
-    dt = float(np.median(np.diff(pose_t))) if len(pose_t) > 1 else 1.0
+    # Only steps forward in time: a repeated stamp (two samples of one tick) is no step.
+    steps = np.diff(pose_t)
+    steps = steps[steps > 0.0]
+    dt = float(np.median(steps)) if steps.size else 1.0
     period = 2.0 * math.pi / abs(omega) if omega else 0.0
     window = max(1, int(round(period / dt))) if omega else 1
     span = (len(head_xy) - window) * dt
@@ -420,6 +427,7 @@ def seeded_metrics(runs: Sequence[Tuple[Mapping[str, Any], Trace]]
     """
     out: Dict[str, Dict[int, TrialMetric]] = {}
     for spec, trace in runs:
+        trace.require('fig10 metric', poses=1)
         omega = float(spec.controller.get('temporal_frequency', 1.0))
         duration = float(trace.meta.get('duration', trace.t[-1] if trace.t.size else 0.0))
         m = trial_metric(trace.pose_t, trace.positions[:, 0, :2], omega, duration,

@@ -16,6 +16,7 @@ import yaml
 from shape_compliance.experiments.configs import controller_dict
 from shape_compliance.experiments.figure import run_then_report
 from shape_compliance.experiments.run_spec import RunSpec
+from shape_compliance.experiments.trace import ShortRecording
 from shape_compliance.factory import build_controller
 from shape_compliance.recording.bag_reader import read_bag
 
@@ -80,8 +81,9 @@ def analyse(bag: Path, push_start: float, push_end: float, tolerance: float = 0.
             desired.append(msg.desired)
             nominal.append(msg.nominal)
             force.append(msg.external_force)
-    if not stamps:
-        raise ValueError(f'{bag}: no {SHAPE_STATE} messages')
+    if len(stamps) < 2:
+        raise ShortRecording(f'{bag}: fig2 analysis: {len(stamps)} {SHAPE_STATE} messages '
+                             '(needs 2)')
     return analyse_arrays(np.asarray(stamps), np.asarray(desired), np.asarray(nominal),
                           np.asarray(force), push_start, push_end, tolerance, bad, counts)
 
@@ -96,7 +98,9 @@ def analyse_trace(trace, push_start: float, push_end: float, tolerance: float = 
     :param push_end: end of the push [s].
     :param tolerance: relative band around nominal that counts as recovered.
     :return: the result.
+    :raises ShortRecording: with fewer than two controller samples.
     """
+    trace.require('fig2 analysis', control=2)
     values = [trace.nominal, trace.desired, trace.external, trace.shape_force]
     bad = int(sum(int(np.sum(~np.all(np.isfinite(v), axis=1))) for v in values))
     return analyse_arrays(trace.t, trace.desired, trace.nominal, trace.external, push_start,
@@ -245,7 +249,7 @@ def report(cfg, runs: list, out: Path, mode: str) -> list:
              'details': f'A_0 {np.median(result.nominal):.3f} rad, min A_d '
                         f'{result.min_during_push:.3f} rad, back within 5 %: {recovery}, '
                         f"mean tau'_ext on A during push "
-                        f'{np.mean(result.force[pushed]):.2f} N m'}]
+                        f'{np.mean(result.force[pushed]) if pushed.any() else math.nan:.2f} N m'}]
 
 
 run = run_then_report(specs, report)

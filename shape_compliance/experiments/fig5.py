@@ -146,7 +146,9 @@ def analyse(trace: Trace, cfg: Mapping[str, Any]) -> Fig5Result:
     :param trace: the run.
     :param cfg: the experiment config (phases, checks).
     :return: the result.
+    :raises ShortRecording: with fewer than two controller samples.
     """
+    trace.require('fig5 analysis', control=2)
     t, a, a0 = trace.t, trace.desired, trace.nominal
     checks = cfg.get('checks', {})
     settle = float(checks.get('recovery_s', 1.5))
@@ -155,7 +157,8 @@ def analyse(trace: Trace, cfg: Mapping[str, Any]) -> Fig5Result:
     recovered = np.zeros(len(plist))
     for i, phase in enumerate(plist):
         during = (t >= phase.start) & (t < phase.end)
-        drops[i] = 1.0 - np.min(a[during] / a0[during], axis=0)
+        # A phase the run did not reach has no drop (NaN fails the check).
+        drops[i] = 1.0 - np.min(a[during] / a0[during], axis=0) if during.any() else np.nan
         nxt = plist[i + 1].start if i + 1 < len(plist) else t[-1] + 1.0
         after = (t >= phase.end + settle) & (t < nxt)
         recovered[i] = float(np.max(np.abs(a[after] - a0[after]) / np.abs(a0[after]))) \

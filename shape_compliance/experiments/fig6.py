@@ -118,8 +118,10 @@ def analyse(trace: Trace, spec: RunSpec, cfg: Mapping[str, Any]) -> Conformity:
     :param spec: its spec (scenario, seed, controller).
     :param cfg: the experiment config (final_window, contact_tolerance).
     :return: the result.
+    :raises ShortRecording: with fewer than two controller or pose samples.
     """
     from sim_bridge.scenarios import load_scenario
+    trace.require('fig6 analysis', control=2, poses=2)
     scenario = load_scenario(spec.scenario, spec.seed)
     obstacles = scenario.config.obstacles
     radius = scenario.config.snake.module_radius

@@ -61,7 +61,9 @@ def progress(trace: Trace, radius: float = 0.025, lift: float = 0.01) -> Dict[st
     :return: 'com' and 'head' [m] at the end, 'com_t' (pose samples,) [m] over time,
         'z_max' the highest module centre reached [m], 'on_pile_until' the last pose time
         with some module on a stone [s] (0 if never).
+    :raises ShortRecording: with fewer than two pose samples.
     """
+    trace.require('fig7 progress', poses=2)
     pos = trace.positions
     u = heading(pos[0])
     com = pos.mean(axis=1)[:, :2]

@@ -124,18 +124,23 @@ def report(cfg: Mapping[str, Any], runs: list, out: Path, mode: str) -> list:
     stats = {}
     for name in order:
         trace = by[name]
+        trace.require('fig9 roll', control=2, poses=2)
         rp = roll_pitch(trace.orientations[:, 0])
         before = rp[trace.pose_t < float(cfg['rise_start']), 0]
         level = float(np.mean(before)) if before.size else 0.0
         late = trace.pose_t >= settle
-        stats[name] = (rp, level, float(np.mean(np.abs(rp[late, 0] - level))))
+        # A run that ended before settling has no late roll (NaN fails the check).
+        roll = float(np.mean(np.abs(rp[late, 0] - level))) if late.any() else math.nan
+        stats[name] = (rp, level, roll)
     plot({k: by[k] for k in order}, stats, cfg, Path(out) / f'fig9_{mode}.png')
     rigid = cfg['variants'][-1]['label']
     rows = []
     for name in order:
         trace = by[name]
         roll = stats[name][2]
-        sig = trace.desired[trace.t >= settle].mean(axis=0)
+        settled = trace.t >= settle
+        sig = (trace.desired[settled].mean(axis=0) if settled.any()
+               else np.full(trace.desired.shape[1], math.nan))
         row = {'experiment': 'fig9', 'mode': mode, 'variant': name, 'trials': 1,
                'metric': f'mean |roll| after {settle:g} s',
                'value': f'{math.degrees(roll):.2f} deg',

@@ -21,7 +21,7 @@ from shape_compliance.experiments.configs import write_bridge_yaml, write_contro
 from shape_compliance.experiments.launch import (lease_domain, private_ros_env, ProcessGroup,
                                                  wait_for)
 from shape_compliance.experiments.run_spec import RunSpec
-from shape_compliance.experiments.trace import Trace, truncate
+from shape_compliance.experiments.trace import ShortRecording, Trace, truncate
 from shape_compliance.graph import COMPOSED, simulation_graph
 
 SHAPE_STATE = '/shape_controller/shape_state'
@@ -118,41 +118,53 @@ def run_nodes(controller_yaml: Path, bridge_params: Mapping[str, Any], out: Path
 def trace_from_bag(bag: Path, meta: Optional[Dict[str, Any]] = None) -> Trace:
     """Read a nodes run's bag into a :class:`Trace` (ShapeState and body poses).
 
+    A bag cut off by a crash is read up to its last complete record. Pose samples whose body
+    count differs from the first one's (a malformed message) are left out.
+
     :param bag: bag directory.
     :param meta: run description to attach.
-    :return: the trace, sorted by stamp.
+    :return: the trace, sorted by stamp; no pose samples when the bag has none.
+    :raises ShortRecording: one line naming the bag, when it cannot be read or holds no
+        ShapeState.
     """
+    from mcap.exceptions import McapError
     from shape_compliance.recording.bag_reader import read_bag
     rows: Dict[str, list] = {k: [] for k in ('t', 'nominal', 'desired', 'external',
                                              'shape_force', 'phase')}
     pose_t, positions, orientations = [], [], []
     names = []
-    for topic, msg, _ in read_bag(bag, [SHAPE_STATE, BODY_POSES]):
-        stamp = msg.header.stamp.sec + 1e-9 * msg.header.stamp.nanosec
-        if topic == SHAPE_STATE:
-            names = list(msg.names)
-            rows['t'].append(stamp)
-            rows['nominal'].append(np.asarray(msg.nominal))
-            rows['desired'].append(np.asarray(msg.desired))
-            rows['external'].append(np.asarray(msg.external_force))
-            rows['shape_force'].append(np.asarray(msg.shape_force))
-            rows['phase'].append(msg.phase)
-        else:
-            pose_t.append(stamp)
-            positions.append([(p.position.x, p.position.y, p.position.z) for p in msg.poses])
-            orientations.append([(p.orientation.x, p.orientation.y, p.orientation.z,
-                                  p.orientation.w) for p in msg.poses])
+    try:
+        for topic, msg, _ in read_bag(bag, [SHAPE_STATE, BODY_POSES]):
+            stamp = msg.header.stamp.sec + 1e-9 * msg.header.stamp.nanosec
+            if topic == SHAPE_STATE:
+                names = list(msg.names)
+                rows['t'].append(stamp)
+                rows['nominal'].append(np.asarray(msg.nominal))
+                rows['desired'].append(np.asarray(msg.desired))
+                rows['external'].append(np.asarray(msg.external_force))
+                rows['shape_force'].append(np.asarray(msg.shape_force))
+                rows['phase'].append(msg.phase)
+            elif not positions or len(msg.poses) == len(positions[0]):
+                pose_t.append(stamp)
+                positions.append([(p.position.x, p.position.y, p.position.z)
+                                  for p in msg.poses])
+                orientations.append([(p.orientation.x, p.orientation.y, p.orientation.z,
+                                      p.orientation.w) for p in msg.poses])
+    except (OSError, McapError) as exc:
+        raise ShortRecording(f'{bag}: unreadable bag ({exc})') from None
     if not rows['t']:
-        raise ValueError(f'{bag}: no {SHAPE_STATE} messages')
+        raise ShortRecording(f'{bag}: no {SHAPE_STATE} messages')
     arrays = {k: np.asarray(v, dtype=float) for k, v in rows.items()}
     order = np.argsort(arrays['t'], kind='stable')
     arrays = {k: v[order] for k, v in arrays.items()}
     pose_t = np.asarray(pose_t, dtype=float)
     porder = np.argsort(pose_t, kind='stable')
-    pos = np.asarray(positions, dtype=float).reshape(len(pose_t), -1, 3)[porder]
-    orn = np.asarray(orientations, dtype=float).reshape(len(pose_t), -1, 4)[porder]
+    bodies = len(positions[0]) if positions else 0
+    pos = np.asarray(positions, dtype=float).reshape(len(pose_t), bodies, 3)[porder]
+    orn = np.asarray(orientations, dtype=float).reshape(len(pose_t), bodies, 4)[porder]
     info = dict(meta or {})
-    info.setdefault('duration', float(arrays['t'][-1]) if arrays['t'].size else 0.0)
+    info.setdefault('bag', str(bag))
+    info.setdefault('duration', float(arrays['t'][-1]))
     return Trace(names=names, pose_t=pose_t[porder], positions=pos, orientations=orn,
                  meta=info, **arrays)
 

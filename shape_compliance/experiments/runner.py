@@ -27,6 +27,7 @@ from shape_compliance.experiments.configs import experiment_config
 from shape_compliance.experiments.engines import add_engine_arguments, engine, MakeExecutor
 from shape_compliance.experiments.executor import default_jobs, Executor
 from shape_compliance.experiments.figure import FigureModule
+from shape_compliance.experiments.trace import ShortRecording
 
 EXPERIMENTS = ('fig2', 'fig5', 'fig6', 'fig7', 'fig9', 'fig10')
 
@@ -134,7 +135,8 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
             try:
                 rows = run_experiment(name, args.mode, args.trials, args.seed, args.output,
                                       args.jobs, overrides, make_executor=make)
-            except (RuntimeError, NotImplementedError, FileNotFoundError, ImportError) as exc:
+            except (RuntimeError, NotImplementedError, FileNotFoundError, ImportError,
+                    ShortRecording) as exc:
                 print(f'error: {name}: {exc}', file=sys.stderr)
                 ok = False
                 continue

@@ -10,6 +10,10 @@ import yaml
 from shape_compliance.experiments.configs import plain
 
 
+class ShortRecording(ValueError):
+    """A run recorded too little for an analysis; the message is one line naming the run."""
+
+
 @dataclass
 class Trace:
     """What one run recorded, in either mode (arrays, one row per sample).
@@ -31,6 +35,26 @@ class Trace:
     positions: np.ndarray
     orientations: np.ndarray
     meta: Dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def source(self) -> str:
+        """What the trace was read from: its bag, else its run's label, for messages."""
+        return str(self.meta.get('bag') or self.meta.get('label') or 'trace')
+
+    def require(self, what: str, control: int = 0, poses: int = 0) -> None:
+        """Raise :class:`ShortRecording` unless the trace holds enough samples for `what`.
+
+        :param what: the analysis, for the message (``'fig10 metric'``).
+        :param control: controller samples (ShapeState) it needs at least.
+        :param poses: pose samples (body poses) it needs at least.
+        :raises ShortRecording: naming the source and each kind of sample that is short.
+        """
+        short = [f'{have} {kind} sample{"" if have == 1 else "s"} (needs {need})'
+                 for kind, have, need in (('controller', int(np.size(self.t)), control),
+                                          ('pose', int(np.size(self.pose_t)), poses))
+                 if have < need]
+        if short:
+            raise ShortRecording(f'{self.source}: {what}: only {" and ".join(short)}')
 
     def save(self, path: Path) -> Path:
         """Write the trace as a compressed .npz (meta as YAML text).

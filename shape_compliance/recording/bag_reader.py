@@ -171,13 +171,19 @@ def iter_complete_records(path: PathLike, stats: Optional[Dict[str, int]] = None
         ``file_bytes``, ``complete`` (1 if the data section ended normally) and, once a chunk
         is read, ``compression`` (the first chunk's)
     :return: iterator of ``Header``, ``Schema``, ``Channel``, ``Message`` and ``Metadata`` records
-    :raises McapError: if the file does not start with the MCAP magic
+    :raises McapError: if the file does not start with the MCAP magic (naming the file, and
+        whether it is empty or cut off inside the magic)
     """
     stats = {} if stats is None else stats
     with open(path, 'rb') as stream:
         size = os.fstat(stream.fileno()).st_size
         stats.update(good_bytes=0, file_bytes=size, complete=0)
-        if stream.read(len(MCAP_MAGIC)) != MCAP_MAGIC:
+        start = stream.read(len(MCAP_MAGIC))
+        if start != MCAP_MAGIC:
+            if not size:
+                raise McapError(f'{path} is empty (its writer died before the first record)')
+            if MCAP_MAGIC.startswith(start):
+                raise McapError(f'{path} is cut off inside the MCAP magic ({size} bytes)')
             raise McapError(f'{path} is not an MCAP file (bad magic)')
         position = len(MCAP_MAGIC)
         stats['good_bytes'] = position
