@@ -266,3 +266,86 @@ def test_write_failure_in_a_batch_stops_the_node_and_keeps_the_bag(ros_env, tmp_
             recorder.destroy_node()  # closes the bag too, had the test failed before
         source.destroy_node()
         rclpy.try_shutdown(context=context)
+
+
+def test_a_stalled_disk_overflows_the_bounded_queue_and_says_so(ros_env, tmp_path, capsys):
+    """In process: with the writer stalled, a full queue drops and counts, never silently."""
+    import threading
+
+    from diagnostic_msgs.msg import DiagnosticArray
+    from mcap.reader import make_reader
+    from rclpy.executors import SingleThreadedExecutor
+    from rclpy.parameter import Parameter
+
+    from shape_compliance.nodes.recorder_node import Recorder
+    from shape_compliance.recording.writer_thread import DEFAULT_MIN_CAPACITY, OVERFLOW_RECORD
+
+    context = Context()
+    rclpy.init(context=context, domain_id=int(ros_env['ROS_DOMAIN_ID']))
+    executor = SingleThreadedExecutor(context=context)
+    source = rclpy.create_node('recorder_overflow_source', context=context)
+    recorder = None
+    release = threading.Event()
+    try:
+        joints = source.create_publisher(JointState, JOINTS_TOPIC, QoSProfile(depth=100))
+        reports = []
+        source.create_subscription(DiagnosticArray, '/diagnostics',
+                                   lambda m: reports.extend(m.status), 10)
+        bag = tmp_path / 'bag'
+        recorder = Recorder(lambda drain=True: None, context=context, parameter_overrides=[
+            Parameter('output', value=str(bag)), Parameter('topics', value=[JOINTS_TOPIC]),
+            Parameter('queue_seconds', value=0.001)])
+        executor.add_node(source)
+        executor.add_node(recorder)
+
+        def spin_until(condition, what: str) -> None:
+            deadline = time.monotonic() + 30.0
+            while not condition():
+                assert time.monotonic() < deadline, what
+                executor.spin_once(timeout_sec=0.01)
+
+        spin_until(lambda: joints.get_subscription_count() == 1, 'recorder never subscribed')
+        joints.publish(joint_state(0))
+        spin_until(lambda: recorder.bag.message_count == 1, 'the first message never landed')
+        stalled = threading.Event()
+        write_records = recorder.bag.write_records
+
+        def stalled_disk(records):
+            stalled.set()
+            release.wait(30.0)
+            write_records(records)
+
+        recorder.bag.write_records = stalled_disk
+        joints.publish(joint_state(1))
+        spin_until(stalled.is_set, 'the writer never took the stalled batch')
+        # With the writer stalled, publish the queue's floor and 30 more, each delivered.
+        extra = 30
+        for i in range(2, 2 + DEFAULT_MIN_CAPACITY + extra):
+            joints.publish(joint_state(i))
+            received = i - 1
+            spin_until(lambda: recorder.writer.queued + sum(
+                recorder.writer.dropped().values()) >= received, 'a message was not taken')
+        spin_until(lambda: any(s.level == b'\x01' for s in reports), 'no overflow report')
+        warn = [s for s in reports if s.level == b'\x01'][-1]
+        values = {kv.key: kv.value for kv in warn.values}
+        assert values[f'dropped {JOINTS_TOPIC}'] == str(extra)
+        assert values['capacity'] == str(DEFAULT_MIN_CAPACITY)
+        assert 'dropped by a full writer queue' in warn.message
+        release.set()
+        recorder.close_bag()
+        err = capsys.readouterr().err
+        assert f'recorder: {extra} messages dropped by a full writer queue ({JOINTS_TOPIC} ' \
+               f'{extra})' in err
+        assert is_finished_mcap(bag / 'bag_0.mcap')
+        kept = [m for _, m, _ in read_bag(bag)]
+        assert kept == [joint_state(i) for i in range(2 + DEFAULT_MIN_CAPACITY)]
+        with open(bag / 'bag_0.mcap', 'rb') as stream:
+            records = {m.name: m.metadata for m in make_reader(stream).iter_metadata()}
+        assert records[OVERFLOW_RECORD][f'dropped:{JOINTS_TOPIC}'] == str(extra)
+    finally:
+        release.set()
+        executor.shutdown()
+        if recorder is not None:
+            recorder.destroy_node()
+        source.destroy_node()
+        rclpy.try_shutdown(context=context)

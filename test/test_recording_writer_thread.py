@@ -1,6 +1,7 @@
 """BagWriterThread: queued records reach the bag, errors reach the caller, the bag is closed."""
 
 import errno
+import math
 import threading
 import time
 
@@ -123,4 +124,75 @@ def test_bad_period(tmp_path):
     bag = BagWriter(tmp_path / 'bag')
     with pytest.raises(ValueError, match='period'):
         BagWriterThread(bag, period=0.0)
+    bag.close()
+
+
+def test_a_stalled_writer_fills_a_bounded_queue_and_counts_what_it_drops(tmp_path):
+    from mcap.reader import make_reader
+    from shape_compliance.recording.writer_thread import OVERFLOW_RECORD
+    bag = BagWriter(tmp_path / 'bag', chunk_interval=None)
+    writer = BagWriterThread(bag, period=0.01, queue_seconds=1.0, min_capacity=100)
+    a = writer.add_topic('/a', 'std_msgs/msg/String')
+    b = writer.add_topic('/b', 'std_msgs/msg/String')
+    writer.append((a, T0, T0, b'before'))
+    wait_for(lambda: bag.message_count == 1, 'the thread never wrote')
+    # The disk stalls: the thread blocks inside its next batch until it is released.
+    stalled, release = threading.Event(), threading.Event()
+    write_records = bag.write_records
+
+    def stalled_disk(records):
+        stalled.set()
+        release.wait(20.0)
+        write_records(records)
+
+    bag.write_records = stalled_disk
+    writer.append((a, T0 + 1, T0 + 1, b'in the stalled batch'))
+    assert stalled.wait(20.0), 'the thread never took the batch'
+    capacity = writer.capacity
+    assert capacity == 100  # nothing measured yet beyond the floor: a few records a round
+    sent = []
+    for i in range(capacity + 50):
+        channel, topic = (a, '/a') if i % 2 else (b, '/b')
+        writer.append((channel, T0 + 10 + i, T0 + 10 + i, b'%d' % i))
+        sent.append((topic, b'%d' % i))
+    assert writer.queued == capacity
+    assert writer.dropped() == {'/a': 25, '/b': 25}
+    assert 'dropped by a full writer queue (/a 25, /b 25)' in writer.overflow_text()
+    release.set()
+    writer.close()
+    assert writer.failure is None and is_finished_mcap(bag.mcap_path)
+    got = [(p[0], p[3]) for p in payloads(tmp_path / 'bag')]
+    # Everything before the stall, then exactly what fitted, in order; the rest is counted.
+    assert got == [('/a', b'before'), ('/a', b'in the stalled batch')] + sent[:capacity]
+    with open(bag.mcap_path, 'rb') as stream:
+        records = {m.name: m.metadata for m in make_reader(stream).iter_metadata()}
+    assert records[OVERFLOW_RECORD]['dropped:/a'] == '25'
+    assert records[OVERFLOW_RECORD]['dropped:/b'] == '25'
+    assert records[OVERFLOW_RECORD]['capacity'] == str(writer.capacity)
+
+
+def test_a_writer_that_keeps_up_drops_nothing_and_sizes_its_queue_by_the_rate(tmp_path):
+    bag = BagWriter(tmp_path / 'bag', chunk_interval=None)
+    writer = BagWriterThread(bag, period=0.01, queue_seconds=2.0, min_capacity=100)
+    a = writer.add_topic('/a', 'std_msgs/msg/String')
+    count = 0
+    # Batches within the queue, each taken before the next: none is dropped.
+    for _ in range(40):
+        for _ in range(50):
+            writer.append((a, T0 + count, T0 + count, b'x'))
+            count += 1
+        wait_for(lambda: writer.queued == 0, 'the thread never took the batch')
+    writer.close()
+    assert writer.dropped() == {} and writer.overflow_text() == ''
+    assert bag.message_count == count
+    assert writer.peak_rate > 0.0
+    assert writer.capacity == max(100, math.ceil(2.0 * writer.peak_rate))
+
+
+def test_bad_queue_bounds(tmp_path):
+    bag = BagWriter(tmp_path / 'bag')
+    with pytest.raises(ValueError, match='queue_seconds'):
+        BagWriterThread(bag, queue_seconds=0.0)
+    with pytest.raises(ValueError, match='min_capacity'):
+        BagWriterThread(bag, min_capacity=0)
     bag.close()

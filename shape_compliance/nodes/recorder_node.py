@@ -7,7 +7,7 @@ Usage::
 Parameters: ``output`` (bag directory, default ``runs/<timestamp>``), ``topics`` (names to record;
 empty records every topic that has a publisher, looking for new ones every 0.25 s),
 ``compression`` (``none``, ``zstd``, ``lz4``), ``duration`` (seconds, 0 = until stopped), and
-``chunk_size``, ``chunk_interval``, ``min_free_space_mb``, ``include_hidden``.
+``chunk_size``, ``chunk_interval``, ``min_free_space_mb``, ``queue_seconds``, ``include_hidden``.
 
 Messages are taken as raw CDR bytes and stored unchanged. The receive time on the node's clock
 is the log time (so ``use_sim_time`` is honoured); the wall-clock receive time is the publish
@@ -18,6 +18,10 @@ complete (summary, metadata.yaml), and the process exits 0; if the output cannot
 exits 2 before subscribing to anything; if writing fails later it closes what it has and exits
 1. Killed outright, the bag loses at most the last ``chunk_interval`` plus ``WRITE_PERIOD`` and
 is completed by ``python -m shape_compliance.recording.recovery``.
+
+The writer queue is bounded (``queue_seconds`` of the highest rate seen): what a full queue
+drops is counted per topic and reported on ``/diagnostics`` (every ``DIAGNOSTICS_PERIOD``), in
+one line at stop and in the bag (an MCAP metadata record); never silently.
 """
 
 import datetime
@@ -25,6 +29,7 @@ import sys
 import time
 from typing import Any, Callable, Dict, List, Optional, Set
 
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 
@@ -46,6 +51,7 @@ SIM_TIME_CHECK_PERIOD = 0.25
 # enough that a batch at 3 kHz is a few hundred messages.
 WRITE_PERIOD = 0.05
 SPIN_SLICE = 0.05
+DIAGNOSTICS_PERIOD = 1.0  # s; a handful of integers, read without a lock
 #: The recorder's parameters (schemas/recorder.yaml).
 SCHEMA = load_schema('recorder')
 HELP_SUMMARY = ('Record ROS 2 topics into a rosbag2 MCAP bag (metadata.yaml and one .mcap) '
@@ -86,7 +92,8 @@ class Recorder(Node):
             chunk_interval=chunk_interval if chunk_interval > 0.0 else None,
             min_free_space=params['min_free_space_mb'] * 2**20)
         self._failure: Optional[BaseException] = None
-        self._writer = BagWriterThread(self._bag, WRITE_PERIOD, on_error=self._fail)
+        self._writer = BagWriterThread(self._bag, WRITE_PERIOD, on_error=self._fail,
+                                       queue_seconds=params['queue_seconds'])
         try:
             self._start(duration)
         except BaseException:
@@ -108,6 +115,8 @@ class Recorder(Node):
         steady = Clock(clock_type=ClockType.STEADY_TIME)
         self.create_timer(DISCOVERY_PERIOD, self._discover, clock=steady)
         self.create_timer(SIM_TIME_CHECK_PERIOD, self._check_sim_time, clock=steady)
+        self._diagnostics = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
+        self.create_timer(DIAGNOSTICS_PERIOD, self.publish_diagnostics, clock=steady)
         if duration > 0.0:
             self._duration_timer = self.create_timer(duration, self._on_duration, clock=steady)
         self._discover()
@@ -124,6 +133,11 @@ class Recorder(Node):
     def bag(self) -> BagWriter:
         """Return the bag being written."""
         return self._bag
+
+    @property
+    def writer(self) -> BagWriterThread:
+        """Return the writer thread (its queue, what it dropped)."""
+        return self._writer
 
     @property
     def failure(self) -> Optional[BaseException]:
@@ -179,6 +193,16 @@ class Recorder(Node):
 
         return on_message
 
+    def publish_diagnostics(self) -> None:
+        """Publish the writer queue's state (and what it dropped) on /diagnostics."""
+        level, message, values = self._writer.health()
+        status = DiagnosticStatus(level=bytes([level]), name=f'{self.get_name()}: writer queue',
+                                  message=message, hardware_id=str(self._bag.path),
+                                  values=[KeyValue(key=k, value=v) for k, v in values])
+        array = DiagnosticArray(status=[status])
+        array.header.stamp = self.get_clock().now().to_msg()
+        self._diagnostics.publish(array)
+
     def _check_sim_time(self) -> None:
         self._sim_time = self.get_clock().ros_time_is_active
 
@@ -212,6 +236,9 @@ class Recorder(Node):
             if self._writer.unwritten:
                 print(f'recorder: {self._writer.unwritten} messages received after the '
                       f'failure were not written', file=sys.stderr, flush=True)
+            overflow = self._writer.overflow_text()
+            if overflow:
+                print(f'recorder: {overflow}', file=sys.stderr, flush=True)
         print(f'bag complete: {self._bag.path} ({self._bag.message_count} messages)',
               flush=True)
 

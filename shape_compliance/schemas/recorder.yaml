@@ -45,6 +45,15 @@ recorder:
     description: Refuse to start with less free disk space than this [MiB].
     validation:
       gt_eq<>: [0]
+  queue_seconds:
+    type: double
+    default_value: 2.0
+    description: >-
+      The writer queue holds this many seconds of the highest message rate seen (at least
+      1000 messages); a message that finds it full (the disk fell behind that long) is
+      dropped and counted per topic, on /diagnostics, at stop and in the bag.
+    validation:
+      gt<>: [0.0]
   include_hidden:
     type: bool
     default_value: false
