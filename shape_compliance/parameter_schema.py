@@ -225,7 +225,9 @@ class ParameterSchema:
         :raises ValueError: if the file is not a schema (with the file and the entry).
         """
         with open(path, encoding='utf-8') as handle:
-            data = yaml.safe_load(handle)
+            # libyaml's loader where built (the same safe resolver, several times faster):
+            # every node reads its schema at each start.
+            data = yaml.load(handle, Loader=getattr(yaml, 'CSafeLoader', yaml.SafeLoader))
         try:
             return cls.from_mapping(data)
         except ValueError as exc:

@@ -4,15 +4,23 @@ Plumbing only (see :mod:`shape_compliance.nodes.controller_runtime` for the topi
 lives in :class:`shape_compliance.controller.ShapeController`.
 """
 
-import sys
-from typing import List, Optional
+import time
 
-from rclpy.node import Node
+_IMPORTING = time.monotonic()   # noqa: E402 - the start of this module's imports, measured
 
-from shape_compliance.configuration import SCHEMA
-from shape_compliance.nodes.controller_runtime import ControllerRuntime, topics_help
-from shape_compliance.ros_common.spin import run, StopFlag
-from shape_compliance.ros_common.usage import answer_command_line
+import sys  # noqa: E402
+from typing import List, Optional  # noqa: E402
+
+from rclpy.node import Node  # noqa: E402
+
+from shape_compliance.configuration import SCHEMA  # noqa: E402
+from shape_compliance.nodes.controller_runtime import (ControllerRuntime,  # noqa: E402
+                                                       topics_help)
+from shape_compliance.ros_common.spin import run, StopFlag  # noqa: E402
+from shape_compliance.ros_common.startup import process_started, StartupTimeline  # noqa: E402
+from shape_compliance.ros_common.usage import answer_command_line  # noqa: E402
+
+_IMPORTED = time.monotonic()
 
 SUMMARY = ('The shape controller node (/shape_controller): joint efforts in,\n'
            'shape-compliant joint commands out, integrating from its first joint state.')
@@ -29,11 +37,18 @@ class ControllerNode(Node):
 
     def __init__(self, stop: Optional[StopFlag] = None,
                  cli_args: Optional[List[str]] = None) -> None:
+        startup = StartupTimeline(process_started())
+        startup.mark('interpreter', _IMPORTING)
+        startup.mark('imports', _IMPORTED)
         super().__init__('shape_controller', cli_args=cli_args)
+        startup.mark('rclpy and node')
         self.runtime = ControllerRuntime(
             self, None if stop is None else (lambda: stop.set(drain=False)))
         self.controller = self.runtime.controller
+        startup.mark('parameters and controller')
         self.runtime.create_interfaces()
+        startup.mark('entities')
+        self.runtime.startup = startup
         self.runtime.activate()
         ctl = self.controller
         rt = self.runtime

@@ -39,6 +39,7 @@ from shape_compliance.loop_stats import LoopStats
 from shape_compliance.parameter_schema import ParameterError
 from shape_compliance.ros_common.parameters import declare_parameters, plain_value
 from shape_compliance.ros_common.spin import set_realtime_priority
+from shape_compliance.ros_common.startup import StartupTimeline
 from shape_compliance.supervision.deadline import DeadlineLoop
 from shape_compliance.supervision.goal_envelope import GoalEnvelope, Verdict
 from shape_compliance.supervision.input_gate import JointStateGate
@@ -124,6 +125,8 @@ class ControllerRuntime:
         self._active = False
         self._interfaces: List[Any] = []
         self._timer = None
+        #: The node's start, reported in one line with the first command (then dropped).
+        self.startup: Optional[StartupTimeline] = None
         self._reset_run_state()
         node.add_on_set_parameters_callback(self._on_set_parameters)
         node.add_post_set_parameters_callback(self._after_set_parameters)
@@ -293,6 +296,8 @@ class ControllerRuntime:
             with self._lock:
                 self.controller.start_from(start)
                 self._started = True
+            if self.startup is not None:
+                self.startup.mark('first joint state')
         self._feedback = (effort, msg.header.stamp)
         self.watchdog.feed(self.node.get_clock().now().nanoseconds)
         if self.lockstep:
@@ -471,6 +476,8 @@ class ControllerRuntime:
         # Measured to the command's hand-over: the latency that matters to the robot.
         self.stats.stop(time.perf_counter())
         self._ticks += 1
+        if self.startup is not None:
+            self._report_startup()
         every = self.config['commands_array_decimation']
         if every and self._ticks % every == 0:
             self._array_msg.data = command
@@ -500,6 +507,11 @@ class ControllerRuntime:
         else:
             log.info('watchdog: joint states are back; integrating forces again')
             self.stats.restart()
+
+    def _report_startup(self) -> None:
+        startup, self.startup = self.startup, None
+        startup.mark('first tick')
+        self.node.get_logger().info(startup.line('first command'))
 
     # -- diagnostics -----------------------------------------------------------------------
 

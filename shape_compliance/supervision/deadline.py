@@ -9,8 +9,6 @@ of catch-up ticks. This is the schedule ros2_control's ``ros2_control_node`` kee
 :class:`DeadlineLoop` runs it on a thread of its own, on the monotonic clock.
 """
 
-import ctypes
-import ctypes.util
 import threading
 import time
 from typing import Callable, Optional
@@ -66,6 +64,10 @@ def reduce_timer_slack() -> bool:
 
     :return: True when the kernel took the setting.
     """
+    # Here, not at the top: ctypes.util pulls in subprocess and tempfile, which a controller
+    # on any other trigger would import for nothing at every start.
+    import ctypes
+    import ctypes.util
     name = ctypes.util.find_library('c')
     if name is None:
         return False

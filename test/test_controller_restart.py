@@ -1,0 +1,52 @@
+"""A controller killed and started again resumes from the pose the robot holds, not a jump."""
+
+import signal
+
+import numpy as np
+from ros_probe import NAMES, Probe
+from sensor_msgs.msg import JointState
+
+from shape_compliance.experiments.launch import executable, ProcessGroup
+from shape_compliance.factory import build_controller
+
+CONFIG = 'config/fig10_nine_windows.yaml'
+RATE = 200.0
+VELOCITY_LIMIT = 6.0   # rad/s, joint_velocity_limit of CONFIG
+
+
+def _nominal() -> np.ndarray:
+    import yaml
+    with open(CONFIG, encoding='utf-8') as handle:
+        params = yaml.safe_load(handle)['/shape_controller']['ros__parameters']
+    return np.asarray(build_controller(params).nominal_command())
+
+
+def test_a_restarted_controller_starts_from_the_measured_pose(ros_env, tmp_path):
+    # A pose the nominal shape is far from: the first command must not jump to it.
+    held = 0.4 * np.cos(np.arange(18))
+    assert np.max(np.abs(_nominal() - held)) > 0.3
+    step = VELOCITY_LIMIT / RATE + 1e-6
+    command = [executable('controller'), '--ros-args', '--params-file', CONFIG,
+               '-p', f'rate:={RATE}']
+    probe = Probe()
+    try:
+        with ProcessGroup(ros_env, tmp_path) as group:
+            for start in range(2):
+                name = f'controller{start}'
+                seen = len(probe.commands)
+                proc = group.start(name, command)
+                state = JointState(name=NAMES, position=list(held), velocity=[0.0] * 18,
+                                   effort=[0.0] * 18)
+                assert probe.wait_for(lambda: len(probe.commands) > seen + 5, 30.0,
+                                      lambda: probe.joints.publish(state)), group.log(name)
+                first = np.asarray(probe.commands[seen].position)
+                # Within one velocity-limited step of where the robot is, not at the shape.
+                assert np.max(np.abs(first - held)) <= step, (start, first - held)
+                assert probe.wait_for(
+                    lambda: 'first command' in group.log(name), 10.0), group.log(name)
+                # Killed outright, as an operator might; the robot holds the last command.
+                held = np.asarray(probe.commands[-1].position)
+                proc.send_signal(signal.SIGKILL)
+                proc.wait(timeout=10)
+    finally:
+        probe.close()
