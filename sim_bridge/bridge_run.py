@@ -173,12 +173,15 @@ class BridgeRun:
             self._lockstep_timer()
 
     def _realtime_timer(self) -> None:
-        due, dropped = self.realtime.due(self.clock(), self.ticks)
+        now = self.clock()
+        due, dropped = self.realtime.due(now, self.ticks)
         if due <= 0:
             return
         if dropped:
-            self.output.log('warn', f'running late: {self.dropped_ticks} ticks dropped so '
-                            'far', throttle=True)
+            factor, window = self.realtime.real_time_factor(now, self.ticks)
+            self.output.log('warn', f'running late: {factor:.2f} times real time over the '
+                            f'last {window:.1f} s, {self.dropped_ticks} ticks dropped so far',
+                            throttle=True)
         for _ in range(due):
             if not self._step_tick():
                 break

@@ -13,11 +13,14 @@ PyBullet; :class:`sim_bridge.bridge_run.BridgeRun` acts on them.
   still in a delay line) is advanced at once: nobody will answer it.
 """
 
+from collections import deque
 from enum import Enum
-from typing import Optional, Tuple
+from typing import Deque, Optional, Tuple
 
 #: Ticks a late realtime timer may run at once.
 MAX_CATCHUP_TICKS = 5
+#: The achieved real-time factor is measured over about this many recent wall seconds.
+FACTOR_WINDOW = 5.0
 #: Lockstep: wall period of the timer that republishes and checks the timeout [s].
 LOCKSTEP_IDLE_PERIOD = 0.05
 
@@ -34,6 +37,8 @@ class RealtimePacer:
         self.max_catchup = int(max_catchup)
         self._wall0 = 0.0
         self.dropped_ticks = 0
+        # (wall time, ticks run) about every tenth of the window: the factor's history.
+        self._history: Deque[Tuple[float, int]] = deque(maxlen=11)
 
     def start(self, now: float) -> None:
         """Tick 0 is now.
@@ -41,6 +46,20 @@ class RealtimePacer:
         :param now: wall time [s].
         """
         self._wall0 = now
+        self._history.clear()
+        self._history.append((now, 0))
+
+    def real_time_factor(self, now: float, ticks: int) -> Tuple[float, float]:
+        """Simulated seconds run per wall second, over about the last :data:`FACTOR_WINDOW`.
+
+        :param now: wall time [s].
+        :param ticks: ticks run so far.
+        :return: (the factor, the wall seconds it covers); (1, 0) before the start.
+        """
+        if not self._history or now <= self._history[0][0]:
+            return 1.0, 0.0
+        then, ticks_then = self._history[0]
+        return (ticks - ticks_then) / (self.tick_rate * (now - then)), now - then
 
     def due(self, now: float, ticks: int) -> Tuple[int, int]:
         """Ticks to run now, and how many of the due ones were dropped this time.
@@ -49,6 +68,8 @@ class RealtimePacer:
         :param ticks: ticks run so far.
         :return: (ticks to run, ticks dropped now).
         """
+        if self._history and now - self._history[-1][0] >= FACTOR_WINDOW / 10:
+            self._history.append((now, ticks))
         due = int((now - self._wall0) * self.tick_rate) - ticks
         if due <= 0:
             return 0, 0

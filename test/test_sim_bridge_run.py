@@ -103,6 +103,24 @@ def test_realtime_pacer_catches_up_at_most_five_ticks_and_drops_the_rest():
     assert pacer.due(11.041, 8) == (1, 0)
 
 
+def test_realtime_pacer_measures_the_real_time_factor_over_the_recent_seconds():
+    pacer = RealtimePacer(100.0)
+    assert pacer.real_time_factor(0.0, 0) == (1.0, 0.0)
+    pacer.start(0.0)
+    ticks = 0
+    # 20 s of a timer late by 0.1 s each time: 5 of the 10 due ticks run, 5 are dropped.
+    for k in range(1, 201):
+        due, _ = pacer.due(0.1 * k, ticks)
+        ticks += due
+    factor, window = pacer.real_time_factor(20.0, ticks)
+    assert factor == pytest.approx(0.5, abs=0.02) and 5.0 <= window <= 5.6
+    # On time again (a call every tick): the factor follows within the window.
+    for k in range(2001, 3001):
+        due, _ = pacer.due(0.01 * k, ticks)
+        ticks += due
+    assert pacer.real_time_factor(30.0, ticks)[0] == pytest.approx(1.0, abs=0.02)
+
+
 def test_lockstep_pacer_decisions():
     pacer = LockstepPacer(timeout=0.5)
     pacer.published(20 * TICK, now=1.0)
@@ -228,7 +246,9 @@ def test_realtime_runs_the_due_ticks_on_the_wall_clock():
     clock.now += 1.0  # the timer was late by a second: 5 ticks now, the rest dropped
     run.on_timer()
     assert run.ticks == 8 and run.dropped_ticks == 95
-    assert any('running late: 95 ticks dropped' in line for line in out.lines)
+    # 3 ticks had run in the 1.03 s since the start: 0.03 times real time.
+    assert any('running late: 0.03 times real time over the last 1.0 s, 95 ticks dropped'
+               in line for line in out.lines), out.lines
     # Realtime takes any command at once; a bad one changes nothing and is counted.
     run.on_command(['joint_03'], [0.3], 0)
     run.on_command([], [math.nan] * 18, 0)

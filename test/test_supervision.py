@@ -173,6 +173,8 @@ def _snapshot(**changes):
     ({'started': False}, Level.WARN, 'waiting for joint states'),
     ({'stale': True}, Level.WARN, 'joint states stale (watchdog)'),
     ({'timing': {'late_share': 0.01}}, Level.WARN, 'loop late'),
+    ({'behind': 'behind: 825 ticks of 1000', 'timing': {'late_share': 0.01}}, Level.WARN,
+     'behind: 825 ticks of 1000'),
     ({'rejected_commands': 1, 'stale': True}, Level.ERROR, 'non-finite command held back'),
 ])
 def test_the_loop_health_level_and_message(changes, level, message):

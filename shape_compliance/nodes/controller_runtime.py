@@ -45,6 +45,7 @@ from shape_compliance.supervision.goal_envelope import GoalEnvelope, Verdict
 from shape_compliance.supervision.input_gate import JointStateGate
 from shape_compliance.supervision.keyed_goal import GoalKeys
 from shape_compliance.supervision.loop_health import loop_health, LoopSnapshot
+from shape_compliance.supervision.overload import OverloadMonitor
 from shape_compliance.supervision.tick_clock import TickClock
 from shape_compliance.supervision.watchdog import FeedbackWatchdog
 from shape_compliance.tuning import TuningRamp
@@ -121,6 +122,7 @@ class ControllerRuntime:
         self.clock = TickClock(self.period, self.lockstep)
         self.rejected_goals = 0
         self.stats = LoopStats(self.period)
+        self.overload = OverloadMonitor(float(self.config['rate']), self.lockstep)
         self._ramp: Optional[TuningRamp] = None
         self._active = False
         self._interfaces: List[Any] = []
@@ -285,6 +287,8 @@ class ControllerRuntime:
                                        throttle_duration_sec=_LOG_THROTTLE_S)
 
     def _on_joint_state(self, msg: JointState) -> None:
+        # Timed only while the loop is behind (OverloadMonitor): one attribute read else.
+        taken = time.perf_counter() if self.overload.profiling else 0.0
         admitted = self.gate.admit(msg.name, msg.effort)
         if admitted is None or not self._active:
             return
@@ -300,6 +304,8 @@ class ControllerRuntime:
                 self.startup.mark('first joint state')
         self._feedback = (effort, msg.header.stamp)
         self.watchdog.feed(self.node.get_clock().now().nanoseconds)
+        if taken:
+            self.overload.add('callback', time.perf_counter() - taken)
         if self.lockstep:
             self._tick(Time.from_msg(msg.header.stamp), msg.header.stamp)
 
@@ -425,6 +431,7 @@ class ControllerRuntime:
         self.watchdog.timeout_periods = self.config['feedback_timeout_periods']
         self.watchdog.action = self.config['watchdog_action']
         self.clock.period = self.period
+        self.overload.rate = float(self.config['rate'])
         if set(changes) - LOOP_PARAMETERS:
             target = build_controller(self.config)
             with self._lock:
@@ -468,6 +475,10 @@ class ControllerRuntime:
             return
         effort, feedback_stamp = self._feedback
         out = self.controller.step(dt, None if stale else effort)
+        profiling = self.overload.profiling
+        if profiling:
+            stepped = time.perf_counter()
+            self.overload.add('tick', stepped - wall)
         command = out.command.tolist()
         cmd = self._cmd_msg
         cmd.header.stamp = stamp
@@ -483,8 +494,12 @@ class ControllerRuntime:
             self._array_msg.data = command
             self._array_pub.publish(self._array_msg)
         every = self.config['shape_state_decimation']
-        if not every or self._ticks % every:
-            return
+        if every and self._ticks % every == 0:
+            self._publish_state(stamp, out, feedback_stamp, stale)
+        if profiling:
+            self.overload.add('publish', time.perf_counter() - stepped)
+
+    def _publish_state(self, stamp, out, feedback_stamp, stale: bool) -> None:
         state = self._state_msg
         state.header.stamp = stamp
         state.nominal = out.nominal.tolist()
@@ -516,16 +531,19 @@ class ControllerRuntime:
     # -- diagnostics -----------------------------------------------------------------------
 
     def snapshot(self) -> LoopSnapshot:
-        """The loop's state for a diagnostics report, now."""
+        """The loop's state for a diagnostics report, now; closes the overload window."""
+        node_ns = self.node.get_clock().now().nanoseconds
+        behind = self.overload.report(node_ns * 1e-9, time.monotonic(), self.stats.ticks,
+                                      self.gate.received, self._started and self._active)
         return LoopSnapshot(
             family=self.family, active=self._active, started=self._started,
             stale=self.watchdog.stale,
-            input_age=self.watchdog.age(self.node.get_clock().now().nanoseconds),
+            input_age=self.watchdog.age(node_ns),
             watchdog_trips=self.watchdog.trips,
             rejected_commands=self.controller.rejected_commands,
             tuning_running=self._ramp is not None, received=self.gate.received,
             accepted=self.gate.accepted, rejected=self.rejected,
-            timing=self._timing())
+            timing=self._timing(), behind=behind, load=self.overload.values)
 
     def _timing(self) -> Dict[str, float]:
         # Read while the control thread may be writing: a report can be one tick behind.

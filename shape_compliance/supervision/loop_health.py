@@ -2,7 +2,7 @@
 
 from dataclasses import dataclass, field
 import enum
-from typing import Dict, List, Mapping, Tuple
+from typing import Dict, List, Mapping, Sequence, Tuple
 
 
 class Level(enum.IntEnum):
@@ -33,6 +33,8 @@ class LoopSnapshot:
     accepted: int
     rejected: Mapping[str, int] = field(default_factory=dict)   # reason -> count
     timing: Mapping[str, float] = field(default_factory=dict)   # LoopStats.summary()
+    behind: str = ''                       # OverloadMonitor.report(): '' while keeping up
+    load: Sequence[Tuple[str, str]] = ()   # OverloadMonitor.values
 
 
 def loop_health(snap: LoopSnapshot) -> Tuple[Level, str, List[Tuple[str, str]]]:
@@ -56,6 +58,7 @@ def loop_health(snap: LoopSnapshot) -> Tuple[Level, str, List[Tuple[str, str]]]:
     for reason, count in sorted(snap.rejected.items()):
         values[f'rejected_{reason}'] = str(count)
     values['rejected_total'] = str(sum(snap.rejected.values()))
+    values.update(snap.load)
     level, message = Level.OK, 'running'
     if not snap.active:
         level, message = Level.OK, 'inactive'
@@ -63,6 +66,8 @@ def loop_health(snap: LoopSnapshot) -> Tuple[Level, str, List[Tuple[str, str]]]:
         level, message = Level.WARN, 'waiting for joint states'
     elif snap.stale:
         level, message = Level.WARN, 'joint states stale (watchdog)'
+    elif snap.behind:
+        level, message = Level.WARN, snap.behind
     elif snap.timing.get('late_share', 0.0) > LATE_SHARE_WARN:
         level, message = Level.WARN, 'loop late'
     if snap.rejected_commands:
