@@ -270,6 +270,10 @@ class BridgeRun:
         if self.done:
             return
         self.commands_received += 1
+        if self.commands_received == 1 and self._run_started is not None:
+            # How long the robot's side waited for its controller (bench/bench_restart.py).
+            self.output.log('info', f'first command {self.clock() - self._run_started:.3f} s '
+                            'after the first joint state')
         if self.mode == 'realtime':
             self._set_command(match.command)
             return

@@ -253,6 +253,8 @@ def test_realtime_runs_the_due_ticks_on_the_wall_clock():
     run.on_command(['joint_03'], [0.3], 0)
     run.on_command([], [math.nan] * 18, 0)
     assert run.sim.sea.command[2] == pytest.approx(0.3) and run.rejected == {'non_finite': 1}
+    assert sum('first command 1.030 s after the first joint state' in line
+               for line in out.lines) == 1
     assert out.poses == 2  # published at ticks 0, 3 and 8; poses on the even ones
 
 
