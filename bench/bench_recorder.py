@@ -8,9 +8,15 @@
    (what rclpy and the DDS layer cost before any recording): both run at once, so a load that
    comes and goes on the machine weighs on both alike. Measured from /proc, window by window;
    goal: recorder <= 1.3 x the do-nothing subscriber. Then whether every message reached the
-   bag.
+   bag: kept / published per topic, and what the recorder said at stop (a full writer queue
+   is counted and named there and in the bag; a loss in the middleware before the recorder
+   took a message is not seen by it, only by this count).
 
-Usage: ``python bench/bench_recorder.py [--seconds 5] [--windows 6] [--messages 100000]``.
+``--burn N`` runs N CPU burners (busy loops, one process each, at normal priority) beside
+it all the time: the busy-machine case (``--burn 2`` on two cores).
+
+Usage: ``python bench/bench_recorder.py [--seconds 5] [--windows 6] [--messages 100000]
+[--burn 2] [--skip-writer]``.
 """
 
 import argparse
@@ -145,7 +151,7 @@ def _subscriber_commands(bag: Path, topics: List[str]) -> Dict[str, List[str]]:
     }
 
 
-def bench_node(seconds: float, windows: int) -> None:
+def bench_node(seconds: float, windows: int, burn: int = 0) -> None:
     """Recorder and do-nothing subscriber side by side on the same traffic, window by window.
 
     Both take the same three 1 kHz topics at the same time, so whatever else the machine does
@@ -164,13 +170,19 @@ def bench_node(seconds: float, windows: int) -> None:
     topics = ['/joint_states', '/shape_state', '/joint_commands']
     with tempfile.TemporaryDirectory() as root:
         bag = Path(root) / 'bench'
-        processes = {name: subprocess.Popen(command, env=env, stdout=subprocess.DEVNULL,
-                                            stderr=subprocess.DEVNULL)
+        said = open(Path(root) / 'recorder.log', 'w+')
+        out = {'stdout': said, 'stderr': said}
+        quiet = {'stdout': subprocess.DEVNULL, 'stderr': subprocess.DEVNULL}
+        processes = {name: subprocess.Popen(command, env=env,
+                                            **(out if name == 'recorder' else quiet))
                      for name, command in _subscriber_commands(bag, topics).items()}
         context = Context()
         rclpy.init(context=context, domain_id=domain)
         node = rclpy.create_node('bench_publisher', context=context)
+        burners: List[subprocess.Popen] = []
         try:
+            burners += [subprocess.Popen([sys.executable, '-c', 'while True: pass'])
+                        for _ in range(burn)]
             qos = QoSProfile(depth=1000)
             publishers = [node.create_publisher(JointState, topics[0], qos),
                           node.create_publisher(ShapeState, topics[1], qos),
@@ -223,10 +235,22 @@ def bench_node(seconds: float, windows: int) -> None:
                   f'{100 * floor:.1f} %: ratio {recorder / floor:.2f} (median of the windows\' '
                   f'ratios {statistics.median(ratios):.2f}, range {min(ratios):.2f}-'
                   f'{max(ratios):.2f}; goal <= 1.3)')
-            recorded = sum(1 for _ in read_raw_messages(bag))
-            print(f'  recorded {recorded} of {sent} messages published (warm-up included), '
-                  f'recorder exit code {processes["recorder"].returncode}')
+            kept: Dict[str, int] = dict.fromkeys(topics, 0)
+            for message in read_raw_messages(bag):
+                kept[message.topic] = kept.get(message.topic, 0) + 1
+            each = sent // len(topics)
+            print(f'  recorded {sum(kept.values())} of {sent} messages published (warm-up '
+                  f'included), recorder exit code {processes["recorder"].returncode}'
+                  f'{f", {burn} CPU burners beside it" if burn else ""}; kept / published: '
+                  + ', '.join(f'{t} {kept[t]}/{each}' for t in topics))
+            said.seek(0)
+            for line in said.read().splitlines():
+                if line.startswith('recorder:') or 'bag complete' in line:
+                    print(f'  recorder said: {line}')
         finally:
+            for burner in burners:
+                burner.kill()
+                burner.wait()
             for process in processes.values():
                 if process.poll() is None:
                     process.kill()
@@ -242,12 +266,14 @@ def main() -> None:
     parser.add_argument('--windows', type=int, default=6)
     parser.add_argument('--skip-writer', action='store_true')
     parser.add_argument('--skip-node', action='store_true')
+    parser.add_argument('--burn', type=int, default=0,
+                        help='CPU burners (busy processes) beside the node benchmark')
     options = parser.parse_args()
     print(f'{os.cpu_count()} CPUs, Python {sys.version.split()[0]}')
     if not options.skip_writer:
         bench_writer(options.messages)
     if not options.skip_node:
-        bench_node(options.seconds, options.windows)
+        bench_node(options.seconds, options.windows, options.burn)
 
 
 if __name__ == '__main__':

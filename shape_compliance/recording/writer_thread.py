@@ -137,8 +137,9 @@ class BagWriterThread:
             return ''
         topics = ', '.join(f'{topic} {count}' for topic, count in dropped.items())
         return (f'{sum(dropped.values())} messages dropped by a full writer queue ({topics}): '
-                f'the disk fell behind for longer than the queue holds ({self._capacity} '
-                f'records, {self._queue_seconds:g} s at {self._peak_rate:.0f} messages/s)')
+                f'the writer fell behind (a slow disk or no CPU) for longer than the queue '
+                f'holds ({self._capacity} records, {self._queue_seconds:g} s at '
+                f'{self._peak_rate:.0f} messages/s)')
 
     def health(self) -> Tuple[int, str, List[Tuple[str, str]]]:
         """Return the queue's state for a diagnostics report: level, message, key-values.

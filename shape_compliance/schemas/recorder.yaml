@@ -50,7 +50,7 @@ recorder:
     default_value: 2.0
     description: >-
       The writer queue holds this many seconds of the highest message rate seen (at least
-      1000 messages); a message that finds it full (the disk fell behind that long) is
+      1000 messages); a message that finds it full (the writer fell behind that long) is
       dropped and counted per topic, on /diagnostics, at stop and in the bag.
     validation:
       gt<>: [0.0]
