@@ -11,9 +11,10 @@ any Python node pays here, measured in the same run, interleaved with the contro
 so both meet the same load.
 
 Printed per process kind, p50 and p95 over the runs [s]: the phases each process reports of
-itself (``StartupTimeline``: interpreter, imports, rclpy and node, parameters and controller,
-entities, first joint state, first tick) and the total seen here, from the spawn to the
-first command's arrival; then the controller's p50 and p95 over the bare node's.
+itself (``StartupTimeline``: interpreter and imports, rclpy and node, parameters and
+controller, entities, first joint state (discovery and matching included), first tick) and
+the total seen here, from the spawn to the first command's arrival; then the controller's
+p50 and p95 over the bare node's.
 
 Usage: python bench/bench_startup.py [--runs 10] [--gap 1.0]
 """
@@ -39,15 +40,13 @@ LINE = re.compile(r'first command ([\d.]+) s after the process started: (.*)$', 
 
 def bare_node() -> int:
     """The floor: a plain rclpy node that answers the first joint state, timed as ours are."""
-    from shape_compliance.ros_common.startup import process_started, StartupTimeline
-    importing = time.monotonic()
     import rclpy
     from rclpy.qos import QoSProfile, ReliabilityPolicy
     from sensor_msgs.msg import JointState
     imported = time.monotonic()
+    from shape_compliance.ros_common.startup import process_started, StartupTimeline
     startup = StartupTimeline(process_started())
-    startup.mark('interpreter', importing)
-    startup.mark('imports', imported)
+    startup.mark('interpreter and imports', imported)
     rclpy.init()
     node = rclpy.create_node('bench_bare_node')
     startup.mark('rclpy and node')

@@ -4,22 +4,19 @@ Plumbing only (see :mod:`shape_compliance.nodes.controller_runtime` for the topi
 lives in :class:`shape_compliance.controller.ShapeController`.
 """
 
+import sys
 import time
+from typing import List, Optional
 
-_IMPORTING = time.monotonic()   # noqa: E402 - the start of this module's imports, measured
+from rclpy.node import Node
 
-import sys  # noqa: E402
-from typing import List, Optional  # noqa: E402
+from shape_compliance.configuration import SCHEMA
+from shape_compliance.nodes.controller_runtime import ControllerRuntime, topics_help
+from shape_compliance.ros_common.spin import run, StopFlag
+from shape_compliance.ros_common.startup import process_started, StartupTimeline
+from shape_compliance.ros_common.usage import answer_command_line
 
-from rclpy.node import Node  # noqa: E402
-
-from shape_compliance.configuration import SCHEMA  # noqa: E402
-from shape_compliance.nodes.controller_runtime import (ControllerRuntime,  # noqa: E402
-                                                       topics_help)
-from shape_compliance.ros_common.spin import run, StopFlag  # noqa: E402
-from shape_compliance.ros_common.startup import process_started, StartupTimeline  # noqa: E402
-from shape_compliance.ros_common.usage import answer_command_line  # noqa: E402
-
+#: When the imports above were done (the start's first phase ends here).
 _IMPORTED = time.monotonic()
 
 SUMMARY = ('The shape controller node (/shape_controller): joint efforts in,\n'
@@ -38,8 +35,7 @@ class ControllerNode(Node):
     def __init__(self, stop: Optional[StopFlag] = None,
                  cli_args: Optional[List[str]] = None) -> None:
         startup = StartupTimeline(process_started())
-        startup.mark('interpreter', _IMPORTING)
-        startup.mark('imports', _IMPORTED)
+        startup.mark('interpreter and imports', _IMPORTED)
         super().__init__('shape_controller', cli_args=cli_args)
         startup.mark('rclpy and node')
         self.runtime = ControllerRuntime(
