@@ -533,8 +533,9 @@ class ControllerRuntime:
     def snapshot(self) -> LoopSnapshot:
         """The loop's state for a diagnostics report, now; closes the overload window."""
         node_ns = self.node.get_clock().now().nanoseconds
+        # Accepted joint states: a rejected one is owed no tick (and is counted apart).
         behind = self.overload.report(node_ns * 1e-9, time.monotonic(), self.stats.ticks,
-                                      self.gate.received, self._started and self._active)
+                                      self.gate.accepted, self._started and self._active)
         return LoopSnapshot(
             family=self.family, active=self._active, started=self._started,
             stale=self.watchdog.stale,

@@ -49,7 +49,7 @@ class OverloadMonitor:
         :param node_s: now on the node's clock [s] (sim time with use_sim_time).
         :param wall_s: now on a wall clock [s].
         :param ticks: ticks run so far.
-        :param received: joint states taken so far.
+        :param received: joint states taken (and accepted) so far.
         :param running: whether the loop was meant to tick (started and active); a window
             in which it was not is no evidence.
         :return: '' while it keeps up, else one line saying how far behind and where the
