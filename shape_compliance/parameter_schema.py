@@ -13,7 +13,6 @@ Rules understood (generate_parameter_library's names): ``bounds<>``, ``gt<>``, `
 """
 
 from dataclasses import dataclass, field
-import difflib
 import math
 import numbers
 from pathlib import Path
@@ -279,6 +278,8 @@ class ParameterSchema:
         :param name: an unknown name.
         :return: the nearest known name.
         """
+        # Here, not at the top: only a wrong name needs it, and every node start would pay.
+        import difflib
         # A misspelling often keeps the word the real name ends in (control_rate -> rate).
         close = difflib.get_close_matches(name, self._specs, n=1, cutoff=0.6)
         if close:

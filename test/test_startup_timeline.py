@@ -34,3 +34,15 @@ def test_this_process_started_before_now_and_a_missing_stat_file_is_none(tmp_pat
     started = process_started()
     assert started is not None and started <= time.monotonic()
     assert process_started(stat_path=str(tmp_path / 'missing')) is None
+
+
+def test_the_controller_node_imports_nothing_a_start_does_not_need():
+    import subprocess
+    import sys
+    unneeded = ('difflib', 'ctypes.util', 'subprocess', 'tempfile', 'matplotlib', 'pybullet',
+                'mcap', 'shape_compliance.experiments', 'sim_bridge')
+    code = ('import sys, shape_compliance.nodes.controller_node; '
+            f'print([m for m in {unneeded!r} if m in sys.modules])')
+    out = subprocess.run([sys.executable, '-c', code], capture_output=True, text=True,
+                         check=True).stdout
+    assert out.strip() == '[]'
