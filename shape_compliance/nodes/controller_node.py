@@ -5,6 +5,7 @@ lives in :class:`shape_compliance.controller.ShapeController`.
 """
 
 import sys
+import time
 from typing import List, Optional
 
 from rclpy.node import Node
@@ -12,7 +13,11 @@ from rclpy.node import Node
 from shape_compliance.configuration import SCHEMA
 from shape_compliance.nodes.controller_runtime import ControllerRuntime, topics_help
 from shape_compliance.ros_common.spin import run, StopFlag
+from shape_compliance.ros_common.startup import process_started, StartupTimeline
 from shape_compliance.ros_common.usage import answer_command_line
+
+#: When the imports above were done (the start's first phase ends here).
+_IMPORTED = time.monotonic()
 
 SUMMARY = ('The shape controller node (/shape_controller): joint efforts in,\n'
            'shape-compliant joint commands out, integrating from its first joint state.')
@@ -29,11 +34,17 @@ class ControllerNode(Node):
 
     def __init__(self, stop: Optional[StopFlag] = None,
                  cli_args: Optional[List[str]] = None) -> None:
+        startup = StartupTimeline(process_started())
+        startup.mark('interpreter and imports', _IMPORTED)
         super().__init__('shape_controller', cli_args=cli_args)
+        startup.mark('rclpy and node')
         self.runtime = ControllerRuntime(
             self, None if stop is None else (lambda: stop.set(drain=False)))
         self.controller = self.runtime.controller
+        startup.mark('parameters and controller')
         self.runtime.create_interfaces()
+        startup.mark('entities')
+        self.runtime.startup = startup
         self.runtime.activate()
         ctl = self.controller
         rt = self.runtime
