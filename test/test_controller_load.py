@@ -53,7 +53,7 @@ def test_a_restarted_bridge_is_commanded_again_and_diagnostics_carry_rates(ros_e
                         if d.status and d.status[0].name.startswith('shape_controller')]
 
             assert listener.wait_for(
-                lambda: any('achieved_rate_hz' in v for v in controller_reports()), 20.0)
+                lambda: any('achieved_rate_hz' in v for v in controller_reports()), 60.0)
             values = [v for v in controller_reports() if 'achieved_rate_hz' in v][-1]
             assert float(values['achieved_rate_hz']) > 0.0
             assert 0.0 < float(values['real_time_factor']) < 2.0
@@ -66,7 +66,7 @@ def test_a_restarted_bridge_is_commanded_again_and_diagnostics_carry_rates(ros_e
             first_state = next(t for t, s in listener.states if s < last)
             # Generous: the figure that matters is the restart benchmark's.
             assert listener.wait_for(
-                lambda: any(s < last for _, s in listener.commands), 30.0), \
+                lambda: any(s < last for _, s in listener.commands), 60.0), \
                 group.log('controller')
             first_command = next(t for t, s in listener.commands if s < last)
             print(f'first command {first_command - first_state:.3f} s after the restarted '

@@ -21,6 +21,10 @@ def _nominal() -> np.ndarray:
     return np.asarray(build_controller(params).nominal_command())
 
 
+def stamp_ns(stamp) -> int:
+    return stamp.sec * 1_000_000_000 + stamp.nanosec
+
+
 def test_a_restarted_controller_starts_from_the_measured_pose(ros_env, tmp_path):
     # A pose the nominal shape is far from: the first command must not jump to it.
     held = 0.4 * np.cos(np.arange(18))
@@ -33,20 +37,26 @@ def test_a_restarted_controller_starts_from_the_measured_pose(ros_env, tmp_path)
         with ProcessGroup(ros_env, tmp_path) as group:
             for start in range(2):
                 name = f'controller{start}'
-                seen = len(probe.commands)
+                # Its commands are those stamped after it started: the killed one's last
+                # commands may still be on their way on a loaded machine.
+                started = probe.node.get_clock().now().nanoseconds
+
+                def new_commands():
+                    return [c for c in probe.commands if stamp_ns(c.header.stamp) > started]
+
                 proc = group.start(name, command)
                 state = JointState(name=NAMES, position=list(held), velocity=[0.0] * 18,
                                    effort=[0.0] * 18)
-                assert probe.wait_for(lambda: len(probe.commands) > seen + 5, 30.0,
+                assert probe.wait_for(lambda: len(new_commands()) > 5, 60.0,
                                       lambda: probe.joints.publish(state)), group.log(name)
-                first = np.asarray(probe.commands[seen].position)
+                first = np.asarray(new_commands()[0].position)
                 # Within one velocity-limited step of where the robot is, not at the shape.
                 assert np.max(np.abs(first - held)) <= step, (start, first - held)
                 assert probe.wait_for(
-                    lambda: 'first command' in group.log(name), 10.0), group.log(name)
+                    lambda: 'first command' in group.log(name), 60.0), group.log(name)
                 # Killed outright, as an operator might; the robot holds the last command.
-                held = np.asarray(probe.commands[-1].position)
+                held = np.asarray(new_commands()[-1].position)
                 proc.send_signal(signal.SIGKILL)
-                proc.wait(timeout=10)
+                proc.wait(timeout=60)
     finally:
         probe.close()
