@@ -35,28 +35,37 @@
     pegs: '[]'                  # "[{x: -0.3, y: 0.1, radius: 0.02}, [-0.6, -0.1, 0.02]]"
     peg_friction: 1.0
     solver_iterations: 50
-    sea:                        # series-elastic modules (sources: README, the simulator)
+    sea:                        # series-elastic modules (sources: docs/simulator.md)
       control_strategy: ''      # '' = the robot's: strategy3 (snake) | strategy4 | motor_servo
+      firmware_rate: 1000.0     # Hz, the firmware sub-steps each physics step
       stiffness: 10.0           # N m/rad, rubber spring (lab logs: median 10.1)
       stiffnesses: []           # N m/rad per module, head first; [] = stiffness for all
       stiffness_spread: false   # true: seeded per-module draw with the logged spread
       damping: 0.05             # N m s/rad, on the deflection rate (estimate)
       hysteresis_torque: 0.0    # N m, half-height of the rubber's loop; 0 = off
       hysteresis_deflection: 0.02  # rad, over which the hysteresis builds up
-      torque_limit: 7.0         # N m, peak torque (also the stall torque at full PWM)
-      no_load_speed: 3.4557519189487724  # rad/s, 33 rpm
-      motor_inertia: 0.0005     # kg m^2 at the output (estimate)
+      torque_limit: 6.722369098712447  # N m, stall torque at full PWM (from the motor and gear)
+      no_load_speed: 3.2406113332158317  # rad/s, 30.9 rpm (from the motor and gear)
+      gear_efficiency: 0.75     # of the 349:1 gear train
+      motor_inertia: 0.004      # kg m^2 at the output (estimate, 1e-3 to 1.2e-2)
       strategy3_kp: 5.0         # PWM/rad (SEA snake)
       strategy3_ki: 2.0         # PWM/(rad s), 0.002 per 1 kHz sample
-      strategy3_kd: 1.0         # PWM s/rad (estimate: the smallest round value that is stable)
+      strategy3_kd: 1.5         # PWM s/rad (HEBI: 0; the model's stabiliser)
       strategy3_i_clamp: 0.5    # PWM
       strategy4_kp: 10.0        # N m/rad (Snake Monster)
       strategy4_kd: 0.03        # N m s/rad, 30 per 1 kHz sample
       strategy4_max_effort: 12.0  # N m
-      torque_kp: 0.2            # PWM/(N m)
-      torque_kd: 0.025          # PWM s/(N m), 25 per 1 kHz sample
-      torque_ff: 0.15           # PWM/(N m)
-      torque_lowpass: 0.0035    # s, output low-pass gain 0.25 per 1 kHz sample
+      velocity_kp: 0.1          # PWM/(rad/s)
+      velocity_ki: 0.1          # PWM/rad, 0.0001 per 1 kHz sample
+      velocity_i_clamp: 0.2     # PWM
+      velocity_ff: 0.30858375077261935  # PWM/(rad/s), ffVel
+      velocity_dead_zone: 0.01  # rad/s
+      velocity_lowpass: 0.0014426950408889636  # s, output low-pass gain 0.5 per sample
+      torque_kp: 0.75           # PWM/(N m), HEBI SEA-snake default
+      torque_kd: 0.001          # PWM s/(N m), 1 per 1 kHz sample, on the measurement
+      torque_ff: 0.1487570803262696  # PWM/(N m), ffTor
+      torque_dead_zone: 0.01    # N m
+      torque_lowpass: 0.006153129380622035  # s, output low-pass gain 0.15 per 1 kHz sample
       motor_gain: 60.0          # 1/s, motor_servo only
       motor_max_velocity: 3.0   # rad/s, motor_servo only
       joint_limit: 1.5707963267948966  # rad, commands clipped

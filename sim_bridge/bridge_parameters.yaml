@@ -184,6 +184,14 @@ sim_bridge:
       read_only: true
       validation:
         one_of<>: [['', strategy3, strategy4, motor_servo]]
+    firmware_rate:
+      type: double
+      default_value: 1000.0
+      description: 'Module firmware loop rate [Hz]; each physics step is sub-stepped at it (physics_rate
+        must divide it, or exceed it)'
+      read_only: true
+      validation:
+        bounds<>: [1.0, 100000.0]
     stiffness:
       type: double
       default_value: 10.0
@@ -225,22 +233,30 @@ sim_bridge:
         bounds<>: [1.0e-06, 1.0]
     torque_limit:
       type: double
-      default_value: 7.0
-      description: Peak motor torque, also the stall torque at full PWM [N m]
+      default_value: 6.722369098712447
+      description: 'Stall torque at the output at full PWM [N m] (48 V, 69.9 ohm, 0.0374 N m/A, 349:1, 0.75)'
       read_only: true
       validation:
         bounds<>: [0.01, 1000.0]
     no_load_speed:
       type: double
-      default_value: 3.4557519189487724
-      description: Output speed at full PWM without load [rad/s]
+      default_value: 3.2406113332158317
+      description: 'Output speed at full PWM without load [rad/s] (48 V x 225 rpm/V / 349)'
       read_only: true
       validation:
         bounds<>: [0.01, 1000.0]
+    gear_efficiency:
+      type: double
+      default_value: 0.75
+      description: 'Gear-train efficiency: the output gets this share of the motor torque when the motor
+        drives, the load must supply its inverse to drive the motor'
+      read_only: true
+      validation:
+        bounds<>: [0.01, 1.0]
     motor_inertia:
       type: double
-      default_value: 0.0005
-      description: Rotor and gear inertia at the output [kg m^2]
+      default_value: 0.004
+      description: 'Rotor and gear inertia at the output [kg m^2] (estimate, 1e-3 to 1.2e-2)'
       read_only: true
       validation:
         bounds<>: [1.0e-09, 10.0]
@@ -260,8 +276,9 @@ sim_bridge:
         bounds<>: [0.0, 10000.0]
     strategy3_kd:
       type: double
-      default_value: 1.0
-      description: strategy3 derivative gain [PWM s/rad]
+      default_value: 1.5
+      description: 'strategy3 position derivative gain, on the error [PWM s/rad]; HEBI''s default 0, 1.5 the
+        model''s stabiliser (docs/simulator.md)'
       read_only: true
       validation:
         bounds<>: [0.0, 10000.0]
@@ -293,31 +310,80 @@ sim_bridge:
       read_only: true
       validation:
         bounds<>: [0.01, 1000.0]
-    torque_kp:
+    velocity_kp:
+      type: double
+      default_value: 0.1
+      description: velocity-loop gain [PWM/(rad/s)]
+      read_only: true
+      validation:
+        bounds<>: [0.0, 10000.0]
+    velocity_ki:
+      type: double
+      default_value: 0.1
+      description: velocity-loop integral gain [PWM/rad]
+      read_only: true
+      validation:
+        bounds<>: [0.0, 10000.0]
+    velocity_i_clamp:
       type: double
       default_value: 0.2
-      description: strategy4 torque-loop gain [PWM/(N m)]
+      description: velocity-loop bound of the integral term [PWM]
+      read_only: true
+      validation:
+        bounds<>: [0.0, 1.0]
+    velocity_ff:
+      type: double
+      default_value: 0.30858375077261935
+      description: velocity-loop feed-forward [PWM/(rad/s)]
+      read_only: true
+      validation:
+        bounds<>: [0.0, 10000.0]
+    velocity_dead_zone:
+      type: double
+      default_value: 0.01
+      description: velocity-loop error dead zone [rad/s]
+      read_only: true
+      validation:
+        bounds<>: [0.0, 100.0]
+    velocity_lowpass:
+      type: double
+      default_value: 0.0014426950408889636
+      description: velocity-loop output filter time constant [s]
+      read_only: true
+      validation:
+        bounds<>: [0.0, 10.0]
+    torque_kp:
+      type: double
+      default_value: 0.75
+      description: effort-loop gain [PWM/(N m)]
       read_only: true
       validation:
         bounds<>: [0.0, 10000.0]
     torque_kd:
       type: double
-      default_value: 0.025
-      description: strategy4 torque-loop derivative gain [PWM s/(N m)]
+      default_value: 0.001
+      description: effort-loop derivative gain, on the measured effort [PWM s/(N m)]
       read_only: true
       validation:
         bounds<>: [0.0, 10000.0]
     torque_ff:
       type: double
-      default_value: 0.15
-      description: strategy4 effort feed-forward [PWM/(N m)]
+      default_value: 0.1487570803262696
+      description: effort-loop feed-forward [PWM/(N m)]
       read_only: true
       validation:
         bounds<>: [0.0, 10000.0]
+    torque_dead_zone:
+      type: double
+      default_value: 0.01
+      description: effort-loop error dead zone [N m]
+      read_only: true
+      validation:
+        bounds<>: [0.0, 100.0]
     torque_lowpass:
       type: double
-      default_value: 0.0035
-      description: strategy4 time constant of the torque loop's output filter [s]
+      default_value: 0.006153129380622035
+      description: effort-loop output filter time constant [s]
       read_only: true
       validation:
         bounds<>: [0.0, 10.0]

@@ -42,7 +42,7 @@ import pybullet
 from .bullet_urdf import load_robot
 from .description import ALONG_X, Joint, Link, RobotDescription, Shape
 from .faults import Stall, stalls_from_config
-from .sea import SEAParams
+from .sea import HEBI_GAIN_RATE, lowpass_time_constant, SEAParams
 from .simulator import _rotate, Push, pushes_from_config, SEARobotSimulator
 from .terrain import Obstacle, obstacles_from_config, Peg, pegs_from_config, support_height
 
@@ -51,8 +51,12 @@ LEFT_LEGS = (0, 2, 4)  # 0-based: legs 1, 3, 5
 # Fore-aft position of each leg's hip: +1 front, 0 middle, -1 rear.
 LEG_ROW = (1, 1, 0, 0, -1, -1)
 FOOT_CLEARANCE = 1e-3  # m between the lowest foot and its support at reset
-# The Snake Monster's modules ran the cascaded position-torque loop (setGainsSM.m).
-HEXAPOD_SEA = SEAParams(control_strategy='strategy4')
+# The Snake Monster's modules ran the cascaded position-torque loop with its own torque-loop
+# gains (bsaund/KDC_Project quadrupedGait/setGainsSM.m: Kp 0.2, Kd 25 per sample, FF 0.15,
+# output low-pass 0.25 per sample).
+HEXAPOD_SEA = SEAParams(control_strategy='strategy4', torque_kp=0.2,
+                        torque_kd=25.0 / HEBI_GAIN_RATE, torque_ff=0.15,
+                        torque_lowpass=lowpass_time_constant(0.25))
 
 
 @dataclass(frozen=True)

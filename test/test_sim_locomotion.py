@@ -69,7 +69,7 @@ def test_isotropic_friction_no_pegs_no_progress_but_a_peg_channel_gives_progress
         x0 = m @ sim.link_positions()[:, 0] / m.sum()
         run_lockstep(build_controller(controller_dict('fig10_nine_windows')), sim, 2 * CYCLE)
         pegged = m @ sim.link_positions()[:, 0] / m.sum() - x0
-    assert pegged > 0.15 and pegged > 3 * np.abs(free).sum(), (pegged, free)
+    assert pegged > 0.15 and pegged > 2 * np.abs(free).sum(), (pegged, free)
 
 
 def nominal_fig9() -> np.ndarray:

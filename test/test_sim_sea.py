@@ -11,7 +11,8 @@ from hypothesis import strategies as st
 import numpy as np
 import pytest
 
-from sim_bridge.sea import CONTROL_STRATEGIES, SEAParams, SeriesElasticActuators
+from sim_bridge.sea import (CONTROL_STRATEGIES, FirmwareLoop, LoopGains, SEAParams,
+                            SeriesElasticActuators)
 
 DT = 1e-3
 
@@ -32,15 +33,24 @@ def settle(sea: SeriesElasticActuators, inertia: float = 2e-3, load: float = 0.0
     return q, qd
 
 
-def test_defaults_are_the_documented_values():
+def test_defaults_are_the_sources_values():
+    """setSEASnakeGains_Default.m: 48 V, 349:1 at 0.75, 69.9 ohm, 0.0374 N m/A, 225 rpm/V."""
     p = SEAParams()
     assert p.control_strategy == 'strategy3'
     assert p.stiffness == 10.0
-    assert p.torque_limit == 7.0
-    assert p.no_load_speed == pytest.approx(3.456, abs=1e-3)  # 33 rpm
+    assert p.torque_limit == pytest.approx(6.72, abs=5e-3)
+    assert p.no_load_speed == pytest.approx(3.24, abs=5e-3)  # 30.9 rpm
+    assert p.velocity_ff == pytest.approx(1.0 / p.no_load_speed)
+    assert p.torque_ff == pytest.approx(1.0 / p.torque_limit)
     assert (p.strategy3_kp, p.strategy3_ki, p.strategy3_i_clamp) == (5.0, 2.0, 0.5)
-    assert (p.strategy4_kp, p.strategy4_kd, p.torque_kp, p.torque_kd, p.torque_ff) == \
-        (10.0, 0.03, 0.2, 0.025, 0.15)
+    assert (p.velocity_kp, p.velocity_i_clamp, p.velocity_dead_zone) == (0.1, 0.2, 0.01)
+    assert p.velocity_ki == pytest.approx(0.1)  # 0.0001 per 1 kHz sample
+    assert (p.torque_kp, p.torque_dead_zone) == (0.75, 0.01)
+    assert p.torque_kd == pytest.approx(1e-3)  # 1 per sample
+    # Output low-pass gains per 1 kHz sample: 0.5 (velocity) and 0.15 (torque).
+    assert 1.0 - math.exp(-1e-3 / p.velocity_lowpass) == pytest.approx(0.5)
+    assert 1.0 - math.exp(-1e-3 / p.torque_lowpass) == pytest.approx(0.15)
+    assert (p.strategy4_kp, p.strategy4_kd, p.strategy4_max_effort) == (10.0, 0.03, 12.0)
 
 
 def test_effort_is_spring_torque_exactly():
@@ -182,10 +192,13 @@ def test_stalled_motor_keeps_its_angle():
     assert q[1] > 0.4
 
 
-def test_firmware_strategies_need_a_1khz_physics_step():
-    with pytest.raises(ValueError, match='1000'):
-        SeriesElasticActuators(1, SEAParams(), 2e-3)
-    SeriesElasticActuators(1, SEAParams(control_strategy='motor_servo'), 2e-3)
+def test_firmware_sub_steps_the_physics_step():
+    assert SeriesElasticActuators(1, SEAParams(), 2e-3).substeps == 2
+    assert SeriesElasticActuators(1, SEAParams(), 1e-3).substeps == 1
+    # Physics faster than the firmware: the firmware runs every step.
+    assert SeriesElasticActuators(1, SEAParams(), 0.5e-3).substeps == 1
+    with pytest.raises(ValueError, match='firmware_rate'):
+        SeriesElasticActuators(1, SEAParams(), 1.0 / 300.0)
 
 
 def test_command_clipped_to_joint_limit():
@@ -257,3 +270,147 @@ def test_effort_within_limit_for_a_blocked_output(q, cmd, strategy, steps):
     for _ in range(steps):
         sea.update(q, np.zeros(4))
         assert np.all(np.abs(sea.spring_torque(q)) <= p.torque_limit * 1.001)
+
+
+# The ranges the model's estimates are documented with (docs/simulator.md): the springs of the
+# logs, the reflected rotor inertia, and the link inertias a joint of the snake carries (the
+# tail cap alone up to half the body held in the air). At the top of the rotor inertia range
+# (1.2e-2 kg m²) the stabiliser needs rubber damping of 0.1 rather than 0.05 (the docs).
+STIFFNESS_RANGE = (7.0, 10.0, 15.0, 23.0)
+ROTOR_INERTIA_RANGE = (1e-3, 4e-3, 8e-3)
+LINK_INERTIA_RANGE = (1e-3, 1e-2, 0.1, 0.3)
+
+
+def swings(kd: float, rotor_inertia: float, seconds: float = 6.0) -> np.ndarray:
+    """Peak-to-peak output motion in the last two seconds after a step, for every k and link.
+
+    :return: array (2, links, springs): the second before last, the last.
+    """
+    k, inertia = (a.ravel() for a in np.meshgrid(STIFFNESS_RANGE, LINK_INERTIA_RANGE))
+    p = quiet(strategy3_kd=kd, stiffnesses=tuple(k), motor_inertia=rotor_inertia)
+    sea = SeriesElasticActuators(k.size, p, DT)
+    sea.set_command(np.full(k.size, 0.1))
+    q, qd = np.zeros(k.size), np.zeros(k.size)
+    window = int(1.0 / DT)
+    steps = int(seconds / DT)
+    tail = np.empty((2 * window, k.size))
+    for i in range(steps):
+        qd = qd + DT * sea.update(q, qd) / inertia
+        q = q + DT * qd
+        if i >= steps - 2 * window:
+            tail[i - steps + 2 * window] = q
+    ptp = np.stack([np.ptp(tail[:window], axis=0), np.ptp(tail[window:], axis=0)])
+    return ptp.reshape(2, len(LINK_INERTIA_RANGE), len(STIFFNESS_RANGE))
+
+
+@pytest.mark.parametrize('rotor_inertia', ROTOR_INERTIA_RANGE)
+def test_strategy3_default_is_stable_over_the_estimates_ranges(rotor_inertia):
+    before, last = swings(SEAParams().strategy3_kd, rotor_inertia)
+    # Settled (the integral's slow tail is ~1 mrad) or dying out.
+    assert np.all((last < 2e-3) | (last < 0.9 * before))
+
+
+def test_strategy3_without_its_stabiliser_rings_on_heavy_links():
+    """HEBI's Kd 0: the model's friction, rotor inertia and rubber do not hold it (the docs'
+    analysis: above ~0.01 kg m² the loop is stable only if k > τ_max·Kp)."""
+    before, last = swings(0.0, ROTOR_INERTIA_RANGE[1])
+    assert np.all(last[0] < 2e-3)  # the tail cap alone is held
+    assert np.all(last[-1] > 0.05) and np.all(last[-1] > 0.9 * before[-1])
+
+
+def test_effort_loop_does_not_kick_on_a_position_step():
+    """strategy 4 differentiates the measured torque, not the error (torqueDOnError = 0)."""
+    from sim_bridge.hexapod import HEXAPOD_SEA
+    from dataclasses import replace
+    sea = SeriesElasticActuators(1, replace(HEXAPOD_SEA, effort_noise_std=0.0), DT)
+    sea.set_command([0.01])
+    sea.update(np.zeros(1), np.zeros(1))
+    # The step's target is 0.1 N m, so the loop's P and FF ask 0.035 PWM: a motor torque of
+    # about 0.3 N m. A D term on the error would ask 2.5 PWM, saturating the drive.
+    assert abs(sea.motor_velocities[0]) < 0.1
+    assert sea.motor_velocities[0] > 0.0
+
+
+@pytest.mark.parametrize('d_on_error', [False, True])
+def test_loop_derivative_on_the_measurement_ignores_target_steps(d_on_error):
+    loop = FirmwareLoop(1, LoopGains(kp=1.0, kd=0.01, d_on_error=d_on_error), DT)
+    loop.update(np.zeros(1), np.zeros(1), np.zeros(1))
+    out = loop.update(np.ones(1), np.zeros(1), np.zeros(1))[0]
+    assert out == pytest.approx(1.0 + (10.0 if d_on_error else 0.0))
+    # Both see the measurement's rate.
+    assert loop.update(np.ones(1), np.zeros(1), np.ones(1))[0] == pytest.approx(1.0 - 0.01)
+
+
+def test_loop_clips_its_output_before_the_filter():
+    """A saturated loop answers a reversal at once: its filter holds the clipped value."""
+    loop = FirmwareLoop(1, LoopGains(kp=100.0, output_limit=1.0, output_lowpass=0.01), DT)
+    for _ in range(1000):
+        out = loop.update(np.ones(1), np.zeros(1), np.zeros(1))[0]
+    assert out == pytest.approx(1.0)
+    for _ in range(10):
+        out = loop.update(-np.ones(1), np.zeros(1), np.zeros(1))[0]
+    assert out < 0.0  # filtered before the clip, the state (100) would still give 1 here
+
+
+def test_loop_order_target_clip_filter_dead_zone_feed_forward():
+    g = LoopGains(kp=2.0, feed_forward=0.5, dead_zone=0.1, target_limit=1.0,
+                  target_lowpass=0.01)
+    loop = FirmwareLoop(1, g, DT)
+    assert loop.update(np.full(1, 5.0), np.zeros(1), np.zeros(1))[0] == \
+        pytest.approx(2.0 * 1.0 + 0.5 * 1.0)  # clipped to 1, then a fresh filter at 1
+    out = loop.update(np.full(1, 0.05), np.zeros(1), np.zeros(1))[0]
+    a = 1.0 - math.exp(-0.1)
+    target = 1.0 + a * (0.05 - 1.0)
+    assert out == pytest.approx(2.0 * target + 0.5 * target)
+    # Within the dead zone only the feed-forward acts.
+    loop = FirmwareLoop(1, g, DT)
+    assert loop.update(np.full(1, 0.05), np.zeros(1), np.zeros(1))[0] == pytest.approx(0.025)
+
+
+def test_loop_is_off_for_nan_targets_and_starts_afresh():
+    loop = FirmwareLoop(2, LoopGains(kp=1.0, ki=10.0, i_clamp=5.0), DT)
+    for _ in range(100):
+        out = loop.update(np.array([1.0, math.nan]), np.zeros(2), np.zeros(2))
+    assert out[1] == 0.0 and out[0] > 1.5
+    assert np.array_equal(loop.active, [True, False])
+    out = loop.update(np.array([math.nan, 1.0]), np.zeros(2), np.zeros(2))
+    assert out[0] == 0.0
+    assert out[1] == pytest.approx(1.0 + 10.0 * DT)  # no integral carried over
+
+
+def follow(sea: SeriesElasticActuators, velocities, seconds: float = 1.0) -> float:
+    """Output following the motor (no load), position command at the output: speed reached."""
+    for _ in range(int(seconds / sea.dt)):
+        sea.set_command(sea.motor_positions, velocities)
+        sea.update(sea.motor_positions, sea.motor_velocities)
+    return float(sea.motor_velocities[0])
+
+
+def test_a_velocity_command_switches_the_velocity_loop_on():
+    p = quiet()
+    assert follow(SeriesElasticActuators(1, p, DT), [1.0]) == pytest.approx(1.0, rel=0.03)
+    assert abs(follow(SeriesElasticActuators(1, p, DT), None)) < 1e-3
+    assert abs(follow(SeriesElasticActuators(1, p, DT), [math.nan])) < 1e-3
+
+
+@pytest.mark.parametrize('strategy', ['strategy3', 'strategy4'])
+def test_an_effort_command_adds_to_the_position_loop(strategy):
+    """As the lab's holdPosition.m sent gravity torques: the output holds its load exactly."""
+    load = 1.5
+    sea = SeriesElasticActuators(1, quiet(control_strategy=strategy, strategy3_ki=0.0), DT)
+    sea.set_command([0.0], efforts=[load])
+    q, _ = settle(sea, load=-load, seconds=6.0)
+    bare = SeriesElasticActuators(1, quiet(control_strategy=strategy, strategy3_ki=0.0), DT)
+    q_bare, _ = settle(bare, load=-load, seconds=6.0)
+    assert abs(q[0]) < 0.2 * abs(q_bare[0])
+
+
+def test_nan_positions_and_infinite_extras_rejected():
+    sea = SeriesElasticActuators(2, SEAParams(), DT)
+    with pytest.raises(ValueError):
+        sea.set_command([0.0, 0.0], velocities=[0.0, math.inf])
+    with pytest.raises(ValueError):
+        sea.set_command([0.0, 0.0], efforts=[0.0])
+    sea.set_command([0.0, 0.0], velocities=[math.nan, 1.0])
+    assert np.isnan(sea.velocity_command[0]) and sea.velocity_command[1] == 1.0
+    assert np.all(np.isnan(sea.effort_command))

@@ -12,7 +12,7 @@ trials: 30                         # per controller; trial i uses seed + i for l
                                    # (the documented protocol; `--trials 5` is the old one)
 duration: 120.0                    # s, or until the front half leaves the pegs' convex hull
 control_rate: 200.0                # Hz
-physics_rate: 1000.0               # Hz: the modules' firmware loop (sim_bridge/sea.py) needs 1 kHz
+physics_rate: 1000.0               # Hz (the firmware sub-steps at 1 kHz; 500 Hz needs control_rate 250: docs/simulator.md)
 solver_iterations: 20
 friction: 0.1                      # isotropic snake-floor Coulomb coefficient (the sleeve)
 peg_friction: 1.0                  # multiplies the snake's: snake-peg coefficient 0.1
