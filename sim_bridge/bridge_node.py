@@ -43,8 +43,10 @@ The command subscription takes QoS overrides
 
 Commands are matched by name (unknown names ignored, joints not named keep their command); a
 message without names is taken as all positions in joint order (snake: head first, hexapod:
-leg-major). Non-finite values or a name/position length mismatch reject the whole message with
-a throttled warning.
+leg-major). Velocities [rad/s] and efforts [N·m] are optional, as on the modules: an empty
+field or a NaN switches that joint's velocity or effort loop off. A non-finite position, an
+infinite velocity or effort, or a length mismatch reject the whole message with a throttled
+warning.
 
 Pacing (``mode``):
 
@@ -258,7 +260,8 @@ class SimBridgeNode(Node):
         self.run.on_timer()
 
     def _on_command(self, msg: JointState) -> None:
-        self.run.on_command(msg.name, msg.position, _stamp_ns(msg.header.stamp))
+        self.run.on_command(msg.name, msg.position, _stamp_ns(msg.header.stamp), msg.velocity,
+                            msg.effort)
 
     def _on_finish(self) -> None:
         if self._stop is not None:

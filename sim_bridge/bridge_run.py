@@ -16,7 +16,7 @@ from typing import Callable, Dict, List, Optional, Protocol, Sequence, Tuple
 
 import numpy as np
 
-from .commands import CommandMatcher
+from .commands import CommandMatcher, Match
 from .faults import FeedbackFaults
 from .metrics import PegCrossing
 from .pacing import Lockstep, LockstepPacer, RealtimePacer
@@ -110,6 +110,8 @@ class BridgeRun:
         self._check_every = self.pose_every or \
             max(1, int(round(self.tick_rate / METRICS_RATE)))
         self._command = np.asarray(sim.sea.command)
+        self._velocity = sim.sea.velocity_command
+        self._effort = sim.sea.effort_command
         self.ticks = 0
         self.commands_received = 0
         self.rejected: Dict[str, int] = {}
@@ -231,6 +233,8 @@ class BridgeRun:
         self.feedback.restart()
         self.lockstep.restart()
         self._command = np.asarray(self.sim.sea.command)
+        self._velocity = self.sim.sea.velocity_command
+        self._effort = self.sim.sea.effort_command
         self.pegs.restart()
 
     def _finish(self) -> None:
@@ -248,17 +252,20 @@ class BridgeRun:
                 self._finish()
 
     # ----------------------------------------------------------------------------- commands
-    def on_command(self, names: Sequence[str], positions: Sequence[float],
-                   stamp_ns: int) -> None:
-        """A command arrived (``sensor_msgs/JointState``'s name, position and stamp).
+    def on_command(self, names: Sequence[str], positions: Sequence[float], stamp_ns: int,
+                   velocities: Sequence[float] = (), efforts: Sequence[float] = ()) -> None:
+        """A command arrived (``sensor_msgs/JointState``'s fields and stamp).
 
         A rejected one is counted by reason and logged (throttled); it changes nothing.
 
         :param names: joint names (empty: all joints in order).
         :param positions: one angle per name [rad].
         :param stamp_ns: its stamp [ns] (lockstep: the tick it answers).
+        :param velocities: one velocity per name [rad/s], or none (NaN or none: that loop off).
+        :param efforts: one effort per name [N m], or none (NaN or none: that loop off).
         """
-        match = self.commands.match(names, positions, self._command)
+        match = self.commands.match(names, positions, self._command, velocities, efforts,
+                                    self._velocity, self._effort)
         if match.command is None:
             self.rejected[match.reason] = self.rejected.get(match.reason, 0) + 1
             self.output.log('warn', f'command rejected ({match.reason}): {match.text}',
@@ -268,17 +275,17 @@ class BridgeRun:
             return
         self.commands_received += 1
         if self.mode == 'realtime':
-            self._set_command(match.command)
+            self._set_command(match)
             return
         action = self.lockstep.on_command(stamp_ns, self.sim.time_ns)
         if action is not Lockstep.NOTHING:
-            self._set_command(match.command)
+            self._set_command(match)
         if action is Lockstep.ADVANCE:
             self._advance()
 
-    def _set_command(self, command: np.ndarray) -> None:
-        self._command = command
-        self.sim.set_command(command)
+    def _set_command(self, match: Match) -> None:
+        self._command, self._velocity, self._effort = match.command, match.velocity, match.effort
+        self.sim.set_command(match.command, match.velocity, match.effort)
 
     # ----------------------------------------------------------------------------- output
     def tick_state(self) -> Optional[TickState]:

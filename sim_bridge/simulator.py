@@ -130,7 +130,8 @@ class SimConfig:
     """Everything that defines a simulation run.
 
     :param physics_rate: physics steps per simulated second [Hz] (the SEA spring and damper
-        are integrated explicitly: keep it >= 500 Hz).
+        are integrated explicitly: keep it >= 500 Hz; the module firmware sub-steps each step
+        at ``sea.firmware_rate``, which the rate must divide unless it is faster).
     :param gravity: gravitational acceleration [m/s²], pointing to −z.
     :param sea: SEA module parameters.
     :param snake: geometry, mass and friction of the snake.
@@ -304,14 +305,19 @@ class SEARobotSimulator:
         """The PyBullet client, for terrains and probes that these classes do not cover."""
         return self._client
 
-    def set_command(self, positions: Sequence[float]) -> None:
-        """Set the commanded joint angles (held until the next call).
+    def set_command(self, positions: Sequence[float],
+                    velocities: Optional[Sequence[float]] = None,
+                    efforts: Optional[Sequence[float]] = None) -> None:
+        """Set the commanded joint angles, velocities and efforts (held until the next call).
 
         :param positions: one angle per joint in the robot's joint order [rad]; clipped to the
             joint limit.
-        :raises ValueError: on a wrong length or a non-finite value.
+        :param velocities: one velocity per joint [rad/s], NaN where off; ``None``: all off.
+        :param efforts: one effort per joint [N m], NaN where off; ``None``: all off.
+        :raises ValueError: on a wrong length, a non-finite angle or an infinite velocity or
+            effort.
         """
-        self.sea.set_command(positions)
+        self.sea.set_command(positions, velocities, efforts)
 
     @property
     def time(self) -> float:

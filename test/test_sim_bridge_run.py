@@ -156,6 +156,36 @@ def test_commands_by_name_and_the_reasons_for_rejecting_one():
         assert m.command is None and m.reason == reason, (names, positions, m)
 
 
+def test_velocity_and_effort_commands_by_name_nan_or_absent_off():
+    matcher = CommandMatcher(NAMES)
+    now = np.zeros(18)
+    m = matcher.match(NAMES, [0.1] * 18, now, [0.5] * 17 + [math.nan], [])
+    assert np.array_equal(m.velocity[:17], [0.5] * 17) and math.isnan(m.velocity[17])
+    assert np.all(np.isnan(m.effort))
+    assert np.all(np.isnan(matcher.match([], [0.1] * 18, now).velocity))
+    # Joints not named keep their velocity and effort commands; named ones take theirs.
+    m2 = matcher.match(['joint_02', 'joint_01'], [0.2, 0.3], m.command, [], [1.0, -1.0],
+                       m.velocity, m.effort)
+    assert math.isnan(m2.velocity[0]) and math.isnan(m2.velocity[1])
+    assert np.array_equal(m2.velocity[2:17], [0.5] * 15)
+    assert (m2.effort[0], m2.effort[1]) == (-1.0, 1.0) and np.all(np.isnan(m2.effort[2:]))
+    for velocities, efforts, reason in (([0.1] * 17, [], 'bad_length'),
+                                        ([], [math.inf] * 18, 'non_finite'),
+                                        ([-math.inf] * 18, [], 'non_finite')):
+        m = matcher.match(NAMES, [0.1] * 18, now, velocities, efforts)
+        assert m.command is None and m.reason == reason, (velocities, efforts, m)
+
+
+def test_a_velocity_command_reaches_the_modules():
+    run, _, clock = make_run({'publish_rate': 100.0}, mode='realtime')
+    run.start()
+    run.on_command(NAMES, [0.0] * 18, 0, [0.2] * 18, [math.nan] * 18)
+    assert np.array_equal(run.sim.sea.velocity_command, [0.2] * 18)
+    assert np.all(np.isnan(run.sim.sea.effort_command))
+    run.on_command(NAMES, [0.0] * 18, 0)
+    assert np.all(np.isnan(run.sim.sea.velocity_command))
+
+
 def test_peg_crossing_decides_as_the_stopping_rule_does():
     # The crossing's own one-point test must agree with front_half_outside (fast mode's rule)
     # everywhere, the hull's edges included.
