@@ -66,6 +66,7 @@
       torque_ff: 0.1487570803262696  # PWM/(N m), ffTor
       torque_dead_zone: 0.01    # N m
       torque_lowpass: 0.006153129380622035  # s, output low-pass gain 0.15 per 1 kHz sample
+      torque_d_on_error: false  # HEBI: D on the measured effort (the hexapod: true)
       motor_gain: 60.0          # 1/s, motor_servo only
       motor_max_velocity: 3.0   # rad/s, motor_servo only
       joint_limit: 1.5707963267948966  # rad, commands clipped

@@ -387,6 +387,12 @@ sim_bridge:
       read_only: true
       validation:
         bounds<>: [0.0, 10.0]
+    torque_d_on_error:
+      type: bool
+      default_value: false
+      description: 'Effort-loop derivative on the error instead of the measured effort (HEBI: false;
+        the hexapod''s labelled stabiliser: true, docs/simulator.md)'
+      read_only: true
     motor_gain:
       type: double
       default_value: 60.0

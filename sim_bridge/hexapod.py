@@ -53,10 +53,12 @@ LEG_ROW = (1, 1, 0, 0, -1, -1)
 FOOT_CLEARANCE = 1e-3  # m between the lowest foot and its support at reset
 # The Snake Monster's modules ran the cascaded position-torque loop with its own torque-loop
 # gains (bsaund/KDC_Project quadrupedGait/setGainsSM.m: Kp 0.2, Kd 25 per sample, FF 0.15,
-# output low-pass 0.25 per sample).
+# output low-pass 0.25 per sample). Its torqueDOnError = 0 is not kept: with the derivative on
+# the measurement this model's stance rocks and Fig. 9 tips over, so the derivative on the
+# error is the hexapod's labelled stabiliser (docs/simulator.md).
 HEXAPOD_SEA = SEAParams(control_strategy='strategy4', torque_kp=0.2,
                         torque_kd=25.0 / HEBI_GAIN_RATE, torque_ff=0.15,
-                        torque_lowpass=lowpass_time_constant(0.25))
+                        torque_lowpass=lowpass_time_constant(0.25), torque_d_on_error=True)
 
 
 @dataclass(frozen=True)

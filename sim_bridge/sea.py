@@ -142,6 +142,10 @@ class SEAParams:
     :param torque_ff: effort-loop feed-forward [PWM/(N·m)].
     :param torque_dead_zone: effort errors within ± this count as zero [N·m].
     :param torque_lowpass: time constant of the effort loop's output filter [s] (0: off).
+    :param torque_d_on_error: the effort loop's derivative on the error instead of the
+        measured effort. HEBI's firmware differentiates the measurement (False); True is a
+        stabiliser for strategy 4 with the Snake Monster's slow torque loop, whose stance
+        rocks without it (docs/simulator.md).
     :param motor_gain: motor_servo: gain K_m of the motor position loop [1/s].
     :param motor_max_velocity: motor_servo: motor speed limit v_max [rad/s].
     :param joint_limit: commands are clipped to ±joint_limit [rad].
@@ -182,6 +186,7 @@ class SEAParams:
     torque_ff: float = TORQUE_FEED_FORWARD
     torque_dead_zone: float = 0.01
     torque_lowpass: float = lowpass_time_constant(0.15)
+    torque_d_on_error: bool = False
     motor_gain: float = 60.0
     motor_max_velocity: float = 3.0
     joint_limit: float = math.pi / 2
@@ -312,6 +317,7 @@ class FirmwareLoop:
     def reset(self) -> None:
         """Every joint's loop off, its state cleared."""
         self._on = np.zeros(self.n, bool)
+        self._steady = False  # every joint's loop on at the last sample
         self._target = np.zeros(self.n)
         self._integral = np.zeros(self.n)
         self._output = np.zeros(self.n)
@@ -332,15 +338,20 @@ class FirmwareLoop:
         :return: the loop's output per joint (0 where off).
         """
         g = self.gains
-        on = ~np.isnan(target)
-        if not on.any():
-            if self._on.any():
-                self.reset()
-            return self._output
-        # ``kept``: joints whose loop ran at the last sample too; a loop switched on starts at
-        # its target, its output filter from 0, its integral from 0.
-        kept = self._on & on
-        steady = bool(kept.all())
+        nan = np.isnan(target)
+        if not nan.any() and self._steady:
+            on = kept = self._on
+            steady = True
+        else:
+            on = ~nan
+            if not on.any():
+                if self._on.any():
+                    self.reset()
+                return self._output
+            # ``kept``: joints whose loop ran at the last sample too; a loop switched on starts
+            # at its target, its output filter from 0, its integral from 0.
+            kept = self._on & on
+            steady = bool(kept.all())
         clipped = _clip(target if steady else np.where(on, target, 0.0), g.target_limit)
         filtered = clipped
         if self._target_gain < 1.0:
@@ -376,6 +387,7 @@ class FirmwareLoop:
         self._output = output
         self._target = filtered
         self._on = on
+        self._steady = steady
         return output
 
 
@@ -399,8 +411,8 @@ def firmware_loops(params: 'SEAParams', n: int, period: float
                          feed_forward=p.velocity_ff, dead_zone=p.velocity_dead_zone,
                          output_limit=1.0, output_lowpass=p.velocity_lowpass)
     effort = LoopGains(kp=p.torque_kp, kd=p.torque_kd, feed_forward=p.torque_ff,
-                       dead_zone=p.torque_dead_zone, d_on_error=False, output_limit=1.0,
-                       output_lowpass=p.torque_lowpass)
+                       dead_zone=p.torque_dead_zone, d_on_error=p.torque_d_on_error,
+                       output_limit=1.0, output_lowpass=p.torque_lowpass)
     return (FirmwareLoop(n, position, period), FirmwareLoop(n, velocity, period),
             FirmwareLoop(n, effort, period))
 
@@ -472,6 +484,8 @@ class SeriesElasticActuators:
         self._command = np.clip(theta, -self.params.joint_limit, self.params.joint_limit)
         self._velocity_command = np.full(self.n, math.nan)
         self._effort_command = np.full(self.n, math.nan)
+        self._velocity_on = self._effort_on = False
+        self._zeros = np.zeros(self.n)
         self._rng = np.random.default_rng(self._seed if seed is None else seed)
         self._stalled = None
         self._hysteresis = np.zeros(self.n)
@@ -524,6 +538,13 @@ class SeriesElasticActuators:
             extra.append(arr)
         self._command = np.clip(cmd, -self.params.joint_limit, self.params.joint_limit)
         self._velocity_command, self._effort_command = extra
+        self._velocity_on = not np.all(np.isnan(extra[0]))
+        self._effort_on = not np.all(np.isnan(extra[1]))
+        if self._loops is not None:
+            if not self._velocity_on:
+                self._loops[1].reset()
+            if not self._effort_on and self.params.control_strategy == 'strategy3':
+                self._loops[2].reset()
 
     def update(self, joint_positions: np.ndarray, joint_velocities: np.ndarray) -> np.ndarray:
         """Advance the modules by one physics step and return the torque their springs apply.
@@ -590,20 +611,22 @@ class SeriesElasticActuators:
         """strategy3/4: the firmware's loops on the output, PWM into the geared DC motor."""
         position, velocity, effort_loop = self._loops
         effort = self.stiffness * (self._theta_m - q)
-        effort_rate = self.stiffness * (self._omega_m - qd)
-        pos_out = position.update(self._command, q, qd)
-        vel_out = velocity.update(self._velocity_command, qd, np.zeros(self.n))
-        if self.params.control_strategy == 'strategy3':
-            eff_out = effort_loop.update(self._effort_command, effort, effort_rate)
-            pwm = _clip(pos_out + vel_out + eff_out, 1.0)
-        else:
-            # HEBI's Gazebo plugin: the effort target is the effort command plus the position
-            # loop's output; the effort loop runs where either is on.
-            target = np.where(np.isnan(self._effort_command), 0.0, self._effort_command) \
-                + pos_out
-            target = np.where(position.active | ~np.isnan(self._effort_command), target,
-                              math.nan)
-            pwm = _clip(effort_loop.update(target, effort, effort_rate) + vel_out, 1.0)
+        # Positions are always finite, so the position loop always runs; the loops whose
+        # commands are all NaN are off (and were reset when they were switched off).
+        drive = position.update(self._command, q, qd)
+        if self.params.control_strategy == 'strategy4':
+            # HEBI's Gazebo plugin: the effort loop's target is the position loop's output
+            # plus the effort command; the PWM its output plus the velocity loop's.
+            if self._effort_on:
+                drive = drive + np.where(np.isnan(self._effort_command), 0.0,
+                                         self._effort_command)
+            drive = effort_loop.update(drive, effort, self.stiffness * (self._omega_m - qd))
+        elif self._effort_on:
+            drive = drive + effort_loop.update(self._effort_command, effort,
+                                               self.stiffness * (self._omega_m - qd))
+        if self._velocity_on:
+            drive = drive + velocity.update(self._velocity_command, qd, self._zeros)
+        pwm = _clip(drive, 1.0)
         spring = self._spring_torque(effort, qd)
         return self._theta_m + self._motor_velocity(pwm, spring) * self.period
 

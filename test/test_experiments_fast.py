@@ -78,13 +78,10 @@ def test_fig9_fast_anti_compliance_lowers_the_raised_side(tmp_path):
     before, after = comp.t < 1.9, comp.t > 3.0
     # F_g cancels the stance load: no shape force before the platform moves.
     assert np.all(np.abs(comp.shape_force[before & (comp.t > 1.0)]) < 0.02)
-    # Raised left feet (legs 1, 3, 5): anti-compliance lowers the left amplitudes and raises
-    # the right ones, the sense that levels the body. (The shape forces' signs are the
-    # plant's: with the effort loop's derivative on the measured torque, as HEBI's firmware
-    # runs it, every leg's mean force is positive after the rise, the left ones the larger;
-    # docs/simulator.md.)
+    # Raised left feet (legs 1, 3, 5) unload the left legs: anti-compliance lowers the left
+    # amplitudes and raises the right ones, the sense that levels the body.
     force = comp.shape_force[after].mean(axis=0)
-    assert np.all(force[0::2] > force[1::2])
+    assert np.all(force[0::2] < 0) and np.all(force[1::2] > 0)
     sigma = comp.desired[after].mean(axis=0)
     assert np.all(sigma[0::2] < sigma[1::2])
     # The open-loop stance holds the nominal shape.

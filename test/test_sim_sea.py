@@ -318,17 +318,24 @@ def test_strategy3_without_its_stabiliser_rings_on_heavy_links():
     assert np.all(last[-1] > 0.05) and np.all(last[-1] > 0.9 * before[-1])
 
 
-def test_effort_loop_does_not_kick_on_a_position_step():
-    """strategy 4 differentiates the measured torque, not the error (torqueDOnError = 0)."""
+@pytest.mark.parametrize('d_on_error', [False, True])
+def test_effort_loop_kicks_on_a_position_step_only_with_d_on_error(d_on_error):
+    """HEBI's effort loop differentiates the measured torque (torqueDOnError = 0): a position
+    step gives no kick. The hexapod's stabiliser (the derivative on the error) does kick."""
     from sim_bridge.hexapod import HEXAPOD_SEA
     from dataclasses import replace
-    sea = SeriesElasticActuators(1, replace(HEXAPOD_SEA, effort_noise_std=0.0), DT)
+    p = replace(HEXAPOD_SEA, effort_noise_std=0.0, torque_d_on_error=d_on_error)
+    sea = SeriesElasticActuators(1, p, DT)
+    for _ in range(5):  # the loops running, at rest
+        sea.update(np.zeros(1), np.zeros(1))
     sea.set_command([0.01])
     sea.update(np.zeros(1), np.zeros(1))
-    # The step's target is 0.1 N m, so the loop's P and FF ask 0.035 PWM: a motor torque of
-    # about 0.3 N m. A D term on the error would ask 2.5 PWM, saturating the drive.
-    assert abs(sea.motor_velocities[0]) < 0.1
-    assert sea.motor_velocities[0] > 0.0
+    # The step's target is 0.1 N m, so the loop's P and FF ask 0.035 PWM (0.009 after the
+    # output filter's first sample): the rotor reaches 0.01 rad/s. A D term on the error asks
+    # 2.5 PWM, clipped to 1 (0.25 filtered): 0.28 rad/s.
+    omega = sea.motor_velocities[0]
+    assert (0.0 < omega < 0.05) if not d_on_error else (omega > 0.2)
+    assert HEXAPOD_SEA.torque_d_on_error and not SEAParams().torque_d_on_error
 
 
 @pytest.mark.parametrize('d_on_error', [False, True])
