@@ -93,7 +93,8 @@ sim_bridge:
     ros2_control:
       type: bool
       default_value: false
-      description: Add a <ros2_control> block (topic_based_ros2_control/TopicBasedSystem, position
+      description: Add a <ros2_control> block (plugin
+        joint_state_topic_hardware_interface/JointStateTopicSystem, 1.1.0 or later; position
         commands; position, velocity and effort states) to /robot_description
       read_only: true
     joint_commands_topic:

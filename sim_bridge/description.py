@@ -43,8 +43,12 @@ BULLET_CONVEX_MARGIN = 0.04
 #: A capsule along x: URDF capsules and cylinders lie along z.
 ALONG_X = (0.0, math.pi / 2, 0.0)
 
-#: The topic-based ros2_control hardware plugin the ``<ros2_control>`` block names.
-TOPIC_BASED_PLUGIN = 'topic_based_ros2_control/TopicBasedSystem'
+#: The topic-based ros2_control hardware plugin the ``<ros2_control>`` block names: Jazzy's
+#: ``joint_state_topic_hardware_interface`` (ros-controls/topic_based_hardware_interfaces) from
+#: 1.1.0 on, the first release that publishes every command interface.
+TOPIC_BASED_PLUGIN = 'joint_state_topic_hardware_interface/JointStateTopicSystem'
+#: The lowest release of that package the block is written for.
+TOPIC_BASED_MIN_VERSION = '1.1.0'
 
 
 @dataclass(frozen=True)
@@ -140,16 +144,16 @@ class Ros2Control:
     :param plugin: the hardware plugin.
     :param joint_commands_topic: where the plugin publishes the commanded positions.
     :param joint_states_topic: where the plugin reads the joint states.
-    :param trigger_joint_command_threshold: the plugin publishes a command only when it
-        differs from the state by more than this [rad]; 0: always (a compliant robot is
-        commanded every cycle).
+    :param trigger_joint_command_threshold: the plugin skips a command whose summed
+        difference from the joint states is at most this [rad]; -1: never skip (a compliant
+        robot is commanded every cycle, also when it stands where it is told).
     :param name: the system's name.
     """
 
     plugin: str = TOPIC_BASED_PLUGIN
     joint_commands_topic: str = '/robot_joint_commands'
     joint_states_topic: str = '/robot_joint_states'
-    trigger_joint_command_threshold: float = 0.0
+    trigger_joint_command_threshold: float = -1.0
     name: str = 'shape_compliance_system'
 
 

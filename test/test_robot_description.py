@@ -86,9 +86,12 @@ def test_ros2_control_block_names_every_joint_and_the_plugins_topics():
     text = robot_description_urdf({'description': {'ros2_control': True,
                                                    'joint_states_topic': '/sim/states'}})
     block = ET.fromstring(text).find('ros2_control')
-    assert block.find('hardware/plugin').text == 'topic_based_ros2_control/TopicBasedSystem'
+    assert block.find('hardware/plugin').text == \
+        'joint_state_topic_hardware_interface/JointStateTopicSystem'
     params = {p.get('name'): p.text for p in block.findall('hardware/param')}
     assert params['joint_states_topic'] == '/sim/states'
+    # Upstream skips a command when diff <= threshold: only a negative one sends every command.
+    assert float(params['trigger_joint_command_threshold']) < 0.0
     assert params['joint_commands_topic'] == Ros2Control().joint_commands_topic
     joints = block.findall('joint')
     assert [j.get('name') for j in joints] == [f'joint_{i:02d}' for i in range(1, 19)]

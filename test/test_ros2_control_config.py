@@ -7,6 +7,8 @@ robot graph's ros2_control remapping must point at that controller's topic.
 """
 
 from pathlib import Path
+import re
+import subprocess
 
 import pytest
 import yaml
@@ -15,10 +17,14 @@ from shape_compliance import graph
 from shape_compliance.configuration import SCHEMA
 from shape_compliance.experiments.configs import controller_parameters
 from shape_compliance.nodes.controller_runtime import TOPICS
+from sim_bridge.description import TOPIC_BASED_MIN_VERSION, TOPIC_BASED_PLUGIN
 from sim_bridge.hexapod import joint_names as hexapod_joints
 from sim_bridge.snake import joint_names as snake_joints
 
 REPO = Path(__file__).resolve().parents[1]
+#: A ros2_control hardware plugin's name: its package, a slash, a class ending in System.
+PLUGIN_NAME = re.compile(r'\b[a-z][a-z0-9_]*/[A-Z]\w*System\b')
+TEXT_SUFFIXES = ('.py', '.md', '.rst', '.yaml', '.xml', '.urdf', '.txt')
 SIMULATED = {'snake': snake_joints(18), 'hexapod': hexapod_joints()}
 
 
@@ -64,3 +70,19 @@ def test_the_readme_recipe_names_these_files_and_topics():
                  'joint_state_topic_hardware_interface/JointStateTopicSystem',
                  'ros2_control:=true', '<state_interface name="effort"/>'):
         assert text in recipe, text
+
+
+def test_one_hardware_plugin_name_across_code_docs_and_tests():
+    listed = subprocess.run(['git', 'ls-files', '-z', '--cached', '--others',
+                             '--exclude-standard'], cwd=REPO, capture_output=True, check=True)
+    named = {}
+    for name in filter(None, listed.stdout.decode().split('\0')):
+        path = REPO / name
+        if not path.is_file() or path.suffix not in TEXT_SUFFIXES:
+            continue
+        for found in PLUGIN_NAME.findall(path.read_text(encoding='utf-8', errors='replace')):
+            named.setdefault(found, []).append(name)
+    assert set(named) == {TOPIC_BASED_PLUGIN}, named
+    assert TOPIC_BASED_PLUGIN == 'joint_state_topic_hardware_interface/JointStateTopicSystem'
+    readme = (REPO / 'README.md').read_text(encoding='utf-8')
+    assert f'{TOPIC_BASED_MIN_VERSION} or later' in readme
