@@ -30,13 +30,13 @@ import sys
 import time
 from typing import List
 
-import yaml
 
 from shape_compliance.experiments.configs import config_dir
 from shape_compliance.experiments.launch import (entry_command, private_ros_env,
                                                  process_domain, ProcessGroup)
 from shape_compliance.factory import build_controller, with_defaults
 from shape_compliance.graph import compose, NodeEntry, simulation_graph
+from shape_compliance.parameter_files import read_parameter_file
 from sim_bridge.scenarios import load_scenario
 
 CONFIG = Path(__file__).resolve().parents[1] / 'config'
@@ -44,7 +44,7 @@ CONFIG = Path(__file__).resolve().parents[1] / 'config'
 
 def controller_params(path: Path) -> dict:
     """The factory keys of a controller YAML (the node-only keys left out)."""
-    params = yaml.safe_load(path.read_text())['/shape_controller']['ros__parameters']
+    params = read_parameter_file(path)
     keys = with_defaults({})
     return {k: v for k, v in params.items() if k in keys}
 

@@ -2,7 +2,7 @@
 # equal frequencies, nearest-neighbour coupling with the wave's phase lags, amplitudes
 # estimated from the gait. No force: r_dd = a (a/4 (R - r) - r_d) with a = 6.32, the same
 # amplitude dynamics as the nine-window DMP (M = 1, B = 6.3, K = 10).
-/shape_controller:
+/**:
   ros__parameters:
     shape_family: cpg
     shape_joints: odd

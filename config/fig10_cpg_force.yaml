@@ -1,7 +1,7 @@
 # Fig. 10 "CPG with force": the CPG's amplitude dynamics driven by the nine-window
 # controller's amplitude force, F_i = sin(phi_i) tau_ext_i - F_offset (windows fixed at the
 # joints), with the nine-window M, B, K.
-/shape_controller:
+/**:
   ros__parameters:
     shape_family: cpg_force
     shape_joints: odd

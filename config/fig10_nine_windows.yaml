@@ -1,6 +1,6 @@
 # Fig. 10 "Nine Windows": one travelling window per in-plane joint, centred on the joints at
 # phase 0, spacing the joint spacing 4 pi / 17, psi = half a spacing.
-/shape_controller:
+/**:
   ros__parameters:
     shape_family: windows
     shape_joints: odd

@@ -2,7 +2,7 @@
 # activation window wide enough (psi = 1000) to be flat over the body, so
 # theta = A sin(eta s - omega t) with sigma = (A): the serpenoid's amplitude as the single
 # shape parameter (the serpenoid's (A1, A2) would also let the wave's phase comply).
-/shape_controller:
+/**:
   ros__parameters:
     shape_family: windows
     shape_joints: odd

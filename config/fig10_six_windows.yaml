@@ -1,6 +1,6 @@
 # Fig. 10 "Six Windows": travelling windows at the highest- and zero-curvature points of
 # sin(eta s - omega t), starting from the head: spacing pi / (2 eta), psi = half a spacing.
-/shape_controller:
+/**:
   ros__parameters:
     shape_family: windows
     shape_joints: odd

@@ -1,6 +1,6 @@
 # Fig. 10 "Three Windows": three travelling windows at the highest-curvature points of
 # sin(eta s - omega t) (eq. 15), spacing pi / eta, passing amplitudes down the body (eq. 16).
-/shape_controller:
+/**:
   ros__parameters:
     shape_family: windows
     shape_joints: odd

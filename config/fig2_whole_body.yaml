@@ -1,6 +1,6 @@
 # Fig. 2 of the paper: whole-body amplitude compliance of a static serpenoid (omega = 0).
 # sigma = (kappa, A1, A2); only the amplitudes are compliant, as in Section IV-A.
-/shape_controller:
+/**:
   ros__parameters:
     shape_family: serpenoid
     shape_joints: odd

@@ -1,6 +1,6 @@
 # Fig. 5 of the paper: independent amplitude compliance in three static spatial activation
 # windows (Section IV-B, eqs. 13-14), omega = 0. sigma = (A1, A2, A3), all compliant.
-/shape_controller:
+/**:
   ros__parameters:
     shape_family: windows
     shape_joints: odd

@@ -1,7 +1,7 @@
 # Fig. 6 of the paper: torsional compliance in three static windows over all 18 joints
 # (Section IV-C, eqs. 17-18), omega = 0. sigma = (phi1, phi2, phi3); phi = 0 is the planar
 # wave in the odd joints. The shape function is nonlinear in phi, hence the DMP (eq. 10).
-/shape_controller:
+/**:
   ros__parameters:
     shape_family: torsional_windows
     shape_joints: all

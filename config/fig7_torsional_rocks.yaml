@@ -1,7 +1,7 @@
 # Fig. 7 of the paper: the Fig. 6 torsional controller with the wave travelling (omega = 1)
 # over a rock pile. The windows travel with the wave and pass their twists down the body
 # (eqs. 15-16), with ghost windows beyond the ends so that nothing jumps at recirculation.
-/shape_controller:
+/**:
   ros__parameters:
     shape_family: torsional_windows
     shape_joints: all

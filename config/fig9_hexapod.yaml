@@ -3,7 +3,7 @@
 # two distal (pitch) joints; the yaw joints hold 0. Leg basis: curvature of the sigmoid
 # alpha(s) = A / (1 + exp(lambda (s - mu))) at the distal joints, per-leg s from base (0) to
 # toe (1): joints at s = 1/3, 2/3, mu = 1/2, so beta = (-1, +1) (see shapes/hexapod.py).
-/shape_controller:
+/**:
   ros__parameters:
     shape_family: hexapod_legs
     joint_names: [leg1_yaw, leg1_pitch1, leg1_pitch2, leg2_yaw, leg2_pitch1, leg2_pitch2,

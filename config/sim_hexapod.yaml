@@ -1,7 +1,7 @@
 # PyBullet bridge for the SEA hexapod (Snake Monster) standing on flat ground; the robot, its
 # start pose and its terrain are the scenario's (config/scenarios/hexapod_stand.yaml).
 # ros2 run shape_compliance sim_bridge --ros-args --params-file config/sim_hexapod.yaml
-/sim_bridge:
+/**:
   ros__parameters:
     scenario: hexapod_stand
     physics_rate: 1000.0        # Hz (the modules' firmware loop needs >= 1 kHz)

@@ -1,6 +1,6 @@
 # PyBullet bridge for the 18-module series-elastic snake: every parameter at its default.
 # ros2 run shape_compliance sim_bridge --ros-args --params-file config/sim_snake.yaml
-/sim_bridge:
+/**:
   ros__parameters:
     scenario: ''                # config/scenarios/<name>.yaml or a path; '' = the values below
     physics_rate: 1000.0        # Hz, physics steps per simulated second (>= 500)

@@ -18,7 +18,7 @@ launcher starts them only where their package is installed, and says so otherwis
 
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Callable, Dict, List, Mapping, Optional, Sequence, Tuple, Union
+from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple, Union
 
 import yaml
 
@@ -34,9 +34,10 @@ CONTROLLERS_FILES: Dict[str, str] = {
     'hexapod': 'ros2_control/hexapod_controllers.yaml',
 }
 #: The forward_command_controller of the controllers files; it takes the controller's
-#: ``~/commands`` (Float64MultiArray in joint_names order) on ``/<name>/commands``.
+#: ``~/commands`` (Float64MultiArray in joint_names order) on ``<name>/commands``, relative, so
+#: that a namespace moves the controller manager and its controllers with the controller.
 FORWARD_CONTROLLER = 'forward_position_controller'
-FORWARD_COMMANDS = f'/{FORWARD_CONTROLLER}/commands'
+FORWARD_COMMANDS = f'{FORWARD_CONTROLLER}/commands'
 #: The controller's topics that are meant to be remapped, by the name the node uses.
 CONTROLLER_INPUT = 'joint_states'
 CONTROLLER_COMMANDS = '~/commands'
@@ -58,7 +59,9 @@ class NodeEntry:
     """One node of a graph: what to run and how to name and configure it.
 
     ``parameter_files`` are absolute paths or names relative to the package's ``config/``
-    directory, applied in order; ``parameters`` come after them and win. ``remappings`` are
+    directory, applied in order and passed whole (this package's are keyed ``/**:``, the
+    ros2_control files ``/**/<node>:``, so a namespace never hides them; see
+    :mod:`.parameter_files`); ``parameters`` come after them and win. ``remappings`` are
     (from, to) pairs in the node's own names (``joint_states``, ``~/commands``).
     A container entry (:func:`compose`) runs ``composed``, each with its own files,
     parameters, remappings and namespace, in one process; it has none of its own.
@@ -338,11 +341,11 @@ def robot_graph(controller_config: str, description: str = '', use_sim_time: boo
         graph.append(robot_state_publisher(description, use_sim_time, namespace))
     if ros2_control:
         controllers = controllers_file or CONTROLLERS_FILES[robot]
-        # Jazzy's controller manager reads the description from the topic.
+        # The whole file: the controllers read their own sections of it. Jazzy's controller
+        # manager subscribes the relative robot_description, robot_state_publisher's topic.
         graph.append(NodeEntry('ros2_control_node', 'ros2_control_node', 'controller_manager',
                                package='controller_manager', namespace=namespace,
                                parameter_files=(controllers,), parameters=dict(sim_time),
-                               remappings=(('~/robot_description', '/robot_description'),),
                                optional=True))
         for name in ('joint_state_broadcaster', FORWARD_CONTROLLER):
             graph.append(NodeEntry(f'spawner_{name}', 'spawner', f'spawner_{name}',
@@ -367,7 +370,7 @@ def ros_arguments(entry: NodeEntry, parameter_files: Sequence[str]) -> List[str]
 
     :param entry: the node.
     :param parameter_files: its parameter files as paths (see
-        :meth:`NodeEntry.parameter_paths`; a launcher may substitute its own copies).
+        :meth:`NodeEntry.parameter_paths`).
     :return: the arguments.
     """
     args = list(entry.arguments) + ['--ros-args', '-r', f'__node:={entry.name}']
@@ -382,58 +385,15 @@ def ros_arguments(entry: NodeEntry, parameter_files: Sequence[str]) -> List[str]
     return args
 
 
-def container_arguments(entry: NodeEntry,
-                        parameter_files: Callable[[NodeEntry], Sequence[str]]) -> List[str]:
+def container_arguments(entry: NodeEntry, config_dir: Union[str, Path]) -> List[str]:
     """The command line of a container after the executable: one ``--node`` part per node.
 
     :param entry: a container entry (:func:`compose`).
-    :param parameter_files: a composed node's parameter files as paths (a launcher may
-        substitute its own copies, as for :func:`ros_arguments`).
+    :param config_dir: the package's config directory (for the nodes' parameter files).
     :return: the arguments (``--node module:Class --ros-args ...`` per node).
     """
     args: List[str] = []
     for node in entry.composed:
         args += ['--node', COMPONENTS[node.executable],
-                 *ros_arguments(node, parameter_files(node))]
+                 *ros_arguments(node, node.parameter_paths(config_dir))]
     return args
-
-
-def wildcard_parameter_files(entry: NodeEntry, files: Sequence[str],
-                             work_dir: Union[str, Path]) -> List[str]:
-    """A namespaced node's parameter files as one file of its sections under ``/**``.
-
-    A file's ``/<name>:`` section does not reach a namespaced node; ``/**:`` does.
-
-    :param entry: the node.
-    :param files: its parameter files as paths.
-    :param work_dir: where the merged file is written (``<key>.params.yaml``).
-    :return: `files` as they are without a namespace, else the one merged file.
-    """
-    if not entry.namespace or not files:
-        return list(files)
-    merged: Dict[str, Any] = {}
-    for path in files:
-        merged.update(node_parameters(path, entry.name))
-    copy = Path(work_dir) / f'{entry.key}.params.yaml'
-    copy.write_text(yaml.safe_dump({'/**': {'ros__parameters': merged}}), encoding='utf-8')
-    return [str(copy)]
-
-
-def node_parameters(path: Union[str, Path], node: str) -> Dict[str, Any]:
-    """The ``ros__parameters`` of one node in a parameter file, for a namespaced node.
-
-    A file's ``/shape_controller:`` section does not reach ``/ns/shape_controller``; a
-    launcher that namespaces a node passes it this section under ``/**`` instead.
-
-    :param path: the parameter file.
-    :param node: the node's name (without namespace).
-    :return: its parameters, nested as in the file (``{}`` when it has no section).
-    """
-    with open(path, encoding='utf-8') as handle:
-        data = yaml.safe_load(handle) or {}
-    merged: Dict[str, Any] = {}
-    for key in ('/**', '**', node, f'/{node}'):
-        section = data.get(key)
-        if isinstance(section, Mapping):
-            merged.update(section.get('ros__parameters') or {})
-    return merged

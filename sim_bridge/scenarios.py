@@ -55,6 +55,7 @@ from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple, Union
 import numpy as np
 from shape_compliance.configuration import DEFAULTS
 from shape_compliance.families import nominal_joint_positions
+from shape_compliance.parameter_files import read_parameter_file
 import yaml
 
 from .faults import BridgeFaults, bridge_faults_from_config, stalls_from_config
@@ -298,14 +299,13 @@ def serpenoid_joint_positions(n_joints: int, amplitude: float, spatial_frequency
 
 
 def controller_nominal(path: Union[str, Path]) -> np.ndarray:
-    """theta_0 = h(sigma_0) of a controller configuration file (``/shape_controller``).
+    """theta_0 = h(sigma_0) of a controller configuration file.
 
     Read from the shape function the file describes (:mod:`shape_compliance.families`), the
     controller's own nominal command before its first tick; keys that are not the
     controller's (``rate``) are ignored.
     """
-    with open(path, encoding='utf-8') as handle:
-        params = yaml.safe_load(handle)['/shape_controller']['ros__parameters']
+    params = read_parameter_file(path)
     return nominal_joint_positions({k: v for k, v in params.items() if k in DEFAULTS})
 
 

@@ -39,10 +39,10 @@ def test_only_node_classes_are_loaded():
         load_class('shape_compliance.no_such_module:X')
 
 
-def test_a_container_entry_runs_each_node_with_its_own_arguments(tmp_path):
+def test_a_container_entry_runs_each_node_with_its_own_arguments():
     entries = graph.simulation_graph(lockstep=True, namespace='robot1', composed=True)
     assert [e.key for e in entries] == [graph.COMPOSED]
-    command = entry_command(entries[0], config_dir(), tmp_path)
+    command = entry_command(entries[0], config_dir())
     assert command[0] == executable(graph.CONTAINER)
     starts = [i for i, arg in enumerate(command) if arg == '--node']
     assert [command[i + 1] for i in starts] == [CONTROLLER, graph.COMPONENTS['sim_bridge']]
@@ -50,10 +50,11 @@ def test_a_container_entry_runs_each_node_with_its_own_arguments(tmp_path):
     assert '__node:=shape_controller' in controller and '__ns:=/robot1' in controller
     assert 'trigger:=feedback' in controller and 'mode:=lockstep' not in controller
     assert '__node:=sim_bridge' in bridge and 'mode:=lockstep' in bridge
-    # Each node's file section, under the wildcard a namespaced node reads.
+    # Each node's own shipped file, as it is (keyed /**, it reaches a namespaced node).
     files = [command[i + 1] for i, arg in enumerate(command) if arg == '--params-file']
-    names = [p.rsplit('/', 1)[-1] for p in files]
-    assert names == ['controller.params.yaml', 'sim_bridge.params.yaml']
+    assert files == [str(config_dir() / 'fig2_whole_body.yaml'),
+                     str(config_dir() / 'sim_snake.yaml')]
+    assert files[0] in controller and files[1] in bridge
     with pytest.raises(ValueError, match='a container holds only'):
         graph.compose(graph.simulation_graph(record=True)[:1])
 

@@ -4,9 +4,9 @@ import pathlib
 
 import numpy as np
 import pytest
-import yaml
 
 from shape_compliance.factory import build_controller, DEFAULTS
+from shape_compliance.parameter_files import read_parameter_file
 
 CONFIG = pathlib.Path(__file__).resolve().parent.parent / 'config'
 FILES = {
@@ -24,8 +24,7 @@ FILES = {
 
 
 def _parameters(name):
-    with open(CONFIG / name) as stream:
-        return yaml.safe_load(stream)['/shape_controller']['ros__parameters']
+    return read_parameter_file(CONFIG / name)
 
 
 @pytest.mark.parametrize('name', sorted(FILES))

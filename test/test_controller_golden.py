@@ -14,10 +14,10 @@ import sys
 
 import numpy as np
 import pytest
-import yaml
 
 from shape_compliance.factory import build_controller
 from shape_compliance.gait import GaitParameters
+from shape_compliance.parameter_files import read_parameter_file
 from shape_compliance.tuning import TuningRamp
 
 CONFIG = Path(__file__).resolve().parents[1] / 'config'
@@ -28,8 +28,7 @@ RETUNED_VELOCITY_LIMIT = 4.0
 
 
 def _file(name: str, **changes) -> dict:
-    with open(CONFIG / f'{name}.yaml', encoding='utf-8') as handle:
-        params = yaml.safe_load(handle)['/shape_controller']['ros__parameters']
+    params = read_parameter_file(CONFIG / f'{name}.yaml')
     params.pop('rate', None)
     params.update(changes)
     return params

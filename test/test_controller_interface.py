@@ -6,7 +6,6 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-import yaml
 
 from shape_compliance.configuration import DEFAULTS
 from shape_compliance.control import Controller
@@ -15,6 +14,7 @@ from shape_compliance.cpg import CPGController, OscillatorAmplitudes
 from shape_compliance.factory import build_controller
 from shape_compliance.families import nominal_joint_positions
 from shape_compliance.limits import CommandLimiter, CommandLimits
+from shape_compliance.parameter_files import read_parameter_file
 from shape_compliance.shapes.base import ShapeFunction
 from shape_compliance.shapes.hexapod import HexapodLegs
 from shape_compliance.shapes.serpenoid import Serpenoid
@@ -25,8 +25,7 @@ CONFIG_FILES = sorted(CONFIG.glob('fig*.yaml'))
 
 
 def _params(path: Path) -> dict:
-    with open(path, encoding='utf-8') as handle:
-        params = yaml.safe_load(handle)['/shape_controller']['ros__parameters']
+    params = read_parameter_file(path)
     return {k: v for k, v in params.items() if k in DEFAULTS}
 
 

@@ -20,6 +20,7 @@ from shape_compliance.configuration import SCHEMA as CONTROLLER_SCHEMA
 from shape_compliance.experiments.configs import config_dir
 from shape_compliance.experiments.launch import entry_command
 from shape_compliance.nodes import controller_runtime
+from shape_compliance.parameter_files import ALL_NODES, read_parameter_file
 from shape_compliance.parameter_schema import flat_parameters, load_schema
 from sim_bridge import bridge_node
 from sim_bridge.plant_config import bridge_schema
@@ -96,12 +97,9 @@ def test_every_parameter_file_exists_and_fits_its_nodes_schema(name):
             continue
         for path in entry.parameter_paths(CONFIG):
             assert Path(path).is_file(), f'{entry.key}: {path} does not exist'
-            data = yaml.safe_load(Path(path).read_text(encoding='utf-8'))
             if entry.package != graph.PACKAGE:
                 continue    # the controller manager's file (test_ros2_control_config)
-            section = graph.node_parameters(path, entry.name)
-            assert section, f'{path} has no section for /{entry.name}: {sorted(data)}'
-            SCHEMAS[entry.executable].validate(flat_parameters(section))
+            SCHEMAS[entry.executable].validate(flat_parameters(read_parameter_file(path)))
         if entry.package == graph.PACKAGE:
             SCHEMAS[entry.executable].validate(
                 {k: v for k, v in entry.parameters.items() if k != 'use_sim_time'})
@@ -162,7 +160,7 @@ def test_the_command_line_says_what_the_entry_says(tmp_path):
     entry = graph.simulation_graph(record=True, bag='/tmp/b c', lockstep=True,
                                    record_topics=['/joint_states', '/clock'],
                                    control_rate=500, wait_for_topics=['/clock'])
-    commands = {e.key: entry_command(e, config_dir(), tmp_path) for e in entry}
+    commands = {e.key: entry_command(e, config_dir()) for e in entry}
     recorder = commands['recorder']
     assert recorder[1:4] == ['--ros-args', '-r', '__node:=recorder']
     values = dict(a.split(':=', 1) for a in recorder if ':=' in a)
@@ -179,13 +177,14 @@ def test_the_command_line_says_what_the_entry_says(tmp_path):
     assert 'wait_for_topics:=/clock' in bridge
 
 
-def test_a_namespaced_node_gets_its_files_section_under_a_wildcard(tmp_path):
+def test_a_namespaced_node_gets_the_shipped_file_itself():
+    # The file is keyed /** (it reaches the node under any namespace): nothing is rewritten.
     entry = graph.simulation_graph(namespace='robot1')[0]
-    command = entry_command(entry, config_dir(), tmp_path)
+    command = entry_command(entry, config_dir())
     assert '__ns:=/robot1' in command
-    written = yaml.safe_load(Path(command[command.index('--params-file') + 1]).read_text())
-    own = yaml.safe_load((CONFIG / 'fig2_whole_body.yaml').read_text())
-    assert written == {'/**': own['/shape_controller']}
+    assert command[command.index('--params-file') + 1] == \
+        str(config_dir() / 'fig2_whole_body.yaml')
+    assert list(yaml.safe_load((CONFIG / 'fig2_whole_body.yaml').read_text())) == [ALL_NODES]
 
 
 def test_composed_puts_controller_and_bridge_in_one_container_entry():

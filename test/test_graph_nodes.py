@@ -6,6 +6,8 @@ the launch files turn into launch_ros Nodes.
 
 import dataclasses
 
+from rcl_interfaces.srv import GetParameters
+from rclpy.parameter import parameter_value_to_python
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from ros_probe import good_state, SpunNode
 from sensor_msgs.msg import JointState
@@ -13,7 +15,10 @@ from shape_compliance_msgs.msg import ShapeState
 from std_msgs.msg import Float64MultiArray
 
 from shape_compliance import graph
+from shape_compliance.configuration import SCHEMA
+from shape_compliance.experiments.configs import config_dir
 from shape_compliance.experiments.launch import ProcessGroup
+from shape_compliance.parameter_files import read_parameter_file
 
 
 class Listener(SpunNode):
@@ -59,6 +64,30 @@ def test_the_simulation_runs_in_a_namespace_with_its_files(ros_env, tmp_path):
         assert got['/joint_states'] == [], 'a topic left the namespace'
     finally:
         listener.close()
+
+
+def test_a_shipped_file_reaches_the_controller_under_a_pushed_namespace(ros_env, tmp_path):
+    # A parent launch file's PushRosNamespace gives the node a namespace that this package's
+    # arguments know nothing of; the shipped file is passed as it is, and must still count.
+    entry = dataclasses.replace(graph.robot_graph('fig9_hexapod')[0], namespace='fleet/robot7')
+    shipped = read_parameter_file(config_dir() / 'fig9_hexapod.yaml')
+    names = ['shape_family', 'joint_names']
+    for name in names:
+        assert shipped[name] != SCHEMA.spec(name).default, name
+    probe = SpunNode('parameter_probe')
+    client = probe.node.create_client(GetParameters,
+                                      '/fleet/robot7/shape_controller/get_parameters')
+    try:
+        with ProcessGroup(ros_env, tmp_path) as group:
+            group.start_entry(entry)
+            assert probe.wait_for(lambda: client.service_is_ready(), 60.0), \
+                group.log('controller')
+            future = client.call_async(GetParameters.Request(names=names))
+            assert probe.wait_for(future.done, 30.0), group.log('controller')
+        got = [parameter_value_to_python(v) for v in future.result().values]
+        assert got == [shipped[name] for name in names]
+    finally:
+        probe.close()
 
 
 def _controller(driver, qos_override):

@@ -10,15 +10,15 @@ from pathlib import Path
 from hypothesis import given, HealthCheck, settings, strategies as st
 import numpy as np
 import pytest
-import yaml
 
 from shape_compliance.factory import build_controller
+from shape_compliance.parameter_files import read_parameter_file
 
 CONFIGS = sorted(Path(__file__).resolve().parents[1].glob('config/fig*.yaml'))
 
 
 def _config(path):
-    params = yaml.safe_load(path.read_text())['/shape_controller']['ros__parameters']
+    params = read_parameter_file(path)
     for key in ('rate', 'trigger'):
         params.pop(key, None)
     return params

@@ -4,8 +4,8 @@ import importlib.util
 from pathlib import Path
 
 import pytest
-import yaml
 
+from shape_compliance.parameter_files import read_parameter_file, write_parameter_file
 from shape_compliance.parameter_schema import flat_parameters, ParameterError
 
 REPO = Path(__file__).resolve().parents[1]
@@ -17,18 +17,26 @@ SCHEMAS = {schema.namespace: schema for _, schema in parameter_tables.schema_fil
 FILES = sorted(p for p in (REPO / 'config').glob('*.yaml'))
 
 
-def _sections(path):
-    data = yaml.safe_load(path.read_text(encoding='utf-8'))
-    # A file may nest (sea: {stiffness: 10}); ROS reads that as sea.stiffness.
-    return {node.strip('/'): flat_parameters(body['ros__parameters'])
-            for node, body in data.items()}
+def _node(path):
+    # config/sim_*.yaml are the bridge's files, the others the controller's.
+    return 'sim_bridge' if path.name.startswith('sim_') else 'shape_controller'
 
 
 @pytest.mark.parametrize('path', FILES, ids=lambda p: p.name)
 def test_every_parameter_exists_in_its_nodes_schema_with_a_legal_value(path):
-    for node, params in _sections(path).items():
-        assert node in SCHEMAS, f'{path.name}: no node /{node} has a schema'
-        SCHEMAS[node].validate(params)
+    # A file may nest (sea: {stiffness: 10}); ROS reads that as sea.stiffness. Each file is
+    # keyed /** (read_parameter_file refuses any other key), so it reaches a namespaced node.
+    SCHEMAS[_node(path)].validate(flat_parameters(read_parameter_file(path)))
+
+
+def test_a_parameter_file_keyed_by_node_name_is_refused_with_the_reason(tmp_path):
+    old = tmp_path / 'old.yaml'
+    old.write_text('/shape_controller:\n  ros__parameters:\n    rate: 100.0\n')
+    with pytest.raises(ValueError, match=r"one section '/\*\*: .*under any namespace.*"
+                                         r"\['/shape_controller'\]"):
+        read_parameter_file(old)
+    written = write_parameter_file(tmp_path / 'new.yaml', {'rate': 100.0, 'sea': {'k': 1}})
+    assert read_parameter_file(written) == {'rate': 100.0, 'sea': {'k': 1}}
 
 
 def test_the_check_finds_a_misspelt_or_illegal_parameter():
@@ -40,7 +48,7 @@ def test_the_check_finds_a_misspelt_or_illegal_parameter():
 
 
 def test_every_controller_config_is_checked():
-    nodes = {node for path in FILES for node in _sections(path)}
+    nodes = {_node(path) for path in FILES}
     assert {'shape_controller', 'sim_bridge'} <= nodes and 'sim_bridge' in SCHEMAS
 
 

@@ -36,12 +36,14 @@ def controller_joints(config):
 @pytest.mark.parametrize('robot', sorted(graph.CONTROLLERS_FILES))
 def test_forward_controller_joints_are_the_controllers_and_the_robots(robot):
     data = yaml.safe_load((REPO / 'config' / graph.CONTROLLERS_FILES[robot]).read_text())
-    manager = data['controller_manager']['ros__parameters']
+    # Keyed /**/<node>: the sections reach the nodes under any namespace (rclcpp matches it).
+    assert sorted(data) == ['/**/controller_manager', f'/**/{graph.FORWARD_CONTROLLER}']
+    manager = data['/**/controller_manager']['ros__parameters']
     assert manager['joint_state_broadcaster']['type'] == \
         'joint_state_broadcaster/JointStateBroadcaster'
     assert manager[graph.FORWARD_CONTROLLER]['type'] == \
         'forward_command_controller/ForwardCommandController'
-    forward = data[graph.FORWARD_CONTROLLER]['ros__parameters']
+    forward = data[f'/**/{graph.FORWARD_CONTROLLER}']['ros__parameters']
     assert forward['interface_name'] == 'position'
     joints = list(forward['joints'])
     assert joints == controller_joints(graph.ROBOTS[robot][1])
@@ -55,11 +57,16 @@ def test_forward_controller_joints_are_the_controllers_and_the_robots(robot):
 def test_the_remapping_reaches_the_forward_controllers_topic():
     commands = {name: kind for _, name, kind, _ in TOPICS}
     assert commands[graph.CONTROLLER_COMMANDS] == 'std_msgs/Float64MultiArray'
-    assert graph.FORWARD_COMMANDS == f'/{graph.FORWARD_CONTROLLER}/commands'
-    entry = graph.robot_graph('fig9_hexapod', ros2_control=True, robot='hexapod')
+    # Relative: under a namespace the controller still finds the forward controller's topic.
+    assert graph.FORWARD_COMMANDS == f'{graph.FORWARD_CONTROLLER}/commands'
+    entry = graph.robot_graph('fig9_hexapod', ros2_control=True, robot='hexapod',
+                              namespace='robot1')
     assert (graph.CONTROLLER_COMMANDS, graph.FORWARD_COMMANDS) in entry[0].remappings
     manager = entry[1]
+    # The whole file, and no remapping: Jazzy's controller manager subscribes the relative
+    # robot_description that robot_state_publisher publishes beside it.
     assert manager.parameter_files == (graph.CONTROLLERS_FILES['hexapod'],)
+    assert manager.remappings == () and manager.namespace == 'robot1'
 
 
 def test_the_readme_recipe_names_these_files_and_topics():

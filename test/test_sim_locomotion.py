@@ -10,6 +10,7 @@ import yaml
 from shape_compliance.experiments.configs import controller_dict
 from shape_compliance.experiments.lockstep import run_lockstep
 from shape_compliance.factory import build_controller
+from shape_compliance.parameter_files import read_parameter_file
 from sim_bridge.hexapod import (HexapodConfig, HexapodParams, HexapodSimulator, joint_names,
                                 leg_foot_position, Platform)
 from sim_bridge.scenarios import load_scenario, serpenoid_joint_positions
@@ -74,8 +75,7 @@ def test_isotropic_friction_no_pegs_no_progress_but_a_peg_channel_gives_progress
 
 def nominal_fig9() -> np.ndarray:
     from shape_compliance.factory import build_controller
-    params = yaml.safe_load((CONFIG / 'fig9_hexapod.yaml').read_text())
-    return build_controller(params['/shape_controller']['ros__parameters']).nominal_command()
+    return build_controller(read_parameter_file(CONFIG / 'fig9_hexapod.yaml')).nominal_command()
 
 
 def test_hexapod_layout_and_names():

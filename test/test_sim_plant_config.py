@@ -5,7 +5,6 @@ import math
 from pathlib import Path
 
 import pytest
-import yaml
 
 from sim_bridge.faults import BridgeFaults, Stall
 from sim_bridge.plant_config import (bridge_defaults, flat_parameters, plant_from_parameters,
@@ -14,6 +13,7 @@ from sim_bridge.scenarios import load_scenario
 from sim_bridge.sea import SEAParams
 from sim_bridge.simulator import config_from_dict, SimConfig
 from sim_bridge.snake import SnakeParams
+from shape_compliance.parameter_files import read_parameter_file
 
 CONFIG = Path(__file__).resolve().parents[1] / 'config'
 
@@ -29,8 +29,7 @@ def test_schema_defaults_are_the_dataclasses_and_the_config_file():
     for key, value in defaults.items():
         if key.startswith('snake.'):
             assert value == getattr(SnakeParams(), key.split('.', 1)[1]), key
-    file = yaml.safe_load((CONFIG / 'sim_snake.yaml').read_text())['/sim_bridge']
-    assert flat_parameters(file['ros__parameters']) == defaults
+    assert flat_parameters(read_parameter_file(CONFIG / 'sim_snake.yaml')) == defaults
 
 
 def test_defaults_give_the_default_snake_resting_on_the_ground():

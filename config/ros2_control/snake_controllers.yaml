@@ -3,13 +3,14 @@
 # <ros2_control> block declares an effort state interface, effort) from the hardware
 # interface; forward_position_controller takes the shape controller's ~/commands
 # (std_msgs/Float64MultiArray, one position per joint in joint_names order) on
-# /forward_position_controller/commands. The joints are the controller's joint_names in
+# forward_position_controller/commands (relative: a namespace moves it, and the '/**/'
+# sections follow the nodes into it). The joints are the controller's joint_names in
 # config/fig2_whole_body.yaml, in that order, and the simulator's
 # (test/test_ros2_control_config.py).
 #
 #   ros2 launch shape_compliance robot.launch.py controller_config:=fig2_whole_body \
 #       description:=my_snake.urdf ros2_control:=true robot:=snake
-controller_manager:
+/**/controller_manager:
   ros__parameters:
     update_rate: 200  # Hz, the shape controller's rate
 
@@ -19,7 +20,7 @@ controller_manager:
     forward_position_controller:
       type: forward_command_controller/ForwardCommandController
 
-forward_position_controller:
+/**/forward_position_controller:
   ros__parameters:
     joints:
       - joint_01

@@ -1,6 +1,6 @@
 """The package's config files: experiment definitions, controller configs, node parameter files.
 
-An experiment's simulation is described once, as the ``/sim_bridge`` parameters the bridge
+An experiment's simulation is described once, as the parameters the bridge
 node would get (pushes and pegs as YAML strings, ``snake.*`` and ``sea.*`` as nested
 mappings); nodes mode writes them to a parameter file for the real bridge, fast mode builds the
 same simulator from them in this process (:mod:`shape_compliance.experiments.lockstep`).
@@ -9,9 +9,9 @@ same simulator from them in this process (:mod:`shape_compliance.experiments.loc
 from pathlib import Path
 from typing import Any, Dict, Mapping, Optional
 
-import numpy as np
 import yaml
 
+from shape_compliance.parameter_files import read_parameter_file
 
 #: config/ of the source tree; an installed package uses its share directory instead.
 REPO_CONFIG = Path(__file__).resolve().parents[2] / 'config'
@@ -29,13 +29,12 @@ def config_dir() -> Path:
 
 
 def controller_parameters(path: Path) -> Dict[str, Any]:
-    """The ``/shape_controller`` parameters of a config file.
+    """The controller's parameters of a config file.
 
-    :param path: the YAML file.
+    :param path: the YAML file (a node's parameter file, :mod:`..parameter_files`).
     :return: its ``ros__parameters``.
     """
-    with open(path, encoding='utf-8') as handle:
-        return yaml.safe_load(handle)['/shape_controller']['ros__parameters']
+    return read_parameter_file(path)
 
 
 def experiment_config(name: str) -> Dict[str, Any]:
@@ -96,40 +95,3 @@ def with_plant(bridge: Dict[str, Any], cfg: Mapping[str, Any]) -> Dict[str, Any]
     if sea:
         bridge['sea'] = {**bridge.get('sea', {}), **sea}
     return bridge
-
-
-def write_controller_yaml(path: Path, params: Mapping[str, Any]) -> Path:
-    """Write controller parameters in the ``/shape_controller: ros__parameters:`` form.
-
-    :param path: file to write.
-    :param params: the parameters (lists of floats stay lists of floats).
-    :return: `path`.
-    """
-    clean = {k: plain(v) for k, v in params.items()}
-    Path(path).write_text(yaml.safe_dump({'/shape_controller': {'ros__parameters': clean}}))
-    return Path(path)
-
-
-def write_bridge_yaml(path: Path, params: Mapping[str, Any]) -> Path:
-    """Write bridge parameters in the ``/sim_bridge: ros__parameters:`` form.
-
-    :param path: file to write.
-    :param params: the parameters.
-    :return: `path`.
-    """
-    clean = {k: plain(v) for k, v in params.items()}
-    Path(path).write_text(yaml.safe_dump({'/sim_bridge': {'ros__parameters': clean}}))
-    return Path(path)
-
-
-def plain(value: Any) -> Any:
-    """Numpy values to plain Python (floats stay floats, so ROS types them as doubles)."""
-    if isinstance(value, Mapping):
-        return {k: plain(v) for k, v in value.items()}
-    if isinstance(value, np.ndarray):
-        value = value.tolist()
-    if isinstance(value, (list, tuple)):
-        return [plain(v) for v in value]
-    if isinstance(value, np.generic):
-        return value.item()
-    return value

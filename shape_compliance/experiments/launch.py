@@ -26,8 +26,7 @@ from typing import Dict, Iterator, List, Optional, Sequence
 from shape_compliance.experiments.configs import config_dir
 from shape_compliance.graph import (container_arguments, LaunchArgument, NodeEntry,
                                     parse_arguments, robot_graph, ROBOT_ARGUMENTS,
-                                    ros_arguments, SIMULATION_ARGUMENTS, simulation_graph,
-                                    wildcard_parameter_files)
+                                    ros_arguments, SIMULATION_ARGUMENTS, simulation_graph)
 
 #: The graphs of the launch files, by the launch file's stem.
 GRAPHS = {'simulation': (SIMULATION_ARGUMENTS, simulation_graph),
@@ -107,21 +106,18 @@ def executable(name: str) -> str:
     return found
 
 
-def entry_command(entry: NodeEntry, config: Path, work_dir: Path) -> List[str]:
+def entry_command(entry: NodeEntry, config: Path) -> List[str]:
     """The command line of a graph entry: the executable and its arguments.
 
     :param entry: a node of :mod:`shape_compliance.graph` (of this package).
     :param config: the package's config directory.
-    :param work_dir: where a namespaced node's parameter sections are written.
     :return: the command.
     :raises FileNotFoundError: when the executable is not installed.
     """
-    def files(node: NodeEntry) -> List[str]:
-        return wildcard_parameter_files(node, node.parameter_paths(config), work_dir)
-
     if entry.composed:
-        return [executable(entry.executable), *container_arguments(entry, files)]
-    return [executable(entry.executable), *ros_arguments(entry, files(entry))]
+        return [executable(entry.executable), *container_arguments(entry, config)]
+    return [executable(entry.executable),
+            *ros_arguments(entry, entry.parameter_paths(config))]
 
 
 class ProcessGroup:
@@ -154,7 +150,7 @@ class ProcessGroup:
         :param config: the package's config directory (default :func:`config_dir`).
         :return: the process.
         """
-        return self.start(entry.key, entry_command(entry, config or config_dir(), self.log_dir))
+        return self.start(entry.key, entry_command(entry, config or config_dir()))
 
     def log(self, name: str) -> str:
         """What process `name` has printed so far."""

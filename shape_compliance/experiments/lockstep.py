@@ -15,11 +15,11 @@ import time
 from typing import Any, Callable, Optional
 
 
-from shape_compliance.experiments.configs import write_bridge_yaml, write_controller_yaml
 from shape_compliance.experiments.progress import Progress
 from shape_compliance.experiments.run_spec import RunSpec
 from shape_compliance.experiments.trace import Trace, TraceRecorder
 from shape_compliance.factory import build_controller
+from shape_compliance.parameter_files import write_parameter_file
 
 
 def run_lockstep(controller, sim, duration: float, control_rate: float = 200.0,
@@ -142,7 +142,8 @@ def save_run(spec: RunSpec, trace: Trace) -> Path:
     folder.mkdir(parents=True, exist_ok=True)
     trace.save(Path(spec.trace_path))
     # The parameter files the nodes would get: the run can be repeated through them.
-    write_controller_yaml(folder / 'controller.yaml', spec.controller_parameters())
+    write_parameter_file(folder / 'controller.yaml', spec.controller_parameters())
     if spec.bridge:
-        write_bridge_yaml(folder / 'sim_bridge.yaml', dict(spec.bridge, duration=spec.duration))
+        write_parameter_file(folder / 'sim_bridge.yaml',
+                             dict(spec.bridge, duration=spec.duration))
     return folder

@@ -17,12 +17,12 @@ from typing import Any, Dict, Mapping, Optional
 
 import numpy as np
 
-from shape_compliance.experiments.configs import write_bridge_yaml, write_controller_yaml
 from shape_compliance.experiments.launch import (lease_domain, private_ros_env, ProcessGroup,
                                                  wait_for)
 from shape_compliance.experiments.run_spec import RunSpec
 from shape_compliance.experiments.trace import Trace, truncate
 from shape_compliance.graph import COMPOSED, simulation_graph
+from shape_compliance.parameter_files import write_parameter_file
 
 SHAPE_STATE = '/shape_controller/shape_state'
 BODY_POSES = '/sim/body_poses'
@@ -78,7 +78,7 @@ def run_nodes(controller_yaml: Path, bridge_params: Mapping[str, Any], out: Path
     params.update(mode='lockstep', publish_rate=float(control_rate),
                   lockstep_timeout=float(params.get('lockstep_timeout', 5.0)))
     duration = float(params['duration'])
-    bridge_yaml = write_bridge_yaml(out / 'sim_bridge.yaml', params)
+    bridge_yaml = write_parameter_file(out / 'sim_bridge.yaml', params)
     bag = out / 'bag'
     # Composed, the controller starts with the bridge: the bridge also waits for the
     # recorder to take the controller's topics, so that a bag starts at tick 0 either way.
@@ -176,8 +176,8 @@ def run_spec(spec: RunSpec, run_dir: Path, domain: Optional[int] = None,
     """
     run_dir = Path(run_dir)
     run_dir.mkdir(parents=True, exist_ok=True)
-    controller_yaml = write_controller_yaml(run_dir / 'controller.yaml',
-                                            spec.controller_parameters())
+    controller_yaml = write_parameter_file(run_dir / 'controller.yaml',
+                                           spec.controller_parameters())
     bridge = dict(spec.bridge, duration=float(spec.duration), pose_rate=float(spec.pose_rate))
     result = run_nodes(controller_yaml, bridge, run_dir, float(spec.control_rate), domain,
                        watchers=watchers, composed=composed)

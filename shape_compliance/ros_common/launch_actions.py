@@ -7,12 +7,10 @@ module imports anywhere, and only using it needs them.
 """
 
 from pathlib import Path
-import tempfile
 from typing import Any, Callable, Dict, List, Sequence
 
-from shape_compliance.graph import (container_arguments, LaunchArgument, node_parameters,
-                                    NodeEntry, PACKAGE, parse_arguments,
-                                    wildcard_parameter_files)
+from shape_compliance.graph import (container_arguments, LaunchArgument, NodeEntry, PACKAGE,
+                                    parse_arguments)
 
 
 def package_installed(package: str) -> bool:
@@ -45,10 +43,7 @@ def launch_node(entry: NodeEntry, config: Path) -> Any:
     from launch_ros.actions import Node
     if entry.composed:
         return _launch_container(entry, config)
-    files = entry.parameter_paths(config)
-    # A namespaced node is not matched by a file's '/<name>:' section: pass the section.
-    parameters: List[Any] = [node_parameters(f, entry.name) for f in files] \
-        if entry.namespace else list(files)
+    parameters: List[Any] = entry.parameter_paths(config)
     if entry.parameters:
         parameters.append(dict(entry.parameters))
     return Node(package=entry.package, executable=entry.executable, name=entry.name,
@@ -61,9 +56,7 @@ def _launch_container(entry: NodeEntry, config: Path) -> Any:
     # The nodes' names, namespaces and parameters go in each one's own arguments: a name or
     # namespace given to launch_ros would apply to every node of the process.
     from launch_ros.actions import Node
-    work_dir = Path(tempfile.mkdtemp(prefix=f'{PACKAGE}-{entry.key}-'))
-    arguments = container_arguments(entry, lambda node: wildcard_parameter_files(
-        node, node.parameter_paths(config), work_dir))
+    arguments = container_arguments(entry, config)
     return Node(package=entry.package, executable=entry.executable, arguments=arguments,
                 output='screen', emulate_tty=True)
 
