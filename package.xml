@@ -32,12 +32,15 @@
   <!-- Started by robot.launch.py given description:=. ros2_control (ros2_control:=true) is
        not a dependency: it is started only where it is installed (README recipe). -->
   <exec_depend>robot_state_publisher</exec_depend>
-  <!-- rosdep keys of rosdistro's rosdep/python.yaml. mcap has no key: pip install mcap
-       (README, "On a ROS 2 Jazzy install"); distributed (experiment engine dask) neither. -->
+  <!-- rosdep keys of rosdistro's rosdep/python.yaml (test/data/rosdep_keys.yaml). The pip
+       keys need PIP_BREAK_SYSTEM_PACKAGES=1 on Ubuntu 24.04 (README). mcap-ros2-support
+       brings mcap; dask and distributed (experiment engine dask) and foxglove-sdk (the live
+       view) have no key: pip, where they are wanted. -->
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>
   <exec_depend>python3-pybullet-pip</exec_depend>
+  <exec_depend>mcap-ros2-support</exec_depend>
 
   <test_depend>python3-pytest</test_depend>
   <test_depend>python3-hypothesis</test_depend>
