@@ -42,6 +42,8 @@ FORWARD_COMMANDS = f'{FORWARD_CONTROLLER}/commands'
 CONTROLLER_INPUT = 'joint_states'
 CONTROLLER_COMMANDS = '~/commands'
 CONTROLLER_JOINT_COMMANDS = '~/joint_commands'
+#: The controller's command history when a recorder takes its commands: 0.5 s at 200 Hz.
+RECORDED_COMMAND_HISTORY = 100
 #: The executable that holds several nodes in one process (:mod:`..ros_common.container`).
 CONTAINER = 'node_container'
 #: The key of the simulation graph's container entry (controller and bridge).
@@ -239,7 +241,11 @@ def simulation_graph(robot: str = 'snake', controller_config: str = '',
     # not publishing it is one topic less in every tick.
     controller: Dict[str, Any] = dict(sim_time, commands_array_decimation=0)
     if lockstep:
-        controller['trigger'] = 'feedback'
+        # One joint state per command: a sample lost to best effort would stall the step.
+        controller.update(trigger='feedback', joint_states_qos='reliable')
+    if record:
+        # The recorder keeps every command even when it falls behind for a while.
+        controller['command_history_depth'] = RECORDED_COMMAND_HISTORY
     if control_rate is not None:
         controller['rate'] = float(control_rate)
     graph.append(NodeEntry('controller', 'controller', 'shape_controller', namespace=namespace,

@@ -126,7 +126,8 @@ def _double_array(name, values):
 
 def test_live_tuning_is_validated_and_ramped(ros_env, tmp_path):
     with ProcessGroup(ros_env, tmp_path) as group:
-        start(group, '-p', 'tuning_ramp_time:=0.5')
+        # Every command reaches the probe (as a recorder asks): each step is one tick's.
+        start(group, '-p', 'tuning_ramp_time:=0.5', '-p', 'command_history_depth:=100')
         probe = Probe()
         try:
             client = probe.node.create_client(SetParameters, '/shape_controller/set_parameters')

@@ -8,7 +8,8 @@ import dataclasses
 
 from rcl_interfaces.srv import GetParameters
 from rclpy.parameter import parameter_value_to_python
-from rclpy.qos import QoSProfile, ReliabilityPolicy
+import rclpy
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from ros_probe import good_state, SpunNode
 from sensor_msgs.msg import JointState
 from shape_compliance_msgs.msg import ShapeState
@@ -18,6 +19,7 @@ from shape_compliance import graph
 from shape_compliance.configuration import SCHEMA
 from shape_compliance.experiments.configs import config_dir
 from shape_compliance.experiments.launch import ProcessGroup
+from shape_compliance.nodes.controller_node import ControllerNode
 from shape_compliance.parameter_files import read_parameter_file
 
 
@@ -90,34 +92,69 @@ def test_a_shipped_file_reaches_the_controller_under_a_pushed_namespace(ros_env,
         probe.close()
 
 
-def _controller(driver, qos_override):
+def _controller_qos(*ros_args):
+    """{topic: QoS} of an in-process controller's publishers and subscriptions."""
+    rclpy.init()    # the node's default context; the test's domain is in the environment
+    try:
+        node = ControllerNode(cli_args=['--ros-args', '--params-file',
+                                        str(config_dir() / 'fig2_whole_body.yaml'), *ros_args])
+        try:
+            return {e.topic_name: e.qos_profile for e in [*node.publishers, *node.subscriptions]}
+        finally:
+            node.destroy_node()
+    finally:
+        rclpy.shutdown()
+
+
+def test_joint_states_are_sensor_data_and_commands_keep_a_short_history(ros_env):
+    qos = _controller_qos()
+    states = qos['/joint_states']
+    assert states.reliability == ReliabilityPolicy.BEST_EFFORT
+    assert states.durability == DurabilityPolicy.VOLATILE
+    assert states.depth == SCHEMA.spec('input_queue_depth').default
+    for topic in ('/shape_controller/joint_commands', '/shape_controller/commands'):
+        assert qos[topic].reliability == ReliabilityPolicy.RELIABLE, topic
+        assert qos[topic].depth == SCHEMA.spec('command_history_depth').default == 1, topic
+    recorded = _controller_qos('-p', 'joint_states_qos:=reliable',
+                               '-p', f'command_history_depth:={graph.RECORDED_COMMAND_HISTORY}')
+    assert recorded['/joint_states'].reliability == ReliabilityPolicy.RELIABLE
+    assert recorded['/shape_controller/joint_commands'].depth == graph.RECORDED_COMMAND_HISTORY
+
+
+def _controller(driver, **parameters):
     entry = graph.robot_graph('fig2_whole_body', joint_states=driver,
                               commands='/fpc/commands')[0]
-    if qos_override:
-        entry = dataclasses.replace(entry, parameters={
-            f'qos_overrides.{driver}.subscription.reliability': 'best_effort'})
-    return entry
+    return dataclasses.replace(entry, parameters=parameters)
 
 
-def test_a_best_effort_driver_feeds_the_controller_through_a_qos_override(ros_env, tmp_path):
+def test_a_best_effort_driver_feeds_the_controller_unless_reliable_is_asked(ros_env, tmp_path):
     driver = '/driver/joint_states'
     listener = Listener({'/fpc/commands': Float64MultiArray}, driver,
                         ReliabilityPolicy.BEST_EFFORT)
     arrays = listener.got['/fpc/commands']
+    override = {f'qos_overrides.{driver}.subscription.reliability': 'best_effort'}
+    # The one that must see nothing first: a later run cannot be sure that no command of the
+    # one before is still on its way.
+    runs = (('reliable', {'joint_states_qos': 'reliable'}, False), ('sensor_data', {}, True),
+            ('override', {'joint_states_qos': 'reliable', **override}, True))
     try:
-        # Without the override the reliable subscription does not match the driver.
-        with ProcessGroup(ros_env, tmp_path / 'plain') as group:
-            group.start_entry(_controller(driver, False))
-            assert listener.wait_for(
-                lambda: listener.node.count_publishers('/fpc/commands') > 0, 30.0), \
-                group.log('controller')
-            listener.wait_for(lambda: False, 1.5, publish=True)
-            assert listener.pub.get_subscription_count() == 0 and arrays == []
-        listener.wait_for(lambda: listener.node.count_publishers('/fpc/commands') == 0, 10.0)
-        with ProcessGroup(ros_env, tmp_path / 'override') as group:
-            group.start_entry(_controller(driver, True))
-            ok = listener.wait_for(lambda: len(arrays) > 5, 30.0, publish=True)
-            assert ok, group.log('controller')
-        assert len(arrays[-1].data) == 18
+        for name, parameters, matches in runs:
+            arrays.clear()
+            with ProcessGroup(ros_env, tmp_path / name) as group:
+                group.start_entry(_controller(driver, **parameters))
+                assert listener.wait_for(
+                    lambda: listener.node.count_publishers('/fpc/commands') > 0, 30.0), \
+                    group.log('controller')
+                if matches:
+                    # REP 2003: joint states subscribed as sensor data (best effort) by default.
+                    ok = listener.wait_for(lambda: len(arrays) > 5, 30.0, publish=True)
+                    assert ok, (name, group.log('controller'))
+                    assert len(arrays[-1].data) == 18
+                else:
+                    # A reliable subscription does not match a best-effort driver.
+                    listener.wait_for(lambda: False, 1.5, publish=True)
+                    assert listener.pub.get_subscription_count() == 0 and arrays == [], name
+            listener.wait_for(lambda: listener.node.count_publishers('/fpc/commands') == 0,
+                              10.0)
     finally:
         listener.close()

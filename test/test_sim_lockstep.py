@@ -37,7 +37,8 @@ def record_run(env, log_dir: Path, bridge_params, controller_config: Path,
             group.start('controller', [executable('controller'), '--ros-args',
                                        '--params-file', str(controller_config),
                                        '-p', 'use_sim_time:=true',
-                                       '-p', 'trigger:=feedback'])
+                                       '-p', 'trigger:=feedback',
+                                       '-p', 'joint_states_qos:=reliable'])
             args = [executable('sim_bridge'), '--ros-args', '-p', 'mode:=lockstep',
                     '-p', 'lockstep_timeout:=10.0', '-p', 'wait_for_subscribers:=2']
             for p in bridge_params:

@@ -22,7 +22,7 @@ import numpy as np
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
-from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.qos import HistoryPolicy, qos_profile_sensor_data, QoSProfile, ReliabilityPolicy
 from rclpy.qos_overriding_options import QoSOverridingOptions
 from rclpy.service import Service
 from rclpy.subscription import Subscription
@@ -72,8 +72,21 @@ _TWO_PI = 2.0 * math.pi
 LOOP_PARAMETERS = frozenset((
     'rate', 'trigger', 'feedback_timeout_periods', 'watchdog_action', 'tuning_ramp_time',
     'diagnostics_period', 'max_amplitude', 'max_offset', 'max_spatial_frequency',
-    'max_temporal_frequency', 'input_queue_depth', 'allow_extra_joints', 'thread_priority',
+    'max_temporal_frequency', 'input_queue_depth', 'joint_states_qos', 'command_history_depth',
+    'allow_extra_joints', 'thread_priority',
     'deadline_spin_us', 'shape_state_decimation', 'commands_array_decimation'))
+
+
+def joint_states_qos(config: Dict[str, Any]) -> QoSProfile:
+    """The joint_states subscription's QoS (REP 2003): the sensor-data profile by default.
+
+    :param config: the node's parameters (``joint_states_qos``, ``input_queue_depth``).
+    :return: best effort (sensor_data) or reliable, volatile, keep-last ``input_queue_depth``.
+    """
+    reliability = ReliabilityPolicy.RELIABLE if config['joint_states_qos'] == 'reliable' \
+        else qos_profile_sensor_data.reliability
+    return QoSProfile(depth=config['input_queue_depth'], history=HistoryPolicy.KEEP_LAST,
+                      reliability=reliability, durability=qos_profile_sensor_data.durability)
 
 
 class ControllerRuntime:
@@ -187,8 +200,10 @@ class ControllerRuntime:
         make_pub = node.create_lifecycle_publisher if lifecycle else node.create_publisher
         # A reliable reader that falls behind (a recorder whose process got no CPU for a while)
         # is refilled from the writer's history once the middleware's own buffer is full:
-        # 1 s of telemetry at 1 kHz, and 0.1 s of commands, which a driver wants fresh.
-        commands_qos = QoSProfile(depth=100, history=HistoryPolicy.KEEP_LAST,
+        # 1 s of telemetry at 1 kHz; of commands only what command_history_depth keeps, since a
+        # driver that is replayed old commands moves the robot where it no longer should.
+        commands_qos = QoSProfile(depth=self.config['command_history_depth'],
+                                  history=HistoryPolicy.KEEP_LAST,
                                   reliability=ReliabilityPolicy.RELIABLE)
         state_qos = QoSProfile(depth=1000, history=HistoryPolicy.KEEP_LAST,
                                reliability=ReliabilityPolicy.RELIABLE)
@@ -208,10 +223,7 @@ class ControllerRuntime:
                             node.create_service(SetGait, _TOPIC['set_gait'], self._on_set_gait),
                             node.create_subscription(
                                 JointState, _TOPIC['joint_states'], self._on_joint_state,
-                                QoSProfile(depth=self.config['input_queue_depth'],
-                                           history=HistoryPolicy.KEEP_LAST,
-                                           reliability=ReliabilityPolicy.RELIABLE),
-                                qos_overriding_options=overridable),
+                                joint_states_qos(self.config), qos_overriding_options=overridable),
                             node.create_subscription(GaitGoal, _TOPIC['gait_goal'], self._on_goal,
                                                      10, qos_overriding_options=overridable)]
         self._timer = node.create_timer(self.period, self._on_timer) \

@@ -374,6 +374,20 @@ shape_controller:
     read_only: true
     validation:
       bounds<>: [1, 10000]
+  joint_states_qos:
+    type: string
+    default_value: sensor_data
+    description: 'QoS of the joint_states subscription (REP 2003): sensor_data, best effort, so any driver matches it and a late sample is dropped, not waited for; reliable, for a lockstep simulator that sends one joint state per command. Depth: input_queue_depth'
+    read_only: true
+    validation:
+      one_of<>: [[sensor_data, reliable]]
+  command_history_depth:
+    type: int
+    default_value: 1
+    description: 'History of the reliable ~/joint_commands and ~/commands publishers: a reader that falls behind gets at most this many old commands (a driver wants only the newest; a recorder that must keep every command wants more)'
+    read_only: true
+    validation:
+      bounds<>: [1, 1000]
   allow_extra_joints:
     type: bool
     default_value: false
