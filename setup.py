@@ -25,6 +25,8 @@ setup(
         *[(os.path.join('share', package_name, folder), glob(os.path.join(folder, '*.yaml')))
           for folder in CONFIG_FOLDERS],
         (os.path.join('share', package_name, 'foxglove'), glob('foxglove/*.json')),
+        # The robots' URDFs, from sim_bridge.write_urdf (test_robot_description: fresh).
+        (os.path.join('share', package_name, 'urdf'), glob('urdf/*.urdf')),
     ],
     install_requires=['setuptools', 'numpy', 'PyYAML', 'pybullet', 'mcap', 'matplotlib'],
     # Only `experiment --engine dask` / `--scheduler` needs distributed, only foxglove_view
@@ -46,6 +48,7 @@ setup(
             'experiment = shape_compliance.experiments.runner:main',
             'controller_lifecycle = shape_compliance.nodes.lifecycle_controller_node:main',
             'sim_bridge = sim_bridge.bridge_node:main',
+            'write_urdf = sim_bridge.write_urdf:main',
             'node_container = shape_compliance.ros_common.container:main',
         ],
     },

@@ -15,11 +15,13 @@
     wait_for_topics: ''         # with it, also wait for a subscriber on each of these topics
     gui: false
     description:
+      publish: true             # robot_description; false beside robot_state_publisher
       ros2_control: false
       joint_commands_topic: /robot_joint_commands
       joint_states_topic: /robot_joint_states
     tf:
       world_frame: world
+      frame_prefix: ''          # before every robot frame, e.g. robot1/
       link_transforms: auto
     seed: -1                    # every random draw; -1 = the scenario's seed, else 0
     gravity: 9.81               # m/s^2

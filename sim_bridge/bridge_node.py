@@ -21,15 +21,16 @@ reads it)::
   pub  sim/left_pegs                     std_msgs/Bool (latched)      with >= 3 pegs: False at
                                                                       start, True once the front
                                                                       half has left their hull
-  pub  /robot_description                std_msgs/String (latched)    the URDF PyBullet loaded,
+  pub  robot_description                 std_msgs/String (latched)    the URDF PyBullet loaded,
                                                                       in standard URDF
+                                                                      (description.publish)
   pub  /tf                               tf2_msgs/TFMessage           world -> base_link (ground
                                                                       truth) with every body pose
                                                                       sample (pose_rate); the
                                                                       link transforms too
                                                                       (tf.link_transforms)
   pub  /tf_static                        tf2_msgs/TFMessage (latched) fixed frames (feet, camera)
-  pub  /sim/pegs                         visualization_msgs/MarkerArray (latched) pegs, obstacles
+  pub  sim/pegs                          visualization_msgs/MarkerArray (latched) pegs, obstacles
 
 ``sim/external_force``, ``sim/body_poses`` and ``/tf`` are computed and sent only while
 something subscribes to them (checked at every sample, so a late subscriber gets the next).
@@ -220,16 +221,19 @@ class SimBridgeNode(Node):
             f'{faults}')
 
     def _describe(self, p, latched: QoSProfile) -> None:
-        # /robot_description and /tf_static once (latched), /tf with every joint state.
+        # robot_description and /tf_static once (latched), /tf with every joint state.
         urdf = robot_description_urdf(p)
         links = p['tf.link_transforms']
         if links == 'auto':
             links = 'none' if _has_package('robot_state_publisher') else 'bridge'
         root = plant_description(self.plant.config).links[0]
-        self.frames = RobotFrames(urdf, root.com, p['tf.world_frame'], links == 'bridge')
+        self.frames = RobotFrames(urdf, root.com, p['tf.world_frame'], links == 'bridge',
+                                  p['tf.frame_prefix'])
         self._world_frame = p['tf.world_frame']
         self._tf_msg: Optional[TFMessage] = None
-        self.create_publisher(String, '/robot_description', latched).publish(String(data=urdf))
+        if p['description.publish']:
+            self.create_publisher(String, 'robot_description', latched).publish(
+                String(data=urdf))
         self._tf_pub = self.create_publisher(TFMessage, '/tf', 100)
         static = QoSProfile(depth=1, history=HistoryPolicy.KEEP_LAST,
                             reliability=ReliabilityPolicy.RELIABLE,
@@ -238,7 +242,7 @@ class SimBridgeNode(Node):
             TFMessage(transforms=[_tf(t, TimeMsg()) for t in self.frames.static()]))
         markers = _peg_markers(self.plant.config, self._world_frame)
         if markers is not None:
-            self.create_publisher(type(markers), '/sim/pegs', latched).publish(markers)
+            self.create_publisher(type(markers), 'sim/pegs', latched).publish(markers)
 
     # ----------------------------------------------------------------------------- the run
     def _start_clock(self) -> None:

@@ -90,12 +90,18 @@ sim_bridge:
     description: Open the PyBullet GUI
     read_only: true
   description:
+    publish:
+      type: bool
+      default_value: true
+      description: Publish robot_description (latched); false where robot_state_publisher publishes
+        it (Jazzy's controller manager takes the first description it receives)
+      read_only: true
     ros2_control:
       type: bool
       default_value: false
       description: Add a <ros2_control> block (plugin
         joint_state_topic_hardware_interface/JointStateTopicSystem, 1.1.0 or later; position
-        commands; position, velocity and effort states) to /robot_description
+        commands; position, velocity and effort states) to robot_description
       read_only: true
     joint_commands_topic:
       type: string
@@ -114,6 +120,12 @@ sim_bridge:
       default_value: world
       description: Fixed frame of /tf's world -> base_link (the simulator's ground truth) and of
         /sim/body_poses
+      read_only: true
+    frame_prefix:
+      type: string
+      default_value: ''
+      description: 'Prefix of every robot frame on /tf and /tf_static (robot_state_publisher''s
+        frame_prefix, e.g. "robot1/"); the world frame has none'
       read_only: true
     link_transforms:
       type: string

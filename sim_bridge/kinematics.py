@@ -5,7 +5,7 @@ transforms itself from the joint states (:class:`TreeKinematics`), parent to chi
 the fixed joints once (``/tf_static``), the moving ones every joint state (``/tf``).
 """
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 import math
 from typing import List, Mapping, Sequence, Tuple
 import xml.etree.ElementTree as ET
@@ -205,18 +205,28 @@ class RobotFrames:
     :param root_com_offset: the root link's centre of mass in its frame [m].
     :param world_frame: the fixed frame.
     :param link_transforms: also give the joints' transforms.
+    :param frame_prefix: put before every frame of the robot (not the world frame), as
+        robot_state_publisher's ``frame_prefix`` does, so that robots share one TF tree.
     """
 
     def __init__(self, urdf: str, root_com_offset: Sequence[float], world_frame: str = 'world',
-                 link_transforms: bool = True) -> None:
+                 link_transforms: bool = True, frame_prefix: str = '') -> None:
         self.tree = TreeKinematics(urdf)
         self.world_frame = world_frame
         self.link_transforms = link_transforms
+        self.frame_prefix = frame_prefix
         self._offset = np.asarray(root_com_offset, dtype=float)
+
+    def _prefixed(self, transforms: List[Transform]) -> List[Transform]:
+        if not self.frame_prefix:
+            return transforms
+        return [replace(t, child=self.frame_prefix + t.child,
+                        parent=t.parent if t.parent == self.world_frame
+                        else self.frame_prefix + t.parent) for t in transforms]
 
     def static(self) -> List[Transform]:
         """The fixed joints' transforms (empty without ``link_transforms``)."""
-        return self.tree.fixed_transforms() if self.link_transforms else []
+        return self._prefixed(self.tree.fixed_transforms()) if self.link_transforms else []
 
     def moving(self, root_com_position: Sequence[float], root_com_orientation: Sequence[float],
                positions: Mapping[str, float]) -> List[Transform]:
@@ -232,4 +242,4 @@ class RobotFrames:
                          tuple(float(v) for v in orn))]
         if self.link_transforms:
             out += self.tree.moving_transforms(positions)
-        return out
+        return self._prefixed(out)

@@ -35,13 +35,13 @@ def test_colcon_builds_both_packages(tmp_path):
         cwd=tmp_path, env=env, capture_output=True, text=True, timeout=600)
     assert result.returncode == 0, result.stdout[-3000:] + result.stderr[-3000:]
     lib = tmp_path / 'install' / 'shape_compliance' / 'lib' / 'shape_compliance'
-    for exe in ('controller', 'sim_bridge', 'recorder', 'demo', 'gait_planner'):
+    for exe in ('controller', 'sim_bridge', 'recorder', 'demo', 'gait_planner', 'write_urdf'):
         assert os.access(lib / exe, os.X_OK), f'{exe} missing from {lib}'
     share = tmp_path / 'install' / 'shape_compliance' / 'share' / 'shape_compliance'
     for name in ('package.xml', 'LICENSE', 'CHANGELOG.rst'):
         assert (share / name).is_file(), f'{name} not installed'
-    # Every file of config/ and launch/, in the same place under share/.
-    for folder in ('config', 'launch'):
+    # Every file of config/, launch/ and urdf/, in the same place under share/.
+    for folder in ('config', 'launch', 'urdf'):
         wanted = {p.relative_to(REPO) for p in (REPO / folder).rglob('*') if p.is_file()}
         got = {p.relative_to(share) for p in (share / folder).rglob('*') if p.is_file()}
         assert wanted <= got, f'not installed: {sorted(map(str, wanted - got))}'

@@ -122,9 +122,16 @@ def ros2_lines(text):
         yield match.group(1), match.group(2), match.group(3).split()
 
 
+def installed(path):
+    """The file of this checkout that the install tree's `path` is (setup.py installs it)."""
+    share = 'install/shape_compliance/share/shape_compliance/'
+    assert path.startswith(share), f'{path}: not a file the install tree has'
+    return REPO / path[len(share):]
+
+
 def test_the_readmes_ros2_lines_name_only_what_the_install_tree_has():
     from shape_compliance.experiments.launch import GRAPHS
-    from test_graph import console_scripts
+    from test_graph import console_scripts, SCHEMAS
     readme = (REPO / 'README.md').read_text(encoding='utf-8')
     lines = list(ros2_lines(readme))
     assert {verb for verb, _, _ in lines} == {'run', 'launch'}
@@ -134,6 +141,10 @@ def test_the_readmes_ros2_lines_name_only_what_the_install_tree_has():
             continue
         if verb == 'run':
             assert name in scripts, f'ros2 run shape_compliance {name}: no such executable'
+            schema = SCHEMAS.get('sim_bridge' if name == 'write_urdf' else name)
+            for flag, word in zip(words, words[1:]):
+                if flag == '-p' and schema is not None:
+                    assert word.split(':=')[0] in schema.names(), f'{name}: {word}'
             continue
         # setup.py installs launch/*.launch.py (test_colcon_build finds them installed).
         assert (REPO / 'launch' / name).is_file(), f'no launch file {name}'
@@ -144,3 +155,5 @@ def test_the_readmes_ros2_lines_name_only_what_the_install_tree_has():
                 assert arg in known, f'{name} has no argument {arg!r} ({sorted(known)})'
                 if arg in ('controller_config', 'bridge_config'):
                     assert config_path(value, REPO / 'config').is_file(), word
+                if arg == 'description':
+                    assert installed(value).is_file(), word

@@ -1,6 +1,7 @@
 """The one robot description: URDF from the simulator's parameters, loaded by PyBullet, on TF."""
 
 import math
+from pathlib import Path
 import xml.etree.ElementTree as ET
 
 from mcap.reader import make_reader
@@ -13,6 +14,9 @@ from sim_bridge.kinematics import quaternion_multiply, RobotFrames, rotate, Tree
 from sim_bridge.plant_config import robot_description_urdf
 from sim_bridge.simulator import SimConfig, SnakeSimulator
 from sim_bridge.snake import snake_description
+from sim_bridge.write_urdf import INSTALLED, main as write_urdf
+
+REPO = Path(__file__).resolve().parents[1]
 
 
 def _compose(a, b):
@@ -100,6 +104,45 @@ def test_ros2_control_block_names_every_joint_and_the_plugins_topics():
         assert [s.get('name') for s in joint.findall('state_interface')] == \
             ['position', 'velocity', 'effort']
     assert ET.fromstring(robot_description_urdf({})).find('ros2_control') is None
+
+
+@pytest.mark.parametrize('name', sorted(INSTALLED))
+def test_the_installed_urdfs_are_what_write_urdf_writes_now(name, tmp_path):
+    file, overrides = INSTALLED[name]
+    out = tmp_path / name
+    args = ['--params-file', str(REPO / 'config' / file), '-o', str(out)]
+    for key, value in overrides.items():
+        args += ['-p', f'{key}:={str(value).lower()}']
+    assert write_urdf(args) == 0
+    assert (REPO / 'urdf' / name).read_text(encoding='utf-8') == out.read_text(), \
+        f'urdf/{name} is stale: run write_urdf --installed urdf'
+    root = ET.fromstring(out.read_text())
+    assert root.find('ros2_control/hardware/plugin') is not None
+    assert TreeKinematics(out.read_text()).moving_joint_names == \
+        (snake_description() if name == 'snake.urdf' else hexapod_description()).joint_names
+
+
+def test_write_urdf_refuses_a_bad_parameter_in_one_line(tmp_path, capsys):
+    assert write_urdf(['-p', 'snake.n_modules:=1', '-o', str(tmp_path / 'x.urdf')]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith('error: ') and err.count('\n') == 1 and 'snake.n_modules' in err, err
+    assert not (tmp_path / 'x.urdf').exists()
+
+
+def test_a_frame_prefix_names_every_robot_frame_but_the_world():
+    desc = snake_description()
+    urdf = desc.urdf('ros')
+    positions = {name: 0.1 for name in desc.joint_names}
+    plain = RobotFrames(urdf, (0.0, 0.0, 0.0))
+    prefixed = RobotFrames(urdf, (0.0, 0.0, 0.0), frame_prefix='robot1/')
+    pose = ((1.0, 2.0, 0.1), (0.0, 0.0, 0.0, 1.0))
+    ours = prefixed.moving(*pose, positions) + prefixed.static()
+    theirs = plain.moving(*pose, positions) + plain.static()
+    assert ours[0].parent == 'world' and ours[0].child == 'robot1/base_link'
+    for mine, other in zip(ours, theirs):
+        assert mine.child == 'robot1/' + other.child
+        assert mine.parent in ('world', 'robot1/' + other.parent)
+        assert mine.translation == other.translation and mine.rotation == other.rotation
 
 
 @pytest.mark.ros
