@@ -129,11 +129,11 @@ def installed(path):
     return REPO / path[len(share):]
 
 
-def test_the_readmes_ros2_lines_name_only_what_the_install_tree_has():
+def test_the_docs_ros2_lines_name_only_what_the_install_tree_has():
     from shape_compliance.experiments.launch import GRAPHS
     from test_graph import console_scripts, SCHEMAS
-    readme = (REPO / 'README.md').read_text(encoding='utf-8')
-    lines = list(ros2_lines(readme))
+    lines = [line for path in [REPO / 'README.md', *sorted((REPO / 'docs').glob('*.md'))]
+             for line in ros2_lines(path.read_text(encoding='utf-8'))]
     assert {verb for verb, _, _ in lines} == {'run', 'launch'}
     scripts = console_scripts()
     for verb, name, words in lines:

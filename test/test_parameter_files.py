@@ -1,4 +1,4 @@
-"""Every parameter file of config/ fits its node's schema; the README's tables are fresh."""
+"""Every parameter file of config/ fits its node's schema; the parameter tables are fresh."""
 
 import importlib.util
 from pathlib import Path
@@ -52,10 +52,10 @@ def test_every_controller_config_is_checked():
     assert {'shape_controller', 'sim_bridge'} <= nodes and 'sim_bridge' in SCHEMAS
 
 
-def test_the_readme_tables_are_generated_from_the_schemas():
-    readme = (REPO / 'README.md').read_text(encoding='utf-8')
-    assert parameter_tables.render(readme) == readme, \
-        'README.md is stale: run python tools/parameter_tables.py'
+def test_the_parameter_tables_are_generated_from_the_schemas():
+    page = (REPO / parameter_tables.PAGE).read_text(encoding='utf-8')
+    assert parameter_tables.render(page) == page, \
+        f'{parameter_tables.PAGE} is stale: run python tools/parameter_tables.py'
     for schema in SCHEMAS.values():
         for name in schema.names():
-            assert f'| `{name}` |' in readme, name
+            assert f'| `{name}` |' in page, name

@@ -69,10 +69,8 @@ def test_the_remapping_reaches_the_forward_controllers_topic():
     assert manager.remappings == () and manager.namespace == 'robot1'
 
 
-def test_the_readme_recipe_names_these_files_and_topics():
-    readme = (REPO / 'README.md').read_text(encoding='utf-8')
-    recipe = readme[readme.index('### ros2_control'):]
-    recipe = recipe[:recipe.index('\n## ')]
+def test_the_recipe_names_these_files_and_topics():
+    recipe = (REPO / 'docs' / 'ros2_control.md').read_text(encoding='utf-8')
     for text in ('config/ros2_control/snake_controllers.yaml', graph.FORWARD_COMMANDS,
                  'joint_state_topic_hardware_interface/JointStateTopicSystem',
                  'ros2_control:=true', '<state_interface name="effort"/>'):
@@ -91,5 +89,5 @@ def test_one_hardware_plugin_name_across_code_docs_and_tests():
             named.setdefault(found, []).append(name)
     assert set(named) == {TOPIC_BASED_PLUGIN}, named
     assert TOPIC_BASED_PLUGIN == 'joint_state_topic_hardware_interface/JointStateTopicSystem'
-    readme = (REPO / 'README.md').read_text(encoding='utf-8')
-    assert f'{TOPIC_BASED_MIN_VERSION} or later' in readme
+    recipe = (REPO / 'docs' / 'ros2_control.md').read_text(encoding='utf-8')
+    assert f'{TOPIC_BASED_MIN_VERSION} or later' in recipe

@@ -1,8 +1,8 @@
 #!/usr/bin/env python3
-"""Write the README's parameter tables from the nodes' schema files.
+"""Write the parameter tables of docs/parameters.md from the nodes' schema files.
 
-    python tools/parameter_tables.py          # rewrite README.md between the markers
-    python tools/parameter_tables.py --check  # exit 1 if README.md is stale
+    python tools/parameter_tables.py          # rewrite docs/parameters.md between the markers
+    python tools/parameter_tables.py --check  # exit 1 if docs/parameters.md is stale
 
 Every schema file found is a table (``shape_compliance/schemas/*.yaml`` and any
 generate_parameter_library file in ``sim_bridge/``), so a new node only adds its file.
@@ -48,7 +48,7 @@ def tables(repo: Path = REPO) -> str:
     parts = [BEGIN]
     for path, schema in schema_files(repo):
         rel = path.relative_to(repo).as_posix()
-        parts.append(f'\n#### `{schema.namespace}` ([{rel}]({rel}))\n')
+        parts.append(f'\n## `{schema.namespace}` ([{rel}](../{rel}))\n')
         if schema.names():
             parts.append(schema.markdown_table().rstrip('\n'))
         else:
@@ -57,35 +57,39 @@ def tables(repo: Path = REPO) -> str:
     return '\n'.join(parts)
 
 
-def render(readme: str, repo: Path = REPO) -> str:
-    """The README with its generated block replaced.
+#: The page that holds the tables.
+PAGE = Path('docs') / 'parameters.md'
 
-    :param readme: the README's text (it must hold both markers).
+
+def render(page: str, repo: Path = REPO) -> str:
+    """The page with its generated block replaced.
+
+    :param page: the page's text (it must hold both markers).
     :return: the new text.
     """
-    start, stop = readme.find(BEGIN), readme.find(END)
+    start, stop = page.find(BEGIN), page.find(END)
     if start < 0 or stop < start:
-        raise ValueError(f'README.md has no block between {BEGIN!r} and {END!r}')
-    return readme[:start] + tables(repo) + readme[stop + len(END):]
+        raise ValueError(f'{PAGE} has no block between {BEGIN!r} and {END!r}')
+    return page[:start] + tables(repo) + page[stop + len(END):]
 
 
 def main(argv=None) -> int:
-    """Rewrite or check README.md."""
+    """Rewrite or check docs/parameters.md."""
     parser = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
-    parser.add_argument('--check', action='store_true', help='exit 1 if README.md is stale')
+    parser.add_argument('--check', action='store_true', help=f'exit 1 if {PAGE} is stale')
     args = parser.parse_args(argv)
-    readme = REPO / 'README.md'
-    text = readme.read_text(encoding='utf-8')
+    path = REPO / PAGE
+    text = path.read_text(encoding='utf-8')
     new = render(text)
     if args.check:
         if new != text:
-            print('README.md parameter tables are stale: run tools/parameter_tables.py',
+            print(f'{PAGE} parameter tables are stale: run tools/parameter_tables.py',
                   file=sys.stderr)
             return 1
         return 0
     if new != text:
-        readme.write_text(new, encoding='utf-8')
-        print('README.md: parameter tables rewritten')
+        path.write_text(new, encoding='utf-8')
+        print(f'{PAGE}: parameter tables rewritten')
     return 0
 
 

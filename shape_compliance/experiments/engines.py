@@ -8,7 +8,7 @@ from typing import Callable, Iterator, Optional
 from shape_compliance.experiments.executor import default_jobs, Executor
 
 #: Where the trials of fast mode run: 'pool' (fork pool of this machine, the default; see
-#: README "Performance", bench_engine) or 'dask' (a Dask cluster, local or ``--scheduler``).
+#: docs/performance.md, bench_engine) or 'dask' (a Dask cluster, local or ``--scheduler``).
 ENGINES = ('pool', 'dask')
 #: Builds an executor: (mode, run_root, label) -> Executor.
 MakeExecutor = Callable[[str, Path, str], Executor]

@@ -1,6 +1,6 @@
 # The controller node's parameters (shape_controller, controller_lifecycle), in
 # generate_parameter_library's form. shape_compliance.factory takes its defaults and
-# single-field checks from here; README's tables are generated from it
+# single-field checks from here; docs/parameters.md's tables are generated from it
 # (tools/parameter_tables.py).
 shape_controller:
   joint_names:

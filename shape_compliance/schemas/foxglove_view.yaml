@@ -1,5 +1,5 @@
-# The live view node's parameters, in generate_parameter_library's form; README's tables are
-# generated from it (tools/parameter_tables.py).
+# The live view node's parameters, in generate_parameter_library's form; the tables of
+# docs/parameters.md are generated from it (tools/parameter_tables.py).
 foxglove_view:
   address:
     type: string

@@ -1,5 +1,5 @@
-# The recorder node's parameters, in generate_parameter_library's form; README's tables are
-# generated from it (tools/parameter_tables.py).
+# The recorder node's parameters, in generate_parameter_library's form; the tables of
+# docs/parameters.md are generated from it (tools/parameter_tables.py).
 recorder:
   output:
     type: string
