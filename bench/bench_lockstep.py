@@ -35,7 +35,8 @@ from shape_compliance.experiments.configs import config_dir
 from shape_compliance.experiments.launch import (entry_command, private_ros_env,
                                                  process_domain, ProcessGroup)
 from shape_compliance.factory import build_controller, with_defaults
-from shape_compliance.graph import compose, NodeEntry, simulation_graph
+from shape_compliance.graph import (BRIDGE_COMMANDS_REMAP, compose, NodeEntry,
+                                    simulation_graph)
 from shape_compliance.parameter_files import read_parameter_file
 from sim_bridge.scenarios import load_scenario
 
@@ -97,6 +98,7 @@ def lockstep_entries(scenario: str, config: Path, seconds: float, rate: float,
                                                   lockstep=True, control_rate=rate)
                       if e.key == 'controller')
     bridge = NodeEntry('sim_bridge', 'sim_bridge', 'sim_bridge',
+                       remappings=(BRIDGE_COMMANDS_REMAP,),
                        parameters={'scenario': scenario, 'mode': 'lockstep',
                                    'duration': float(seconds), 'publish_rate': float(rate),
                                    'pose_rate': float(pose_rate), 'lockstep_timeout': 5.0,
@@ -119,7 +121,7 @@ def over_ros(entries: List[NodeEntry], seconds: float, log_dir: Path,
         entries = [compose(entries)]
     with ProcessGroup(env, log_dir) as group:
         for entry in entries:
-            group.start(entry.key, entry_command(entry, config_dir(), log_dir))
+            group.start(entry.key, entry_command(entry, config_dir()))
         bridge = entries[-1].key
         code = group.wait(bridge, timeout=60 + 20 * seconds)
         group.stop([e.key for e in entries[:-1]])

@@ -8,7 +8,7 @@
     pose_rate: 50.0             # Hz, /sim/body_poses (0 = off)
     mode: realtime              # realtime | lockstep
     lockstep_timeout: 1.0       # s wall, then advance with the last command (a miss)
-    command_topic: shape_controller/joint_commands  # relative: the controller in our namespace
+    command_topic: joint_commands  # relative; the launch files remap it to the controller's
     duration: 0.0               # s simulated, then exit 0; 0 = run forever (or the scenario's)
     stop_when_out_of_pegs: false  # end when the front half has left the pegs' hull (Fig. 10)
     wait_for_subscribers: 0     # publish nothing until /joint_states has this many subscribers

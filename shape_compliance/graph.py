@@ -42,6 +42,9 @@ FORWARD_COMMANDS = f'{FORWARD_CONTROLLER}/commands'
 CONTROLLER_INPUT = 'joint_states'
 CONTROLLER_COMMANDS = '~/commands'
 CONTROLLER_JOINT_COMMANDS = '~/joint_commands'
+#: The bridge's command topic (its ``command_topic`` default) remapped to the controller's
+#: ``~/joint_commands`` as the bridge beside it names it.
+BRIDGE_COMMANDS_REMAP = ('joint_commands', 'shape_controller/joint_commands')
 #: The controller's command history when a recorder takes its commands: 0.5 s at 200 Hz.
 RECORDED_COMMAND_HISTORY = 100
 #: The executable that holds several nodes in one process (:mod:`..ros_common.container`).
@@ -260,7 +263,8 @@ def simulation_graph(robot: str = 'snake', controller_config: str = '',
         if wait_for_topics:
             bridge['wait_for_topics'] = ' '.join(wait_for_topics)
     graph.append(NodeEntry('sim_bridge', 'sim_bridge', 'sim_bridge', namespace=namespace,
-                           parameter_files=(bridge_config or bridge_file,), parameters=bridge))
+                           parameter_files=(bridge_config or bridge_file,), parameters=bridge,
+                           remappings=(BRIDGE_COMMANDS_REMAP,)))
     if composed:
         # The controller first: its subscription exists before the bridge's first tick.
         graph[-2:] = [compose(graph[-2:])]

@@ -11,7 +11,7 @@ Topics (:data:`TOPICS`; relative names resolve in the node's namespace, so a nam
 bridge and controller pair up; ``/clock`` stays absolute, where every node's time source
 reads it)::
 
-  sub  shape_controller/joint_commands   sensor_msgs/JointState       θ_d by joint name [rad]
+  sub  joint_commands                    sensor_msgs/JointState       θ_d by joint name [rad]
                                                                       (``command_topic``)
   pub  joint_states                      sensor_msgs/JointState       θ [rad], θ̇ [rad/s],
                                                                       effort = k·(θ_m − θ) [N·m]
@@ -40,7 +40,7 @@ it); ``auto`` publishes them here only where robot_state_publisher is not instal
 venv), from the joint states, with :class:`sim_bridge.kinematics.TreeKinematics`.
 
 The command subscription takes QoS overrides
-(``qos_overrides./shape_controller/joint_commands.subscription.reliability`` ...).
+(``qos_overrides./joint_commands.subscription.reliability`` ...).
 
 Commands are matched by name (unknown names ignored, joints not named keep their command); a
 message without names is taken as all positions in joint order (snake: head first, hexapod:
@@ -114,7 +114,7 @@ WARN_THROTTLE = 2.0  # s wall
 FLUSH_TIMEOUT = Duration(seconds=1.0)
 #: (direction, name, type, what): the node's topics; the command topic is a parameter.
 TOPICS = (
-    ('sub', 'shape_controller/joint_commands', 'sensor_msgs/JointState',
+    ('sub', 'joint_commands', 'sensor_msgs/JointState',
      'commands by joint name (parameter command_topic)'),
     ('pub', 'joint_states', 'sensor_msgs/JointState', 'positions, velocities, SEA efforts'),
     ('pub', '/clock', 'rosgraph_msgs/Clock', 'sim time'),

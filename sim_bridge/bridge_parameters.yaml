@@ -50,10 +50,10 @@ sim_bridge:
       bounds<>: [0.001, 3600.0]
   command_topic:
     type: string
-    default_value: shape_controller/joint_commands
+    default_value: joint_commands
     description: sensor_msgs/JointState commands (positions by joint name) [rad]; relative
-      names resolve in the bridge's namespace (the default is the controller's ~/joint_commands
-      beside it)
+      names resolve in the bridge's namespace (the launch files remap joint_commands to the
+      controller's ~/joint_commands beside it)
     read_only: true
   duration:
     type: double

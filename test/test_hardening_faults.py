@@ -42,6 +42,7 @@ class Run:
 
     def start_bridge(self):
         self.group.start('sim_bridge', [executable('sim_bridge'), '--ros-args',
+                                        '-r', 'joint_commands:=shape_controller/joint_commands',
                                         *self.bridge_args])
 
     def start_controller(self):

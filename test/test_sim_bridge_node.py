@@ -27,7 +27,7 @@ from sensor_msgs.msg import JointState  # noqa: E402
 pytestmark = pytest.mark.ros
 
 NAMES = [f'joint_{i:02d}' for i in range(1, 19)]
-CMD_TOPIC = '/shape_controller/joint_commands'
+CMD_TOPIC = '/joint_commands'
 CONFIG = Path(__file__).resolve().parents[1] / 'config' / 'sim_snake.yaml'
 
 

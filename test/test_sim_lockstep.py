@@ -40,6 +40,7 @@ def record_run(env, log_dir: Path, bridge_params, controller_config: Path,
                                        '-p', 'trigger:=feedback',
                                        '-p', 'joint_states_qos:=reliable'])
             args = [executable('sim_bridge'), '--ros-args', '-p', 'mode:=lockstep',
+                    '-r', 'joint_commands:=shape_controller/joint_commands',
                     '-p', 'lockstep_timeout:=10.0', '-p', 'wait_for_subscribers:=2']
             for p in bridge_params:
                 args += ['-p', p]

@@ -42,7 +42,8 @@ example (the lockstep simulation, composed):
       --ros-args --params-file config/fig2_whole_body.yaml -p trigger:=feedback \\
       -p use_sim_time:=true \\
     {NODE_FLAG} sim_bridge.bridge_node:SimBridgeNode \\
-      --ros-args --params-file config/sim_snake.yaml -p mode:=lockstep"""
+      --ros-args --params-file config/sim_snake.yaml -p mode:=lockstep \\
+      -r joint_commands:=shape_controller/joint_commands"""
 
 
 def parse_command_line(argv: Sequence[str]) -> Tuple[List[str], List[Tuple[str, List[str]]]]:
