@@ -1,6 +1,6 @@
 # PyBullet bridge for the 18-module series-elastic snake: every parameter at its default.
 # ros2 run shape_compliance sim_bridge --ros-args --params-file config/sim_snake.yaml
-/sim_bridge:
+/**:
   ros__parameters:
     scenario: ''                # config/scenarios/<name>.yaml or a path; '' = the values below
     physics_rate: 1000.0        # Hz, physics steps per simulated second (>= 500)
@@ -8,18 +8,20 @@
     pose_rate: 50.0             # Hz, /sim/body_poses (0 = off)
     mode: realtime              # realtime | lockstep
     lockstep_timeout: 1.0       # s wall, then advance with the last command (a miss)
-    command_topic: shape_controller/joint_commands  # relative: the controller in our namespace
+    command_topic: joint_commands  # relative; the launch files remap it to the controller's
     duration: 0.0               # s simulated, then exit 0; 0 = run forever (or the scenario's)
     stop_when_out_of_pegs: false  # end when the front half has left the pegs' hull (Fig. 10)
     wait_for_subscribers: 0     # publish nothing until /joint_states has this many subscribers
     wait_for_topics: ''         # with it, also wait for a subscriber on each of these topics
     gui: false
     description:
+      publish: true             # robot_description; false beside robot_state_publisher
       ros2_control: false
       joint_commands_topic: /robot_joint_commands
       joint_states_topic: /robot_joint_states
     tf:
       world_frame: world
+      frame_prefix: ''          # before every robot frame, e.g. robot1/
       link_transforms: auto
     seed: -1                    # every random draw; -1 = the scenario's seed, else 0
     gravity: 9.81               # m/s^2

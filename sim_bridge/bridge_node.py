@@ -11,7 +11,7 @@ Topics (:data:`TOPICS`; relative names resolve in the node's namespace, so a nam
 bridge and controller pair up; ``/clock`` stays absolute, where every node's time source
 reads it)::
 
-  sub  shape_controller/joint_commands   sensor_msgs/JointState       θ_d by joint name [rad]
+  sub  joint_commands                    sensor_msgs/JointState       θ_d by joint name [rad]
                                                                       (``command_topic``)
   pub  joint_states                      sensor_msgs/JointState       θ [rad], θ̇ [rad/s],
                                                                       effort = k·(θ_m − θ) [N·m]
@@ -21,15 +21,16 @@ reads it)::
   pub  sim/left_pegs                     std_msgs/Bool (latched)      with >= 3 pegs: False at
                                                                       start, True once the front
                                                                       half has left their hull
-  pub  /robot_description                std_msgs/String (latched)    the URDF PyBullet loaded,
+  pub  robot_description                 std_msgs/String (latched)    the URDF PyBullet loaded,
                                                                       in standard URDF
+                                                                      (description.publish)
   pub  /tf                               tf2_msgs/TFMessage           world -> base_link (ground
                                                                       truth) with every body pose
                                                                       sample (pose_rate); the
                                                                       link transforms too
                                                                       (tf.link_transforms)
   pub  /tf_static                        tf2_msgs/TFMessage (latched) fixed frames (feet, camera)
-  pub  /sim/pegs                         visualization_msgs/MarkerArray (latched) pegs, obstacles
+  pub  sim/pegs                          visualization_msgs/MarkerArray (latched) pegs, obstacles
 
 ``sim/external_force``, ``sim/body_poses`` and ``/tf`` are computed and sent only while
 something subscribes to them (checked at every sample, so a late subscriber gets the next).
@@ -39,7 +40,7 @@ it); ``auto`` publishes them here only where robot_state_publisher is not instal
 venv), from the joint states, with :class:`sim_bridge.kinematics.TreeKinematics`.
 
 The command subscription takes QoS overrides
-(``qos_overrides./shape_controller/joint_commands.subscription.reliability`` ...).
+(``qos_overrides./joint_commands.subscription.reliability`` ...).
 
 Commands are matched by name (unknown names ignored, joints not named keep their command); a
 message without names is taken as all positions in joint order (snake: head first, hexapod:
@@ -115,7 +116,7 @@ WARN_THROTTLE = 2.0  # s wall
 FLUSH_TIMEOUT = Duration(seconds=1.0)
 #: (direction, name, type, what): the node's topics; the command topic is a parameter.
 TOPICS = (
-    ('sub', 'shape_controller/joint_commands', 'sensor_msgs/JointState',
+    ('sub', 'joint_commands', 'sensor_msgs/JointState',
      'commands by joint name (parameter command_topic)'),
     ('pub', 'joint_states', 'sensor_msgs/JointState', 'positions, velocities, SEA efforts'),
     ('pub', '/clock', 'rosgraph_msgs/Clock', 'sim time'),
@@ -222,16 +223,19 @@ class SimBridgeNode(Node):
             f'{faults}')
 
     def _describe(self, p, latched: QoSProfile) -> None:
-        # /robot_description and /tf_static once (latched), /tf with every joint state.
+        # robot_description and /tf_static once (latched), /tf with every joint state.
         urdf = robot_description_urdf(p)
         links = p['tf.link_transforms']
         if links == 'auto':
             links = 'none' if _has_package('robot_state_publisher') else 'bridge'
         root = plant_description(self.plant.config).links[0]
-        self.frames = RobotFrames(urdf, root.com, p['tf.world_frame'], links == 'bridge')
+        self.frames = RobotFrames(urdf, root.com, p['tf.world_frame'], links == 'bridge',
+                                  p['tf.frame_prefix'])
         self._world_frame = p['tf.world_frame']
         self._tf_msg: Optional[TFMessage] = None
-        self.create_publisher(String, '/robot_description', latched).publish(String(data=urdf))
+        if p['description.publish']:
+            self.create_publisher(String, 'robot_description', latched).publish(
+                String(data=urdf))
         self._tf_pub = self.create_publisher(TFMessage, '/tf', 100)
         static = QoSProfile(depth=1, history=HistoryPolicy.KEEP_LAST,
                             reliability=ReliabilityPolicy.RELIABLE,
@@ -240,7 +244,7 @@ class SimBridgeNode(Node):
             TFMessage(transforms=[_tf(t, TimeMsg()) for t in self.frames.static()]))
         markers = _peg_markers(self.plant.config, self._world_frame)
         if markers is not None:
-            self.create_publisher(type(markers), '/sim/pegs', latched).publish(markers)
+            self.create_publisher(type(markers), 'sim/pegs', latched).publish(markers)
 
     # ----------------------------------------------------------------------------- the run
     def _start_clock(self) -> None:
