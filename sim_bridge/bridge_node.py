@@ -340,12 +340,17 @@ class SimBridgeNode(Node):
         :param text: the line.
         :param throttle: at most one such line per ``WARN_THROTTLE`` seconds.
         """
+        # One call site per severity and throttling: rclpy refuses a call site whose severity
+        # changes between calls (it raised mid-run when a warning followed an info line).
         logger = self.get_logger()
-        write = logger.warn if level == 'warn' else logger.info
-        if throttle:
-            write(text, throttle_duration_sec=WARN_THROTTLE)
+        if level == 'warn' and throttle:
+            logger.warning(text, throttle_duration_sec=WARN_THROTTLE)
+        elif level == 'warn':
+            logger.warning(text)
+        elif throttle:
+            logger.info(text, throttle_duration_sec=WARN_THROTTLE)
         else:
-            write(text)
+            logger.info(text)
 
     def _poses(self, stamp: TimeMsg) -> PoseArray:
         pos, orn = self.sim.body_poses()

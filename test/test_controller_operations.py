@@ -34,6 +34,15 @@ def stamp_ns(stamp):
     return stamp.sec * 1_000_000_000 + stamp.nanosec
 
 
+def _step_per_tick(commands, per_command=False):
+    """The largest change of a joint between commands, per 5 ms tick of their stamps."""
+    positions = np.array([c.position for c in commands])
+    stamps = np.array([stamp_ns(c.header.stamp) for c in commands], dtype=float)
+    ticks = np.maximum(np.round(np.diff(stamps) / 5e6), 1.0)
+    steps = np.max(np.abs(np.diff(positions, axis=0)), axis=1) / ticks
+    return steps if per_command else float(np.max(steps))
+
+
 def call(probe, client, request, timeout=60.0):
     assert client.wait_for_service(timeout_sec=timeout), 'service not available'
     future = client.call_async(request)
@@ -60,16 +69,24 @@ def test_watchdog_trips_and_recovers(ros_env, tmp_path, action):
             before = int(diagnostic_values(probe.diagnostics[-1])['watchdog_trips'])
             # Feedback stops: after 40 periods (200 ms) the watchdog trips.
             reports = len(probe.diagnostics)
-            assert probe.wait_for(lambda: any(
-                diagnostic_values(d).get('watchdog') == 'tripped'
-                for d in probe.diagnostics[reports:]), 60.0), 'watchdog did not trip'
-            tripped = len(probe.commands)
-            assert probe.wait_for(lambda: len(probe.commands) > tripped + 20, 60.0), \
-                group.log('controller')
+
+            def trip():
+                return next((d for d in probe.diagnostics[reports:]
+                             if diagnostic_values(d).get('watchdog') == 'tripped'), None)
+
+            assert probe.wait_for(lambda: trip() is not None, 60.0), 'watchdog did not trip'
+            # The commands after the report that said so (the probe may still be taking
+            # earlier ones on a loaded machine).
+            tripped = stamp_ns(trip().header.stamp)
+
+            def after():
+                return [c for c in probe.commands if stamp_ns(c.header.stamp) > tripped]
+
+            assert probe.wait_for(lambda: len(after()) > 20, 60.0), group.log('controller')
             if action == 'nominal':
                 assert amplitude(probe.states[-1]) == pytest.approx(0.8, abs=0.01)
             else:
-                held = probe.commands[-20:]
+                held = after()
                 assert len({tuple(c.position) for c in held}) == 1, 'hold must freeze commands'
             # Feedback returns: integration resumes and the shape complies again.
             count = len(probe.states)
@@ -159,9 +176,10 @@ def test_live_tuning_is_validated_and_ramped(ros_env, tmp_path):
             # A stiffer shape complies less: the deviation shrinks about 40/12 times.
             assert probe.wait_for(lambda: 0.8 - amplitude(probe.states[-1]) < 0.5 * (0.8 - before),
                                   60.0, lambda: pub.publish(load(2.0))), group.log('controller')
-            positions = np.array([c.position for c in probe.commands[count:]])
-            step = np.max(np.abs(np.diff(positions, axis=0)))
-            assert step < 0.01, f'command jumped by {step} rad while the gain changed'
+            # Per 5 ms of the commands' own stamps: a command the probe missed, or a late tick
+            # on a loaded machine, spans more than one period.
+            step = _step_per_tick(probe.commands[count:])
+            assert step < 0.01, f'command jumped by {step} rad a tick while the gain changed'
         finally:
             probe.close()
 
@@ -184,7 +202,7 @@ def test_goal_change_is_smooth_and_diagnostics_report(ros_env, tmp_path):
                 60.0, lambda: pub.publish(good_state())), group.log('controller')
             assert probe.status[-1].accepted
             positions = np.array([c.position for c in probe.commands[count:]])
-            steps = np.max(np.abs(np.diff(positions, axis=0)), axis=1)
+            steps = _step_per_tick(probe.commands[count:], per_command=True)
             # Wave speed A * omega * (1 + eta s / ...) plus the ramps, per 5 ms tick: well
             # below 0.05 rad; a jump of the wave would be ~0.5 rad.
             assert steps.max() < 0.05, steps.max()

@@ -130,10 +130,11 @@ def test_bridge_restart_mid_run(run):
 
 def test_controller_restart_mid_run_bridge_holds_position(run):
     run.start()
-    last = np.array(run.probe.commands[-1].position)
     assert run.group.stop(['controller'])['controller'] == 0, run.group.log('controller')
     count = len(run.joint_states)
     run.wait_for(lambda: len(run.joint_states) > count + 100, 'the bridge stopped publishing')
+    # The old controller's last command: by now every one of them has reached the probe.
+    last = np.array(max(run.probe.commands, key=lambda c: stamp_ns(c.header.stamp)).position)
     held = np.array([m.position for m in run.joint_states[count:]])
     # Without commands the SEA motors hold the last one (less the springs' deflection).
     assert np.max(np.abs(held[-1] - last)) < 0.15
