@@ -119,16 +119,23 @@ def test_deadline_thread_commands_decimates_telemetry_and_exits_cleanly(ros_env,
         group.start('controller', [executable('controller'), '--ros-args',
                                    '--params-file', CONFIG, '-p', 'rate:=200.0',
                                    '-p', 'trigger:=deadline', '-p', 'shape_state_decimation:=4',
-                                   '-p', 'commands_array_decimation:=0'])
+                                   '-p', 'commands_array_decimation:=0',
+                                   '-p', 'command_history_depth:=100'])
         probe = Probe()
         try:
             assert probe.wait_for(lambda: len(probe.states) > 12, 60.0,
                                   lambda: probe.joints.publish(good_state())), \
                 group.log('controller')
+            # The two topics arrive on their own: until the commands have caught up with the
+            # newest state taken here.
+            newest = stamp_ns(probe.states[-1].header.stamp)
+            assert probe.wait_for(lambda: probe.commands and max(
+                stamp_ns(c.header.stamp) for c in probe.commands) >= newest, 60.0), \
+                group.log('controller')
             assert not probe.arrays
             commands = [stamp_ns(c.header.stamp) for c in probe.commands]
             states = [stamp_ns(s.header.stamp) for s in probe.states if
-                      stamp_ns(s.header.stamp) > commands[0]]
+                      commands[0] < stamp_ns(s.header.stamp) <= newest]
             assert set(states) <= set(commands)
             # Every fourth tick's state, and every tick commanded in between.
             between = [sum(1 for c in commands if a < c <= b)

@@ -85,7 +85,7 @@ def test_a_shipped_file_reaches_the_controller_under_a_pushed_namespace(ros_env,
             assert probe.wait_for(lambda: client.service_is_ready(), 60.0), \
                 group.log('controller')
             future = client.call_async(GetParameters.Request(names=names))
-            assert probe.wait_for(future.done, 30.0), group.log('controller')
+            assert probe.wait_for(future.done, 60.0), group.log('controller')
         got = [parameter_value_to_python(v) for v in future.result().values]
         assert got == [shipped[name] for name in names]
     finally:

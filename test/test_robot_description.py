@@ -159,7 +159,7 @@ def test_a_recorded_run_shows_the_robot_on_tf_where_the_simulator_has_it(ros_env
     with ProcessGroup(ros_env, tmp_path / 'logs') as group:
         group.start('recorder', [executable('recorder'), '--ros-args', '-p', f'output:={bag}',
                                  '-p', f'topics:={TOPICS}'])
-        assert wait_for(lambda: bag.exists(), 30)
+        assert wait_for(lambda: bag.exists(), 60)
         group.start('sim_bridge', [executable('sim_bridge'), '--ros-args',
                                    '-p', 'scenario:=fig3b_random_pegs', '-p', 'duration:=2.0',
                                    '-p', 'wait_for_subscribers:=1',

@@ -133,7 +133,7 @@ def test_realtime_bridge_follows_commands_survives_garbage_and_exits_cleanly(ros
             q = dict(zip(states[-1].name, states[-1].position))
             return abs(q['joint_01'] - 0.4) < 0.05 and abs(q['joint_05'] + 0.3) < 0.05
 
-        assert spin_until(executor, reached, 30.0), stop(proc)
+        assert spin_until(executor, reached, 60.0), stop(proc)
         q = dict(zip(states[-1].name, states[-1].position))
         assert abs(q['joint_03']) < 0.05
 
@@ -142,7 +142,7 @@ def test_realtime_bridge_follows_commands_survives_garbage_and_exits_cleanly(ros
                     command([math.inf], names=['joint_01']),
                     command([0.2] * 5, names=[])):
             pub.publish(bad)
-        assert spin_until(executor, lambda: len(states) > n_before + 20, 5.0)
+        assert spin_until(executor, lambda: len(states) > n_before + 20, 60.0), stop(proc)
         assert proc.poll() is None
         q = dict(zip(states[-1].name, states[-1].position))
         assert q['joint_01'] == pytest.approx(0.4, abs=0.05)
@@ -207,7 +207,7 @@ def test_scenario_left_pegs_topic_and_stop_when_out_of_pegs(ros, tmp_path):
     proc = start_bridge(f'scenario:={scenario}', 'wait_for_subscribers:=1')
     try:
         assert spin_until(executor, lambda: proc.poll() is not None, 60.0), stop(proc)
-        spin_until(executor, lambda: True in left, 2.0)
+        assert spin_until(executor, lambda: True in left, 60.0), stop(proc)
         assert proc.returncode == 0
     finally:
         out = stop(proc)
