@@ -69,6 +69,11 @@ def diagnostic_values(array):
     return {kv.key: kv.value for kv in array.status[0].values}
 
 
+def stamp_ns(stamp) -> int:
+    """A message stamp in nanoseconds."""
+    return stamp.sec * 1_000_000_000 + stamp.nanosec
+
+
 def good_state(effort=0.0):
     return JointState(name=NAMES, position=[0.0] * 18, velocity=[0.0] * 18,
                       effort=[float(effort)] * 18)

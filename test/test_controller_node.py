@@ -2,7 +2,7 @@
 
 import numpy as np
 import pytest
-from ros_probe import CONFIG, good_state, NAMES, Probe
+from ros_probe import CONFIG, good_state, NAMES, Probe, stamp_ns
 from sensor_msgs.msg import JointState
 from shape_compliance_msgs.msg import GaitGoal
 
@@ -107,10 +107,6 @@ def test_misconfiguration_fails_at_start_naming_the_parameter(ros_env, tmp_path)
                                    '-p', 'shape_family:=nonsense'])
         assert group.wait('controller', 60.0) == 2
         assert "parameter 'shape_family'" in group.log('controller')
-
-
-def stamp_ns(stamp):
-    return stamp.sec * 1_000_000_000 + stamp.nanosec
 
 
 def test_deadline_thread_commands_decimates_telemetry_and_exits_cleanly(ros_env, tmp_path):

@@ -7,7 +7,7 @@ from lifecycle_msgs.msg import Transition
 from lifecycle_msgs.srv import ChangeState, GetState
 from rcl_interfaces.msg import Parameter, ParameterType, ParameterValue
 from rcl_interfaces.srv import SetParameters
-from ros_probe import CONFIG, diagnostic_values, good_state, NAMES, Probe
+from ros_probe import CONFIG, diagnostic_values, good_state, NAMES, Probe, stamp_ns
 from sensor_msgs.msg import JointState
 from shape_compliance_msgs.msg import GaitGoal
 
@@ -28,10 +28,6 @@ def amplitude(state):
 def start(group, *args, exe='controller'):
     group.start('controller', [executable(exe), '--ros-args', '--params-file', CONFIG,
                                '-p', 'rate:=200.0', '-p', 'diagnostics_period:=0.2', *args])
-
-
-def stamp_ns(stamp):
-    return stamp.sec * 1_000_000_000 + stamp.nanosec
 
 
 def _step_per_tick(commands, per_command=False):

@@ -3,11 +3,12 @@
 import signal
 
 import numpy as np
-from ros_probe import NAMES, Probe
+from ros_probe import NAMES, Probe, stamp_ns
 from sensor_msgs.msg import JointState
 
 from shape_compliance.experiments.launch import executable, ProcessGroup
 from shape_compliance.factory import build_controller
+from shape_compliance.parameter_files import read_parameter_file
 
 CONFIG = 'config/fig10_nine_windows.yaml'
 RATE = 200.0
@@ -15,14 +16,7 @@ VELOCITY_LIMIT = 6.0   # rad/s, joint_velocity_limit of CONFIG
 
 
 def _nominal() -> np.ndarray:
-    import yaml
-    with open(CONFIG, encoding='utf-8') as handle:
-        params = yaml.safe_load(handle)['/shape_controller']['ros__parameters']
-    return np.asarray(build_controller(params).nominal_command())
-
-
-def stamp_ns(stamp) -> int:
-    return stamp.sec * 1_000_000_000 + stamp.nanosec
+    return np.asarray(build_controller(read_parameter_file(CONFIG)).nominal_command())
 
 
 def test_a_restarted_controller_starts_from_the_measured_pose(ros_env, tmp_path):

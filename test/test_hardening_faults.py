@@ -11,7 +11,7 @@ import signal
 
 import numpy as np
 import pytest
-from ros_probe import CONFIG, Probe
+from ros_probe import CONFIG, Probe, stamp_ns
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 
@@ -90,10 +90,6 @@ class Run:
     def close(self):
         self.probe.close()
         self.group.stop(grace=2.0)
-
-
-def stamp_ns(stamp) -> int:
-    return stamp.sec * 1_000_000_000 + stamp.nanosec
 
 
 @pytest.fixture

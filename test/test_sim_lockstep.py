@@ -5,6 +5,7 @@ import time
 
 import numpy as np
 import pytest
+from ros_probe import stamp_ns
 from same_computation import assert_same_computation
 
 rclpy = pytest.importorskip('rclpy')
@@ -17,10 +18,6 @@ from shape_compliance.experiments.launch import executable, ProcessGroup  # noqa
 pytestmark = pytest.mark.ros
 
 CONFIG = Path(__file__).resolve().parents[1] / 'config'
-
-
-def stamp_ns(stamp) -> int:
-    return stamp.sec * 10 ** 9 + stamp.nanosec
 
 
 def record_run(env, log_dir: Path, bridge_params, controller_config: Path,
