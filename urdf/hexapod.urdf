@@ -850,126 +850,126 @@
     <child link="leg1_coxa"/>
     <origin xyz="0.097 0.093 0.0" rpy="0.0 0.0 1.5707963267948966"/>
     <axis xyz="0.0 0.0 1.0"/>
-    <limit lower="-1.5707963267948966" upper="1.5707963267948966" effort="7.0" velocity="3.4557519189487724"/>
+    <limit lower="-1.5707963267948966" upper="1.5707963267948966" effort="6.722369098712447" velocity="3.2406113332158317"/>
   </joint>
   <joint name="leg1_pitch1" type="revolute">
     <parent link="leg1_coxa"/>
     <child link="leg1_femur"/>
     <origin xyz="0.064 0.0 0.0" rpy="0.0 0.0 0.0"/>
     <axis xyz="0.0 -1.0 0.0"/>
-    <limit lower="-1.5707963267948966" upper="1.5707963267948966" effort="7.0" velocity="3.4557519189487724"/>
+    <limit lower="-1.5707963267948966" upper="1.5707963267948966" effort="6.722369098712447" velocity="3.2406113332158317"/>
   </joint>
   <joint name="leg1_pitch2" type="revolute">
     <parent link="leg1_femur"/>
     <child link="leg1_tibia"/>
     <origin xyz="0.127 0.0 0.0" rpy="0.0 0.0 0.0"/>
     <axis xyz="0.0 -1.0 0.0"/>
-    <limit lower="-1.5707963267948966" upper="1.5707963267948966" effort="7.0" velocity="3.4557519189487724"/>
+    <limit lower="-1.5707963267948966" upper="1.5707963267948966" effort="6.722369098712447" velocity="3.2406113332158317"/>
   </joint>
   <joint name="leg2_yaw" type="revolute">
     <parent link="base_link"/>
     <child link="leg2_coxa"/>
     <origin xyz="0.097 -0.093 0.0" rpy="0.0 0.0 -1.5707963267948966"/>
     <axis xyz="0.0 0.0 1.0"/>
-    <limit lower="-1.5707963267948966" upper="1.5707963267948966" effort="7.0" velocity="3.4557519189487724"/>
+    <limit lower="-1.5707963267948966" upper="1.5707963267948966" effort="6.722369098712447" velocity="3.2406113332158317"/>
   </joint>
   <joint name="leg2_pitch1" type="revolute">
     <parent link="leg2_coxa"/>
     <child link="leg2_femur"/>
     <origin xyz="0.064 0.0 0.0" rpy="0.0 0.0 0.0"/>
     <axis xyz="0.0 -1.0 0.0"/>
-    <limit lower="-1.5707963267948966" upper="1.5707963267948966" effort="7.0" velocity="3.4557519189487724"/>
+    <limit lower="-1.5707963267948966" upper="1.5707963267948966" effort="6.722369098712447" velocity="3.2406113332158317"/>
   </joint>
   <joint name="leg2_pitch2" type="revolute">
     <parent link="leg2_femur"/>
     <child link="leg2_tibia"/>
     <origin xyz="0.127 0.0 0.0" rpy="0.0 0.0 0.0"/>
     <axis xyz="0.0 -1.0 0.0"/>
-    <limit lower="-1.5707963267948966" upper="1.5707963267948966" effort="7.0" velocity="3.4557519189487724"/>
+    <limit lower="-1.5707963267948966" upper="1.5707963267948966" effort="6.722369098712447" velocity="3.2406113332158317"/>
   </joint>
   <joint name="leg3_yaw" type="revolute">
     <parent link="base_link"/>
     <child link="leg3_coxa"/>
     <origin xyz="0.0 0.093 0.0" rpy="0.0 0.0 1.5707963267948966"/>
     <axis xyz="0.0 0.0 1.0"/>
-    <limit lower="-1.5707963267948966" upper="1.5707963267948966" effort="7.0" velocity="3.4557519189487724"/>
+    <limit lower="-1.5707963267948966" upper="1.5707963267948966" effort="6.722369098712447" velocity="3.2406113332158317"/>
   </joint>
   <joint name="leg3_pitch1" type="revolute">
     <parent link="leg3_coxa"/>
     <child link="leg3_femur"/>
     <origin xyz="0.064 0.0 0.0" rpy="0.0 0.0 0.0"/>
     <axis xyz="0.0 -1.0 0.0"/>
-    <limit lower="-1.5707963267948966" upper="1.5707963267948966" effort="7.0" velocity="3.4557519189487724"/>
+    <limit lower="-1.5707963267948966" upper="1.5707963267948966" effort="6.722369098712447" velocity="3.2406113332158317"/>
   </joint>
   <joint name="leg3_pitch2" type="revolute">
     <parent link="leg3_femur"/>
     <child link="leg3_tibia"/>
     <origin xyz="0.127 0.0 0.0" rpy="0.0 0.0 0.0"/>
     <axis xyz="0.0 -1.0 0.0"/>
-    <limit lower="-1.5707963267948966" upper="1.5707963267948966" effort="7.0" velocity="3.4557519189487724"/>
+    <limit lower="-1.5707963267948966" upper="1.5707963267948966" effort="6.722369098712447" velocity="3.2406113332158317"/>
   </joint>
   <joint name="leg4_yaw" type="revolute">
     <parent link="base_link"/>
     <child link="leg4_coxa"/>
     <origin xyz="0.0 -0.093 0.0" rpy="0.0 0.0 -1.5707963267948966"/>
     <axis xyz="0.0 0.0 1.0"/>
-    <limit lower="-1.5707963267948966" upper="1.5707963267948966" effort="7.0" velocity="3.4557519189487724"/>
+    <limit lower="-1.5707963267948966" upper="1.5707963267948966" effort="6.722369098712447" velocity="3.2406113332158317"/>
   </joint>
   <joint name="leg4_pitch1" type="revolute">
     <parent link="leg4_coxa"/>
     <child link="leg4_femur"/>
     <origin xyz="0.064 0.0 0.0" rpy="0.0 0.0 0.0"/>
     <axis xyz="0.0 -1.0 0.0"/>
-    <limit lower="-1.5707963267948966" upper="1.5707963267948966" effort="7.0" velocity="3.4557519189487724"/>
+    <limit lower="-1.5707963267948966" upper="1.5707963267948966" effort="6.722369098712447" velocity="3.2406113332158317"/>
   </joint>
   <joint name="leg4_pitch2" type="revolute">
     <parent link="leg4_femur"/>
     <child link="leg4_tibia"/>
     <origin xyz="0.127 0.0 0.0" rpy="0.0 0.0 0.0"/>
     <axis xyz="0.0 -1.0 0.0"/>
-    <limit lower="-1.5707963267948966" upper="1.5707963267948966" effort="7.0" velocity="3.4557519189487724"/>
+    <limit lower="-1.5707963267948966" upper="1.5707963267948966" effort="6.722369098712447" velocity="3.2406113332158317"/>
   </joint>
   <joint name="leg5_yaw" type="revolute">
     <parent link="base_link"/>
     <child link="leg5_coxa"/>
     <origin xyz="-0.097 0.093 0.0" rpy="0.0 0.0 1.5707963267948966"/>
     <axis xyz="0.0 0.0 1.0"/>
-    <limit lower="-1.5707963267948966" upper="1.5707963267948966" effort="7.0" velocity="3.4557519189487724"/>
+    <limit lower="-1.5707963267948966" upper="1.5707963267948966" effort="6.722369098712447" velocity="3.2406113332158317"/>
   </joint>
   <joint name="leg5_pitch1" type="revolute">
     <parent link="leg5_coxa"/>
     <child link="leg5_femur"/>
     <origin xyz="0.064 0.0 0.0" rpy="0.0 0.0 0.0"/>
     <axis xyz="0.0 -1.0 0.0"/>
-    <limit lower="-1.5707963267948966" upper="1.5707963267948966" effort="7.0" velocity="3.4557519189487724"/>
+    <limit lower="-1.5707963267948966" upper="1.5707963267948966" effort="6.722369098712447" velocity="3.2406113332158317"/>
   </joint>
   <joint name="leg5_pitch2" type="revolute">
     <parent link="leg5_femur"/>
     <child link="leg5_tibia"/>
     <origin xyz="0.127 0.0 0.0" rpy="0.0 0.0 0.0"/>
     <axis xyz="0.0 -1.0 0.0"/>
-    <limit lower="-1.5707963267948966" upper="1.5707963267948966" effort="7.0" velocity="3.4557519189487724"/>
+    <limit lower="-1.5707963267948966" upper="1.5707963267948966" effort="6.722369098712447" velocity="3.2406113332158317"/>
   </joint>
   <joint name="leg6_yaw" type="revolute">
     <parent link="base_link"/>
     <child link="leg6_coxa"/>
     <origin xyz="-0.097 -0.093 0.0" rpy="0.0 0.0 -1.5707963267948966"/>
     <axis xyz="0.0 0.0 1.0"/>
-    <limit lower="-1.5707963267948966" upper="1.5707963267948966" effort="7.0" velocity="3.4557519189487724"/>
+    <limit lower="-1.5707963267948966" upper="1.5707963267948966" effort="6.722369098712447" velocity="3.2406113332158317"/>
   </joint>
   <joint name="leg6_pitch1" type="revolute">
     <parent link="leg6_coxa"/>
     <child link="leg6_femur"/>
     <origin xyz="0.064 0.0 0.0" rpy="0.0 0.0 0.0"/>
     <axis xyz="0.0 -1.0 0.0"/>
-    <limit lower="-1.5707963267948966" upper="1.5707963267948966" effort="7.0" velocity="3.4557519189487724"/>
+    <limit lower="-1.5707963267948966" upper="1.5707963267948966" effort="6.722369098712447" velocity="3.2406113332158317"/>
   </joint>
   <joint name="leg6_pitch2" type="revolute">
     <parent link="leg6_femur"/>
     <child link="leg6_tibia"/>
     <origin xyz="0.127 0.0 0.0" rpy="0.0 0.0 0.0"/>
     <axis xyz="0.0 -1.0 0.0"/>
-    <limit lower="-1.5707963267948966" upper="1.5707963267948966" effort="7.0" velocity="3.4557519189487724"/>
+    <limit lower="-1.5707963267948966" upper="1.5707963267948966" effort="6.722369098712447" velocity="3.2406113332158317"/>
   </joint>
   <link name="leg1_foot"/>
   <joint name="leg1_foot_joint" type="fixed">

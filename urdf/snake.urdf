@@ -652,126 +652,126 @@
     <child link="module_02"/>
     <origin xyz="-0.03195 0.0 0.0" rpy="0.0 0.0 0.0"/>
     <axis xyz="0.0 0.0 1.0"/>
-    <limit lower="-1.5707963267948966" upper="1.5707963267948966" effort="7.0" velocity="3.4557519189487724"/>
+    <limit lower="-1.5707963267948966" upper="1.5707963267948966" effort="6.722369098712447" velocity="3.2406113332158317"/>
   </joint>
   <joint name="joint_02" type="revolute">
     <parent link="module_02"/>
     <child link="module_03"/>
     <origin xyz="-0.0639 0.0 0.0" rpy="0.0 0.0 0.0"/>
     <axis xyz="0.0 1.0 0.0"/>
-    <limit lower="-1.5707963267948966" upper="1.5707963267948966" effort="7.0" velocity="3.4557519189487724"/>
+    <limit lower="-1.5707963267948966" upper="1.5707963267948966" effort="6.722369098712447" velocity="3.2406113332158317"/>
   </joint>
   <joint name="joint_03" type="revolute">
     <parent link="module_03"/>
     <child link="module_04"/>
     <origin xyz="-0.0639 0.0 0.0" rpy="0.0 0.0 0.0"/>
     <axis xyz="0.0 0.0 1.0"/>
-    <limit lower="-1.5707963267948966" upper="1.5707963267948966" effort="7.0" velocity="3.4557519189487724"/>
+    <limit lower="-1.5707963267948966" upper="1.5707963267948966" effort="6.722369098712447" velocity="3.2406113332158317"/>
   </joint>
   <joint name="joint_04" type="revolute">
     <parent link="module_04"/>
     <child link="module_05"/>
     <origin xyz="-0.0639 0.0 0.0" rpy="0.0 0.0 0.0"/>
     <axis xyz="0.0 1.0 0.0"/>
-    <limit lower="-1.5707963267948966" upper="1.5707963267948966" effort="7.0" velocity="3.4557519189487724"/>
+    <limit lower="-1.5707963267948966" upper="1.5707963267948966" effort="6.722369098712447" velocity="3.2406113332158317"/>
   </joint>
   <joint name="joint_05" type="revolute">
     <parent link="module_05"/>
     <child link="module_06"/>
     <origin xyz="-0.0639 0.0 0.0" rpy="0.0 0.0 0.0"/>
     <axis xyz="0.0 0.0 1.0"/>
-    <limit lower="-1.5707963267948966" upper="1.5707963267948966" effort="7.0" velocity="3.4557519189487724"/>
+    <limit lower="-1.5707963267948966" upper="1.5707963267948966" effort="6.722369098712447" velocity="3.2406113332158317"/>
   </joint>
   <joint name="joint_06" type="revolute">
     <parent link="module_06"/>
     <child link="module_07"/>
     <origin xyz="-0.0639 0.0 0.0" rpy="0.0 0.0 0.0"/>
     <axis xyz="0.0 1.0 0.0"/>
-    <limit lower="-1.5707963267948966" upper="1.5707963267948966" effort="7.0" velocity="3.4557519189487724"/>
+    <limit lower="-1.5707963267948966" upper="1.5707963267948966" effort="6.722369098712447" velocity="3.2406113332158317"/>
   </joint>
   <joint name="joint_07" type="revolute">
     <parent link="module_07"/>
     <child link="module_08"/>
     <origin xyz="-0.0639 0.0 0.0" rpy="0.0 0.0 0.0"/>
     <axis xyz="0.0 0.0 1.0"/>
-    <limit lower="-1.5707963267948966" upper="1.5707963267948966" effort="7.0" velocity="3.4557519189487724"/>
+    <limit lower="-1.5707963267948966" upper="1.5707963267948966" effort="6.722369098712447" velocity="3.2406113332158317"/>
   </joint>
   <joint name="joint_08" type="revolute">
     <parent link="module_08"/>
     <child link="module_09"/>
     <origin xyz="-0.0639 0.0 0.0" rpy="0.0 0.0 0.0"/>
     <axis xyz="0.0 1.0 0.0"/>
-    <limit lower="-1.5707963267948966" upper="1.5707963267948966" effort="7.0" velocity="3.4557519189487724"/>
+    <limit lower="-1.5707963267948966" upper="1.5707963267948966" effort="6.722369098712447" velocity="3.2406113332158317"/>
   </joint>
   <joint name="joint_09" type="revolute">
     <parent link="module_09"/>
     <child link="module_10"/>
     <origin xyz="-0.0639 0.0 0.0" rpy="0.0 0.0 0.0"/>
     <axis xyz="0.0 0.0 1.0"/>
-    <limit lower="-1.5707963267948966" upper="1.5707963267948966" effort="7.0" velocity="3.4557519189487724"/>
+    <limit lower="-1.5707963267948966" upper="1.5707963267948966" effort="6.722369098712447" velocity="3.2406113332158317"/>
   </joint>
   <joint name="joint_10" type="revolute">
     <parent link="module_10"/>
     <child link="module_11"/>
     <origin xyz="-0.0639 0.0 0.0" rpy="0.0 0.0 0.0"/>
     <axis xyz="0.0 1.0 0.0"/>
-    <limit lower="-1.5707963267948966" upper="1.5707963267948966" effort="7.0" velocity="3.4557519189487724"/>
+    <limit lower="-1.5707963267948966" upper="1.5707963267948966" effort="6.722369098712447" velocity="3.2406113332158317"/>
   </joint>
   <joint name="joint_11" type="revolute">
     <parent link="module_11"/>
     <child link="module_12"/>
     <origin xyz="-0.0639 0.0 0.0" rpy="0.0 0.0 0.0"/>
     <axis xyz="0.0 0.0 1.0"/>
-    <limit lower="-1.5707963267948966" upper="1.5707963267948966" effort="7.0" velocity="3.4557519189487724"/>
+    <limit lower="-1.5707963267948966" upper="1.5707963267948966" effort="6.722369098712447" velocity="3.2406113332158317"/>
   </joint>
   <joint name="joint_12" type="revolute">
     <parent link="module_12"/>
     <child link="module_13"/>
     <origin xyz="-0.0639 0.0 0.0" rpy="0.0 0.0 0.0"/>
     <axis xyz="0.0 1.0 0.0"/>
-    <limit lower="-1.5707963267948966" upper="1.5707963267948966" effort="7.0" velocity="3.4557519189487724"/>
+    <limit lower="-1.5707963267948966" upper="1.5707963267948966" effort="6.722369098712447" velocity="3.2406113332158317"/>
   </joint>
   <joint name="joint_13" type="revolute">
     <parent link="module_13"/>
     <child link="module_14"/>
     <origin xyz="-0.0639 0.0 0.0" rpy="0.0 0.0 0.0"/>
     <axis xyz="0.0 0.0 1.0"/>
-    <limit lower="-1.5707963267948966" upper="1.5707963267948966" effort="7.0" velocity="3.4557519189487724"/>
+    <limit lower="-1.5707963267948966" upper="1.5707963267948966" effort="6.722369098712447" velocity="3.2406113332158317"/>
   </joint>
   <joint name="joint_14" type="revolute">
     <parent link="module_14"/>
     <child link="module_15"/>
     <origin xyz="-0.0639 0.0 0.0" rpy="0.0 0.0 0.0"/>
     <axis xyz="0.0 1.0 0.0"/>
-    <limit lower="-1.5707963267948966" upper="1.5707963267948966" effort="7.0" velocity="3.4557519189487724"/>
+    <limit lower="-1.5707963267948966" upper="1.5707963267948966" effort="6.722369098712447" velocity="3.2406113332158317"/>
   </joint>
   <joint name="joint_15" type="revolute">
     <parent link="module_15"/>
     <child link="module_16"/>
     <origin xyz="-0.0639 0.0 0.0" rpy="0.0 0.0 0.0"/>
     <axis xyz="0.0 0.0 1.0"/>
-    <limit lower="-1.5707963267948966" upper="1.5707963267948966" effort="7.0" velocity="3.4557519189487724"/>
+    <limit lower="-1.5707963267948966" upper="1.5707963267948966" effort="6.722369098712447" velocity="3.2406113332158317"/>
   </joint>
   <joint name="joint_16" type="revolute">
     <parent link="module_16"/>
     <child link="module_17"/>
     <origin xyz="-0.0639 0.0 0.0" rpy="0.0 0.0 0.0"/>
     <axis xyz="0.0 1.0 0.0"/>
-    <limit lower="-1.5707963267948966" upper="1.5707963267948966" effort="7.0" velocity="3.4557519189487724"/>
+    <limit lower="-1.5707963267948966" upper="1.5707963267948966" effort="6.722369098712447" velocity="3.2406113332158317"/>
   </joint>
   <joint name="joint_17" type="revolute">
     <parent link="module_17"/>
     <child link="module_18"/>
     <origin xyz="-0.0639 0.0 0.0" rpy="0.0 0.0 0.0"/>
     <axis xyz="0.0 0.0 1.0"/>
-    <limit lower="-1.5707963267948966" upper="1.5707963267948966" effort="7.0" velocity="3.4557519189487724"/>
+    <limit lower="-1.5707963267948966" upper="1.5707963267948966" effort="6.722369098712447" velocity="3.2406113332158317"/>
   </joint>
   <joint name="joint_18" type="revolute">
     <parent link="module_18"/>
     <child link="tail_cap"/>
     <origin xyz="-0.0639 0.0 0.0" rpy="0.0 0.0 0.0"/>
     <axis xyz="0.0 1.0 0.0"/>
-    <limit lower="-1.5707963267948966" upper="1.5707963267948966" effort="7.0" velocity="3.4557519189487724"/>
+    <limit lower="-1.5707963267948966" upper="1.5707963267948966" effort="6.722369098712447" velocity="3.2406113332158317"/>
   </joint>
   <link name="head_camera"/>
   <joint name="head_camera_joint" type="fixed">
