@@ -53,22 +53,23 @@ LEASED_DOMAINS = range(10, 100)
 
 
 @contextlib.contextmanager
-def lease_domain(first: Optional[int] = None) -> Iterator[int]:
+def lease_domain() -> Iterator[int]:
     """Hold a ROS domain id that no other lease on this machine holds, until the block ends.
 
     Test runs, experiments and benchmarks started side by side would otherwise meet on one
     domain and see each other's nodes. Each id is an exclusive lock on a file in the temporary
     directory: the kernel drops it when the holder exits, so a killed process leaks nothing.
 
-    :param first: the id to try first (default: one chosen from the pid, so that processes
-        started together mostly take different ids without waiting on each other's locks).
+    The search starts at an id chosen from the pid, so that processes started together mostly
+    take different ids at the first try.
+
     :return: the domain id, held while the ``with`` block runs.
     :raises RuntimeError: when every id is held.
     """
     folder = Path(tempfile.gettempdir()) / 'shape_compliance-ros-domains'
     folder.mkdir(exist_ok=True)
     ids = list(LEASED_DOMAINS)
-    start = (os.getpid() * 7 if first is None else first - ids[0]) % len(ids)
+    start = (os.getpid() * 7) % len(ids)
     for domain in ids[start:] + ids[:start]:
         handle = open(folder / f'{domain}.lock', 'a')
         try:
