@@ -65,14 +65,19 @@ def test_hostile_messages_are_rejected_and_counted(ros_env, tmp_path):
                            if k.startswith('rejected_') and
                            k not in ('rejected_total', 'rejected_goal', 'rejected_commands'))
 
+            def report():
+                # The loop's report (a loaded controller also says how far behind it is).
+                return next((diagnostic_values(d) for d in reversed(probe.diagnostics)
+                             if 'rejected_goal' in diagnostic_values(d)), None)
+
             # Until a report counts every rejection. DDS may drop a few states on a loaded
             # machine (KEEP_LAST queues): not more than 2 %, or this bound is reached.
-            assert probe.wait_for(lambda: probe.diagnostics and rejected_states(
-                diagnostic_values(probe.diagnostics[-1])) >= 0.98 * sent_states and
-                int(diagnostic_values(probe.diagnostics[-1])['rejected_goal']) == len(bad_goals),
-                60.0, lambda: pub.publish(good_state(0.2))), (sent_states, probe.diagnostics[-1:])
+            assert probe.wait_for(lambda: report() is not None and rejected_states(
+                report()) >= 0.98 * sent_states and
+                int(report()['rejected_goal']) == len(bad_goals),
+                60.0, lambda: pub.publish(good_state(0.2))), (sent_states, report())
             assert group.procs['controller'].poll() is None, 'the controller died'
-            values = diagnostic_values(probe.diagnostics[-1])
+            values = report()
             # Each joint state taken off the wire is accepted or counted as rejected.
             received = int(values['joint_states_received'])
             assert received - rejected_states(values) == int(values['joint_states_accepted']), \
