@@ -27,7 +27,6 @@ import os
 from pathlib import Path
 import sys
 import tempfile
-import threading
 import time
 
 import numpy as np
@@ -37,6 +36,7 @@ sys.path.insert(0, str(REPO))
 
 from shape_compliance.experiments.launch import (executable, private_ros_env,  # noqa: E402
                                                  process_domain, ProcessGroup)
+from shape_compliance.ros_common.spin import spin_in_background  # noqa: E402
 
 NAMES = [f'joint_{i:02d}' for i in range(1, 19)]
 
@@ -103,10 +103,7 @@ def main() -> int:
         from rclpy.experimental import EventsExecutor
         executor = EventsExecutor()
         executor.add_node(node)
-        stop = threading.Event()
-        spinner = threading.Thread(target=lambda: [executor.spin_once(timeout_sec=0.05)
-                                                   for _ in iter(stop.is_set, True)])
-        spinner.start()
+        stop_spinning = spin_in_background(executor)
         msg = JointState(name=NAMES, position=[0.0] * 18, velocity=[0.0] * 18,
                          effort=[0.1] * 18)
         period = 1.0 / args.rate
@@ -133,8 +130,7 @@ def main() -> int:
             k += 1
         cpu = (cpu_seconds(proc.pid) - cpu0) / (time.perf_counter() - wall0)
         time.sleep(1.2)
-        stop.set()
-        spinner.join()
+        stop_spinning()
         window = diagnostics[diag0:] or diagnostics
         executor.shutdown()
         node.destroy_node()

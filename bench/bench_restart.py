@@ -21,7 +21,6 @@ import re
 import signal
 import sys
 import tempfile
-import threading
 import time
 from typing import List, Tuple
 
@@ -47,6 +46,7 @@ def main() -> int:
 
     from shape_compliance.experiments.launch import (executable, private_ros_env,
                                                      process_domain, ProcessGroup, wait_for)
+    from shape_compliance.ros_common.spin import spin_in_background
     env = private_ros_env(process_domain())
     os.environ.update({k: env[k] for k in ('ROS_DOMAIN_ID', 'ROS_AUTOMATIC_DISCOVERY_RANGE')})
     import rclpy
@@ -71,10 +71,7 @@ def main() -> int:
                                  lambda m: commands.append((time.monotonic(), stamp(m))), qos)
         executor = SingleThreadedExecutor()
         executor.add_node(node)
-        stop = threading.Event()
-        spinner = threading.Thread(target=lambda: [executor.spin_once(timeout_sec=0.05)
-                                                   for _ in iter(stop.is_set, True)])
-        spinner.start()
+        stop_spinning = spin_in_background(executor)
         try:
             proc = group.start('bridge0', bridge)
             group.start('controller', [executable('controller'), '--ros-args',
@@ -114,8 +111,7 @@ def main() -> int:
                         text += f', {delays[-1]:.3f} s as seen here'
                 print(text, flush=True)
         finally:
-            stop.set()
-            spinner.join()
+            stop_spinning()
             executor.shutdown()
             node.destroy_node()
             rclpy.shutdown()

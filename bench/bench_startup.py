@@ -107,6 +107,7 @@ def main() -> int:
 
     from shape_compliance.experiments.launch import (executable, private_ros_env,
                                                      process_domain, ProcessGroup, wait_for)
+    from shape_compliance.ros_common.spin import spin_in_background
     env = private_ros_env(process_domain())
     os.environ.update({k: env[k] for k in ('ROS_DOMAIN_ID', 'ROS_AUTOMATIC_DISCOVERY_RANGE')})
     import rclpy
@@ -145,10 +146,7 @@ def main() -> int:
                                      qos)
         executor = SingleThreadedExecutor()
         executor.add_node(node)
-        stop = threading.Event()
-        spinner = threading.Thread(target=lambda: [executor.spin_once(timeout_sec=0.05)
-                                                   for _ in iter(stop.is_set, True)])
-        spinner.start()
+        stop_spinning = spin_in_background(executor)
         try:
             if not wait_for(lambda: states, 60.0):
                 print('the bridge published no joint state:\n' + group.log('bridge'))
@@ -172,8 +170,7 @@ def main() -> int:
                           flush=True)
                     time.sleep(args.gap)
         finally:
-            stop.set()
-            spinner.join()
+            stop_spinning()
             executor.shutdown()
             node.destroy_node()
             rclpy.shutdown()

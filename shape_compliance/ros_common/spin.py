@@ -83,6 +83,29 @@ def set_realtime_priority(priority: int, logger) -> bool:
     return True
 
 
+def spin_in_background(executor, slice_s: float = 0.05) -> Callable[[], None]:
+    """Spin `executor` on a thread of its own (a benchmark's or a probe's listener).
+
+    :param executor: the executor, its nodes added.
+    :param slice_s: longest wait of one spin_once [s]; bounds the stop's delay.
+    :return: a function that stops the thread and waits for it.
+    """
+    stop = threading.Event()
+
+    def spin() -> None:
+        while not stop.is_set():
+            executor.spin_once(timeout_sec=slice_s)
+
+    thread = threading.Thread(target=spin)
+    thread.start()
+
+    def stop_spinning() -> None:
+        stop.set()
+        thread.join()
+
+    return stop_spinning
+
+
 def make_executor():
     """The fastest executor available: EventsExecutor, else SingleThreadedExecutor."""
     try:
