@@ -59,7 +59,9 @@ def main() -> int:
 
     states: List[Tuple[float, float]] = []
     commands: List[Tuple[float, float]] = []
-    bridge = [executable('sim_bridge'), '--ros-args', '--params-file', args.bridge_config]
+    # The bridge's command topic is neutral (issue 23): remapped here as the graph does.
+    bridge = [executable('sim_bridge'), '--ros-args', '--params-file', args.bridge_config,
+              '-r', 'joint_commands:=shape_controller/joint_commands']
     starts, delays, bridge_side = [], [], []
     with tempfile.TemporaryDirectory() as logs, ProcessGroup(env, Path(logs)) as group:
         rclpy.init()

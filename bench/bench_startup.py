@@ -133,7 +133,9 @@ def main() -> int:
     # Each first command is matched to the process that sent it by its start: one at a time.
     rows: Dict[str, List[Dict[str, float]]] = {kind: [] for kind in kinds}
     with tempfile.TemporaryDirectory() as logs, ProcessGroup(env, Path(logs)) as group:
-        group.start('bridge', [executable('sim_bridge'), '--ros-args', '--params-file',
+        group.start('bridge', [executable('sim_bridge'), '--ros-args',
+                               '-r', 'joint_commands:=shape_controller/joint_commands',
+                               '--params-file',
                                args.bridge_config])
         rclpy.init()
         node = rclpy.create_node('bench_startup')
