@@ -4,6 +4,7 @@ import time
 
 import rclpy
 from diagnostic_msgs.msg import DiagnosticArray
+from rclpy.event_handler import PublisherEventCallbacks, SubscriptionEventCallbacks
 from rclpy.node import Node
 from sensor_msgs.msg import JointState
 from shape_compliance_msgs.msg import GaitGoal, GaitGoalStatus, ShapeState
@@ -11,6 +12,7 @@ from std_msgs.msg import Float64MultiArray
 
 NAMES = [f'joint_{i:02d}' for i in range(1, 19)]
 CONFIG = 'config/fig2_whole_body.yaml'
+RESEND_AFTER = 5.0   # s without an answer before a repeatable request is sent again
 
 
 class SpunNode:
@@ -38,6 +40,26 @@ class SpunNode:
             self.executor.spin_once(timeout_sec=0.005)
         return predicate()
 
+    def call(self, client, request, timeout=60.0, repeatable=False):
+        """A service's answer to `request`, within `timeout` seconds.
+
+        A server may drop its answer to a client whose response reader it has not discovered
+        yet (the client has already seen the server: wait_for_service is one-sided), which a
+        loaded machine makes likely on a node's first call. A `repeatable` request (one that
+        reads, or sets what it set before) is then sent again every few seconds.
+        """
+        end = time.monotonic() + timeout
+        assert client.wait_for_service(timeout_sec=timeout), 'service not available'
+        while True:
+            future = client.call_async(request)
+            attempt = min(end, time.monotonic() + (RESEND_AFTER if repeatable else timeout))
+            while time.monotonic() < attempt and not future.done():
+                self.executor.spin_once(timeout_sec=0.005)
+            if future.done():
+                return future.result()
+            client.remove_pending_request(future)
+            assert time.monotonic() < end, f'no answer from {client.srv_name} in {timeout} s'
+
     def close(self):
         self.executor.shutdown()
         self.node.destroy_node()
@@ -50,9 +72,13 @@ class Probe(SpunNode):
     def __init__(self):
         super().__init__('probe')
         self.commands, self.arrays, self.states, self.status = [], [], [], []
+        #: How many command publishers and joint-state subscribers were ever matched: a
+        #: started controller's messages reach the probe only once both have grown.
+        self.matched = {'commands': 0, 'joint_states': 0}
         n = self.node
-        n.create_subscription(JointState, '/shape_controller/joint_commands',
-                              self.commands.append, 100)
+        n.create_subscription(
+            JointState, '/shape_controller/joint_commands', self.commands.append, 100,
+            event_callbacks=SubscriptionEventCallbacks(matched=self._counter('commands')))
         n.create_subscription(Float64MultiArray, '/shape_controller/commands',
                               self.arrays.append, 100)
         n.create_subscription(ShapeState, '/shape_controller/shape_state', self.states.append, 100)
@@ -60,8 +86,15 @@ class Probe(SpunNode):
                               self.status.append, 10)
         self.diagnostics = []
         n.create_subscription(DiagnosticArray, '/diagnostics', self.diagnostics.append, 10)
-        self.joints = n.create_publisher(JointState, '/joint_states', 100)
+        self.joints = n.create_publisher(
+            JointState, '/joint_states', 100,
+            event_callbacks=PublisherEventCallbacks(matched=self._counter('joint_states')))
         self.goals = n.create_publisher(GaitGoal, '/shape_controller/gait_goal', 10)
+
+    def _counter(self, key):
+        def count(info):
+            self.matched[key] = info.total_count
+        return count
 
 
 def diagnostic_values(array):

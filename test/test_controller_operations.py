@@ -39,13 +39,6 @@ def _step_per_tick(commands, per_command=False):
     return steps if per_command else float(np.max(steps))
 
 
-def call(probe, client, request, timeout=60.0):
-    assert client.wait_for_service(timeout_sec=timeout), 'service not available'
-    future = client.call_async(request)
-    assert probe.wait_for(future.done, timeout)
-    return future.result()
-
-
 # The watchdog's rule (trip, nominal or hold, recover) is tested in-process in
 # test_supervision; 'nominal' across processes in test_hardening_faults. This is 'hold'.
 @pytest.mark.parametrize('action', ['hold'])
@@ -109,17 +102,20 @@ def test_lifecycle_transitions(ros_env, tmp_path):
             pub = probe.joints
 
             def transition(tid):
-                return call(probe, change, ChangeState.Request(
-                    transition=Transition(id=tid))).success
+                return probe.call(change, ChangeState.Request(transition=Transition(id=tid)))\
+                    .success
 
-            assert call(probe, get, GetState.Request()).current_state.label == 'unconfigured'
+            def label():
+                return probe.call(get, GetState.Request(), repeatable=True).current_state.label
+
+            assert label() == 'unconfigured'
             probe.spin(0.5, lambda: pub.publish(good_state()))
             assert not probe.commands
             assert transition(Transition.TRANSITION_CONFIGURE)
             probe.spin(0.5, lambda: pub.publish(good_state()))
             assert not probe.commands, 'an inactive controller must not command'
             assert transition(Transition.TRANSITION_ACTIVATE)
-            assert call(probe, get, GetState.Request()).current_state.label == 'active'
+            assert label() == 'active'
             assert probe.wait_for(lambda: len(probe.commands) > 20, 60.0,
                                   lambda: pub.publish(good_state()))
             assert transition(Transition.TRANSITION_DEACTIVATE)
@@ -131,7 +127,7 @@ def test_lifecycle_transitions(ros_env, tmp_path):
             assert not late, 'deactivated controller still commands'
             count = len(probe.commands)
             assert transition(Transition.TRANSITION_CLEANUP)
-            assert call(probe, get, GetState.Request()).current_state.label == 'unconfigured'
+            assert label() == 'unconfigured'
             assert transition(Transition.TRANSITION_CONFIGURE)
             assert transition(Transition.TRANSITION_ACTIVATE)
             assert probe.wait_for(lambda: len(probe.commands) > count + 20, 60.0,
@@ -155,18 +151,18 @@ def test_live_tuning_is_validated_and_ramped(ros_env, tmp_path):
             pub = probe.joints
             assert probe.wait_for(lambda: len(probe.states) > 100, 60.0,
                                   lambda: pub.publish(load(2.0)))
-            bad = call(probe, client, SetParameters.Request(parameters=[
+            bad = probe.call(client, SetParameters.Request(parameters=[
                 _double_array('stiffness', [-1.0]),
-                _double_array('mass', [1.0, 2.0, 3.0, 4.0])]))
+                _double_array('mass', [1.0, 2.0, 3.0, 4.0])]), repeatable=True)
             assert not bad.results[0].successful
             assert 'stiffness' in bad.results[0].reason
-            read_only = call(probe, client, SetParameters.Request(parameters=[Parameter(
+            read_only = probe.call(client, SetParameters.Request(parameters=[Parameter(
                 name='amplitude', value=ParameterValue(type=ParameterType.PARAMETER_DOUBLE,
                                                        double_value=0.3))]))
             assert not read_only.results[0].successful
             before = amplitude(probe.states[-1])
             count = len(probe.commands)
-            ok = call(probe, client, SetParameters.Request(parameters=[
+            ok = probe.call(client, SetParameters.Request(parameters=[
                 _double_array('stiffness', [40.0])]))
             assert ok.results[0].successful
             # A stiffer shape complies less: the deviation shrinks about 40/12 times.

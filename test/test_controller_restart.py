@@ -38,7 +38,12 @@ def test_a_restarted_controller_starts_from_the_measured_pose(ros_env, tmp_path)
                 def new_commands():
                     return [c for c in probe.commands if stamp_ns(c.header.stamp) > started]
 
+                matched = dict(probe.matched)
                 proc = group.start(name, command)
+                # Commands published before the probe's reader is matched are lost (volatile
+                # QoS), so the first one heard would not be the first one sent.
+                assert probe.wait_for(lambda: all(
+                    probe.matched[k] > matched[k] for k in matched), 60.0), group.log(name)
                 state = JointState(name=NAMES, position=list(held), velocity=[0.0] * 18,
                                    effort=[0.0] * 18)
                 assert probe.wait_for(lambda: len(new_commands()) > 5, 60.0,

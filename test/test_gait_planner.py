@@ -59,10 +59,9 @@ def test_set_gait_service_and_keyed_goals_end_to_end(ros_env, tmp_path):
             assert probe.wait_for(client.service_is_ready, 60.0), group.log('controller')
 
             def call(names, values):
-                future = client.call_async(SetGait.Request(goal=ShapeGoal(
-                    names=names, values=values)))
-                assert probe.wait_for(future.done, 60.0)
-                return future.result()
+                # Each goal, accepted or not, may be sent twice: a repeat answers the same.
+                return probe.call(client, SetGait.Request(goal=ShapeGoal(
+                    names=names, values=values)), repeatable=True)
 
             answer = call(['A2'], [0.3])
             assert answer.accepted and answer.code == GaitGoalStatus.ACCEPTED

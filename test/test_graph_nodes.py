@@ -84,9 +84,8 @@ def test_a_shipped_file_reaches_the_controller_under_a_pushed_namespace(ros_env,
             group.start_entry(entry)
             assert probe.wait_for(lambda: client.service_is_ready(), 60.0), \
                 group.log('controller')
-            future = client.call_async(GetParameters.Request(names=names))
-            assert probe.wait_for(future.done, 60.0), group.log('controller')
-        got = [parameter_value_to_python(v) for v in future.result().values]
+            answer = probe.call(client, GetParameters.Request(names=names), repeatable=True)
+        got = [parameter_value_to_python(v) for v in answer.values]
         assert got == [shipped[name] for name in names]
     finally:
         probe.close()

@@ -54,9 +54,18 @@ class Run:
         self.group.start('controller', [executable('controller'), '--ros-args',
                                         '--params-file', CONFIG, *self.controller_args])
 
-    def start(self):
-        self.start_bridge()
-        self.start_controller()
+    def start(self, controller_first=False):
+        if controller_first:
+            # On sim time it ticks only on the bridge's clock: subscribed before the bridge
+            # starts, it sees every simulated second (a fault at a sim time is not missed
+            # while it is still starting on a loaded machine).
+            self.start_controller()
+            self.wait_for(lambda: self.probe.node.count_subscribers('/clock') > 1,
+                          "the controller's /clock subscription")
+            self.start_bridge()
+        else:
+            self.start_bridge()
+            self.start_controller()
         # Both running: the controller's states flow, and so do the bridge's joint states (the
         # controller runs on its timer without them, so its states alone do not say it).
         assert self.probe.wait_for(lambda: len(self.probe.states) > 100 and
@@ -155,10 +164,10 @@ def test_controller_restart_mid_run_bridge_holds_position(run):
 
 
 @pytest.mark.parametrize('run', [{'sim_time': True,
-                                  'bridge_args': ['-p', 'fault.restart_at:=2.0']}],
+                                  'bridge_args': ['-p', 'fault.restart_at:=4.0']}],
                          indirect=True)
 def test_clock_jump_backwards_resets_the_integrator(run):
-    run.start()
+    run.start(controller_first=True)
     run.wait_for(lambda: 'clock jumped backwards' in run.group.log('controller'),
                  'no clock jump seen')
     run.normal_after()
