@@ -19,6 +19,7 @@ from shape_compliance.experiments.launch import executable, ProcessGroup
 from shape_compliance.factory import build_controller
 
 LIMIT = 1.57
+VELOCITY_LIMIT = 6.0   # rad/s, joint_velocity_limit of CONFIG
 BAND = 0.25          # |sigma_d - sigma_0| of normal running on the ground [rad]
 NOMINAL = [float(v) for v in build_controller(
     {'amplitude': 0.8, 'temporal_frequency': 0.0}).nominal_command()]
@@ -151,15 +152,26 @@ def test_controller_restart_mid_run_bridge_holds_position(run):
     def new_commands():
         return [c for c in run.probe.commands if stamp_ns(c.header.stamp) > started]
 
+    def first_heard():
+        # Its first ticks may pass before the probe has matched its publishers (those
+        # messages are lost), so the first command heard is paired with its tick's state:
+        # the phase, at pi rad/s, says how long the rate limit has been moving it.
+        phases = {stamp_ns(s.header.stamp): s.phase for s in run.probe.states
+                  if stamp_ns(s.header.stamp) > started}
+        return next(((c, phases[stamp_ns(c.header.stamp)]) for c in new_commands()
+                     if stamp_ns(c.header.stamp) in phases), None)
+
     run.start_controller()
-    run.wait_for(lambda: len(new_commands()) > 5, 'the new controller does not command')
-    first = np.array(new_commands()[0].position)
+    run.wait_for(lambda: first_heard() is not None, 'the new controller does not command')
+    command, phase = first_heard()
     # The postures it may have started from: the joint states of the restart (the body keeps
     # settling on its springs while the process starts). It starts from one: no jump.
     measured = np.array([m.position for m in run.joint_states[states_before:]])
     assert measured.size, 'no joint state during the restart'
-    jump = np.min(np.max(np.abs(measured - first), axis=1))
-    assert jump < 6.0 * 0.005 * 2 + 0.02, f'first command {jump:.3f} rad from any posture'
+    jump = np.min(np.max(np.abs(measured - np.array(command.position)), axis=1))
+    # One period of slack besides: the posture it took need not be one the probe heard.
+    allowed = VELOCITY_LIMIT * (phase / (2 * np.pi * 0.5) + 0.005) + 0.02
+    assert jump < allowed, f'first command {jump:.3f} rad from any posture ({allowed:.3f})'
     run.normal_after()
 
 
