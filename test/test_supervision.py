@@ -17,6 +17,7 @@ from shape_compliance.supervision.goal_envelope import GoalEnvelope
 from shape_compliance.supervision.input_gate import JointStateGate
 from shape_compliance.supervision.loop_health import Level, loop_health, LoopSnapshot
 from shape_compliance.supervision.tick_clock import TickClock
+from shape_compliance.supervision.unanswered import UnansweredRequests
 from shape_compliance.supervision.watchdog import FeedbackWatchdog
 
 INF, NAN = math.inf, math.nan
@@ -227,3 +228,19 @@ def test_twenty_percent_dropped_joint_states_never_trip_a_ten_period_watchdog():
             dog.feed(now)
         assert dog.update(now, 0.005) is None, f'tripped at tick {tick}'
     assert dog.trips == 0
+
+
+def test_a_request_unanswered_past_the_limit_is_handed_back_once():
+    calls = UnansweredRequests(2 * 1000 * MS)
+    calls.sent('first', 'goal A', 0)
+    calls.sent('second', 'goal B', 1000 * MS)
+    assert calls.overdue(2000 * MS) == []             # exactly at the limit: still waiting
+    assert calls.overdue(2001 * MS) == [('first', 'goal A')]
+    assert calls.overdue(2500 * MS) == []             # handed back once, then forgotten
+    assert not calls.answered('first')               # a late answer to it is ignored
+    calls.sent('first again', 'goal A', 2500 * MS)
+    assert calls.answered('second') and len(calls) == 1
+    assert calls.overdue(10_000 * MS) == [('first again', 'goal A')]
+    assert calls.resent == 2 and len(calls) == 0
+    with pytest.raises(ValueError):
+        UnansweredRequests(0)

@@ -32,7 +32,9 @@ from shape_compliance.ros_common.parameters import declare_parameters
 from shape_compliance.ros_common.spin import run, StopFlag
 from shape_compliance.ros_common.usage import parameter_lines
 from shape_compliance.supervision.goal_envelope import GoalCode
+from shape_compliance.supervision.unanswered import UnansweredRequests
 
+RESEND_AFTER_NS = 2_000_000_000   # a SetGait call unanswered this long is sent again
 FIELDS = ('offset', 'amplitude', 'spatial_frequency', 'temporal_frequency')
 DEFAULT_GOAL = {'offset': 0.0, 'amplitude': 0.8, 'spatial_frequency': 1.5,
                 'temporal_frequency': 0.0, 'window_amplitudes': [], 'shape_family': ''}
@@ -124,6 +126,7 @@ class GaitPlanner(Node):
                                  qos_overriding_options=QoSOverridingOptions
                                  .with_default_policies())
         self._start = None
+        self._unanswered = UnansweredRequests(RESEND_AFTER_NS)
         self.rejected = 0
         self.create_timer(0.01, self._on_timer)
 
@@ -137,8 +140,19 @@ class GaitPlanner(Node):
             return self._client.service_is_ready()
         return not needs_keyed or self._keyed_pub.get_subscription_count() > 0
 
+    def _call(self, request: SetGait.Request, now_ns: int) -> None:
+        future = self._client.call_async(request)
+        self._unanswered.sent(future, request, now_ns)
+        future.add_done_callback(self._on_response)
+
     def _on_timer(self) -> None:
         now = self.get_clock().now()
+        for future, request in self._unanswered.overdue(now.nanoseconds):
+            self._client.remove_pending_request(future)
+            self.get_logger().warning(
+                f'no answer to the SetGait call in {RESEND_AFTER_NS * 1e-9:g} s: sending it '
+                'again')
+            self._call(request, now.nanoseconds)
         if self._start is None:
             if not self._ready():
                 return
@@ -151,8 +165,7 @@ class GaitPlanner(Node):
             if isinstance(msg, ShapeGoal):
                 shown = dict(zip(msg.names, msg.values))
                 if self._client is not None:
-                    future = self._client.call_async(SetGait.Request(goal=msg))
-                    future.add_done_callback(self._on_response)
+                    self._call(SetGait.Request(goal=msg), now.nanoseconds)
                 else:
                     self._keyed_pub.publish(msg)
             else:
@@ -166,6 +179,8 @@ class GaitPlanner(Node):
             self._answer(msg.accepted, msg.code, msg.reason)
 
     def _on_response(self, future) -> None:
+        if not self._unanswered.answered(future):
+            return
         response: Optional[SetGait.Response] = future.result()
         if response is None:
             self._answer(False, GoalCode.MALFORMED, 'the SetGait call failed')
