@@ -7,6 +7,7 @@ import pytest
 
 from shape_compliance.experiments import fig5
 from shape_compliance.experiments.configs import experiment_config
+from shape_compliance.experiments.lockstep import physics_steps_per_tick
 from shape_compliance.experiments.trace import Trace
 from shape_compliance.experiments.runner import main, run_experiment
 
@@ -61,6 +62,18 @@ def test_rerun_replaces_its_row_and_cli_rejects_unknown_names(tmp_path, capsys):
     with pytest.raises(SystemExit):
         main(['fig3'])
     assert 'invalid choice' in capsys.readouterr().err
+
+
+def test_a_control_rate_that_is_not_whole_physics_steps_is_refused(tmp_path, capsys):
+    assert physics_steps_per_tick(1000.0, 200.0) == 5
+    assert physics_steps_per_tick(500.0, 250.0) == 2
+    # 500/200 Hz would have run the controller at 250 Hz, silently.
+    assert main(['fig2', '--set', 'physics_rate=500', '--set', 'control_rate=200',
+                 '--set', 'duration=0.5', '--output', str(tmp_path)]) == 1
+    err = capsys.readouterr().err
+    assert 'control_rate 200 Hz is not physics_rate 500 Hz divided by a whole number' in err
+    with pytest.raises(ValueError):
+        physics_steps_per_tick(200.0, 1000.0)
 
 
 @pytest.mark.slow

@@ -22,6 +22,21 @@ from shape_compliance.factory import build_controller
 from shape_compliance.parameter_files import write_parameter_file
 
 
+def physics_steps_per_tick(physics_rate: float, control_rate: float) -> int:
+    """How many physics steps one control tick spans.
+
+    :raises ValueError: unless the control rate is the physics rate divided by a whole number
+        (rounding would run the controller at another rate than the one asked for).
+    """
+    ratio = physics_rate / control_rate
+    steps = int(round(ratio))
+    if steps < 1 or abs(ratio - steps) > 1e-9 * ratio:
+        raise ValueError(f'control_rate {control_rate:g} Hz is not physics_rate '
+                         f'{physics_rate:g} Hz divided by a whole number (e.g. '
+                         f'{physics_rate / max(1, steps):g} Hz)')
+    return steps
+
+
 def run_lockstep(controller, sim, duration: float, control_rate: float = 200.0,
                  pose_rate: float = 50.0, stop: Optional[Callable[[float, Any], bool]] = None,
                  progress: Optional['Progress'] = None, effort_filter=None) -> Trace:
@@ -38,7 +53,7 @@ def run_lockstep(controller, sim, duration: float, control_rate: float = 200.0,
     :param effort_filter: optional callable (t, effort) -> effort seen by the controller.
     :return: the trace (meta: 'duration' actually run, 'stopped_early').
     """
-    substeps = max(1, int(round(sim.config.physics_rate / control_rate)))
+    substeps = physics_steps_per_tick(sim.config.physics_rate, control_rate)
     dt = substeps / sim.config.physics_rate
     pose_every = 0 if pose_rate <= 0 else max(1, int(round(1.0 / (pose_rate * dt))))
     ticks = int(round(duration / dt))

@@ -136,7 +136,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
                 rows = run_experiment(name, args.mode, args.trials, args.seed, args.output,
                                       args.jobs, overrides, make_executor=make)
             except (RuntimeError, NotImplementedError, FileNotFoundError, ImportError,
-                    ShortRecording) as exc:
+                    ShortRecording, ValueError) as exc:
                 print(f'error: {name}: {exc}', file=sys.stderr)
                 ok = False
                 continue
