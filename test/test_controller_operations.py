@@ -207,3 +207,31 @@ def test_goal_change_is_smooth_and_diagnostics_report(ros_env, tmp_path):
             assert float(values['rate_hz']) > 0.0
         finally:
             probe.close()
+
+
+def test_a_lifecycle_controller_has_its_parameters_before_it_is_configured(ros_env):
+    # In this process: the node's default context, the test's domain in the environment.
+    import rclpy
+    from rclpy.lifecycle import TransitionCallbackReturn
+    from rclpy.parameter import Parameter as RclpyParameter
+
+    from shape_compliance.nodes.lifecycle_controller_node import LifecycleControllerNode
+
+    rclpy.init(args=['--ros-args', '--params-file', CONFIG, '-p', 'rate:=150.0'])
+    try:
+        node = LifecycleControllerNode()
+        try:
+            assert node.runtime is None
+            assert node.get_parameter('rate').value == 150.0
+            refused = node.set_parameters([RclpyParameter('stiffness', value=[-1.0])])[0]
+            assert not refused.successful and 'stiffness' in refused.reason
+            assert node.set_parameters([RclpyParameter('stiffness', value=[40.0])])[0] \
+                .successful
+            assert node.trigger_configure() == TransitionCallbackReturn.SUCCESS
+            # Built from the values in force at configure, the one set meanwhile included.
+            assert node.runtime.config['rate'] == 150.0
+            assert node.runtime.config['stiffness'] == [40.0]
+        finally:
+            node.destroy_node()
+    finally:
+        rclpy.shutdown()

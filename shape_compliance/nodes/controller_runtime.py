@@ -37,7 +37,8 @@ from shape_compliance.factory import build_controller
 from shape_compliance.gait import GaitParameters
 from shape_compliance.loop_stats import LoopStats
 from shape_compliance.parameter_schema import ParameterError
-from shape_compliance.ros_common.parameters import declare_parameters, plain_value
+from shape_compliance.ros_common.parameters import (declare_parameters, parameter_values,
+                                                    plain_value)
 from shape_compliance.ros_common.spin import set_realtime_priority
 from shape_compliance.ros_common.startup import StartupTimeline
 from shape_compliance.supervision.deadline import DeadlineLoop
@@ -94,17 +95,21 @@ def joint_states_qos(config: Dict[str, Any]) -> QoSProfile:
 class ControllerRuntime:
     """Everything between a ShapeController and the ROS graph, for one node."""
 
-    def __init__(self, node: Node, on_failure: Optional[Callable[[], None]] = None) -> None:
+    def __init__(self, node: Node, on_failure: Optional[Callable[[], None]] = None,
+                 declared: bool = False) -> None:
         """Declare parameters on `node` and build the controller (no topics yet).
 
         :param node: a Node or LifecycleNode.
         :param on_failure: called when the control thread ends on an error (the node should
             stop: it no longer commands the robot).
+        :param declared: the node has declared the schema's parameters already (a lifecycle
+            node does so in its constructor): take the values in force.
         :raises ValueError: a ParameterError or ConfigError naming the bad parameter.
         """
         self.node = node
         self._on_failure = on_failure
-        self.config: Dict[str, Any] = declare_parameters(node, SCHEMA)
+        self.config: Dict[str, Any] = parameter_values(node, SCHEMA) if declared else \
+            declare_parameters(node, SCHEMA)
         trigger = self.config['trigger']
         self.trigger = 'feedback' if trigger == 'joint_states' else trigger
         self.lockstep = self.trigger == 'feedback'

@@ -3,10 +3,12 @@
     unconfigured --configure--> inactive --activate--> active
     active --deactivate--> inactive --cleanup--> unconfigured
 
-configure declares nothing new (parameters exist from the start) but builds the controller
-from them and creates the topics; activate starts integrating from the next joint state (the
-robot's measured posture becomes the previous command); deactivate stops commanding;
-cleanup destroys the topics. A configuration error fails `configure` with its reason logged.
+The parameters are declared when the node is made, so they can be listed, read and set
+(checked against the schema) while it is unconfigured; configure builds the controller from
+the values then in force and creates the topics; activate starts integrating from the next
+joint state (the robot's measured posture becomes the previous command); deactivate stops
+commanding; cleanup destroys the topics. A configuration error fails `configure` with its
+reason logged.
 """
 
 import sys
@@ -16,6 +18,7 @@ from rclpy.lifecycle import LifecycleNode, LifecycleState, TransitionCallbackRet
 
 from shape_compliance.configuration import SCHEMA
 from shape_compliance.nodes.controller_runtime import ControllerRuntime, topics_help
+from shape_compliance.ros_common.parameters import declare_parameters
 from shape_compliance.ros_common.spin import run, StopFlag
 from shape_compliance.ros_common.usage import answer_command_line
 
@@ -28,14 +31,14 @@ class LifecycleControllerNode(LifecycleNode):
 
     def __init__(self, stop: Optional[StopFlag] = None) -> None:
         super().__init__('shape_controller')
+        declare_parameters(self, SCHEMA)
         self.runtime: Optional[ControllerRuntime] = None
-        self._declared = False
 
     def on_configure(self, state: LifecycleState) -> TransitionCallbackReturn:
         """Build the controller from the parameters and create the topics."""
         try:
             if self.runtime is None:
-                self.runtime = ControllerRuntime(self)
+                self.runtime = ControllerRuntime(self, declared=True)
             self.runtime.create_interfaces(lifecycle=True)
         except ValueError as exc:
             self.get_logger().error(f'configure failed: {exc}')

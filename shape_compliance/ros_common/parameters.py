@@ -117,7 +117,6 @@ def declare_parameters(node: Node, schema: ParameterSchema) -> Dict[str, Any]:
         if spec.element_type == 'double' and store[name].type_ in integers:
             # ROS would refuse 500 for a double; take it as 500.0, as a reader would.
             store[name] = Parameter(name, ROS_TYPES[spec.type], checked)
-    values = {}
     for name in schema.names():
         spec = schema.spec(name)
         default = ROS_TYPES[spec.type] if spec.is_array and not spec.default else \
@@ -132,6 +131,22 @@ def declare_parameters(node: Node, schema: ParameterSchema) -> Dict[str, Any]:
                 from None
         except ParameterException as exc:
             raise ParameterError(name, str(exc).split(':')[0]) from None
+    values = parameter_values(node, schema)
+    node.add_on_set_parameters_callback(set_parameters_check(schema))
+    return values
+
+
+def parameter_values(node: Node, schema: ParameterSchema) -> Dict[str, Any]:
+    """The values in force of a node's declared schema parameters, checked.
+
+    :param node: the node, its parameters declared by :func:`declare_parameters`.
+    :param schema: its parameters.
+    :return: name -> value (lists for arrays, floats for doubles; the default where unset).
+    :raises ParameterError: the first bad value, naming the parameter and the rule.
+    """
+    values = {}
+    for name in schema.names():
+        spec = schema.spec(name)
         try:
             value = node.get_parameter(name).value
         except ParameterUninitializedException:
@@ -139,7 +154,6 @@ def declare_parameters(node: Node, schema: ParameterSchema) -> Dict[str, Any]:
         if value is None:
             value = list(spec.default) if spec.is_array else spec.default
         values[name] = spec.check(plain_value(value))
-    node.add_on_set_parameters_callback(set_parameters_check(schema))
     return values
 
 
