@@ -23,7 +23,8 @@ class ShapeForcing:
     """Composes the shape force from the measured one."""
 
     n_params: int
-    compliance_sign: float = 1.0
+    # +1 or -1 only: a live change swaps it at once (see shape_compliance.tuning).
+    compliance_sign: float = field(default=1.0, metadata={'tuning': 'switch'})
     friction_offset: Optional[np.ndarray] = None
     gravity_feedforward: Optional[np.ndarray] = None
     compliant: Optional[np.ndarray] = None
@@ -33,18 +34,14 @@ class ShapeForcing:
     def __post_init__(self) -> None:
         if self.compliance_sign not in (1.0, -1.0):
             raise ValueError('compliance_sign must be +1 (compliant) or -1 (anti-compliant)')
-        self._constant = np.zeros(self.n_params)
         for name in ('friction_offset', 'gravity_feedforward'):
             value = getattr(self, name)
-            if value is not None:
-                value = np.asarray(value, dtype=float)
-                if value.shape != (self.n_params,) or not np.all(np.isfinite(value)):
-                    raise ValueError(f'{name} must be {self.n_params} finite values')
-                setattr(self, name, value)
-        if self.friction_offset is not None:
-            self._constant -= self.friction_offset
-        if self.gravity_feedforward is not None:
-            self._constant += self.gravity_feedforward
+            # None is no term: kept as zeros, so that every forcing has the same fields.
+            value = np.zeros(self.n_params) if value is None else np.asarray(value, dtype=float)
+            if value.shape != (self.n_params,) or not np.all(np.isfinite(value)):
+                raise ValueError(f'{name} must be {self.n_params} finite values')
+            setattr(self, name, value)
+        self._constant = self.gravity_feedforward - self.friction_offset
         mask = np.ones(self.n_params, bool) if self.compliant is None else \
             np.asarray(self.compliant, dtype=bool)
         if mask.shape != (self.n_params,):

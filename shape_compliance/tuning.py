@@ -6,21 +6,49 @@ time, each tick swapping in fresh dynamics, forcing and limits objects (the cont
 prepares its hot path again when they change identity).
 """
 
-from dataclasses import replace
+from dataclasses import Field, fields
+from typing import Any, TypeVar
 
 import numpy as np
 
 from shape_compliance.control import Controller
-from shape_compliance.dynamics import ShapeGains
-from shape_compliance.forcing import ShapeForcing
+
+T = TypeVar('T')
 
 
-def _mix(a, b, alpha: float):
-    return np.asarray(a, dtype=float) * (1.0 - alpha) + np.asarray(b, dtype=float) * alpha
+def blended(start: T, target: T, alpha: float) -> T:
+    """`target`'s dataclass with each tunable field `alpha` of the way from `start`'s value.
+
+    A field is tunable when both values are floating point (scalars or arrays of the same
+    shape) and finite, unless its metadata says ``{'tuning': 'switch'}``. Every other field
+    (counts, flags, masks, signs, infinite bounds) takes the target's value at once. Going by
+    the dataclass's fields, a field added later is ramped without a change here.
+
+    :param start: the values in force when the ramp began.
+    :param target: the values to reach (same dataclass).
+    :param alpha: 0 (start) to 1 (target).
+    :return: a new instance, made through the dataclass's constructor (and its checks).
+    """
+    values = {}
+    for spec in fields(target):
+        if not spec.init:
+            continue
+        a, b = getattr(start, spec.name), getattr(target, spec.name)
+        values[spec.name] = _between(a, b, alpha) if _tunable(spec, a, b) else b
+    return type(target)(**values)
 
 
-def _vector(value, n: int) -> np.ndarray:
-    return np.zeros(n) if value is None else np.asarray(value, dtype=float)
+def _tunable(spec: Field, a: Any, b: Any) -> bool:
+    if spec.metadata.get('tuning') == 'switch':
+        return False
+    a, b = np.asarray(a), np.asarray(b)
+    return a.dtype.kind == 'f' and b.dtype.kind == 'f' and a.shape == b.shape and \
+        bool(np.all(np.isfinite(a)) and np.all(np.isfinite(b)))
+
+
+def _between(a: Any, b: Any, alpha: float) -> Any:
+    mixed = np.asarray(a, dtype=float) * (1.0 - alpha) + np.asarray(b, dtype=float) * alpha
+    return float(mixed) if mixed.ndim == 0 else mixed
 
 
 class TuningRamp:
@@ -64,20 +92,7 @@ class TuningRamp:
             if adaptation is not None and self._adaptation is not None:
                 adaptation.compliance = self._adaptation.compliance.copy()
             return True
-        g0, g1 = dyn0.gains, dyn1.gains
-        ctl.dynamics = type(dyn1)(ShapeGains(_mix(g0.mass, g1.mass, alpha),
-                                             _mix(g0.damping, g1.damping, alpha),
-                                             _mix(g0.stiffness, g1.stiffness, alpha)))
-        n = force1.n_params
-        ctl.forcing = ShapeForcing(
-            n, force1.compliance_sign,
-            _mix(_vector(force0.friction_offset, n), _vector(force1.friction_offset, n), alpha),
-            _mix(_vector(force0.gravity_feedforward, n),
-                 _vector(force1.gravity_feedforward, n), alpha),
-            force1.compliant)
-        ctl.limits = replace(
-            lim1,
-            position_lower=_mix(lim0.position_lower, lim1.position_lower, alpha),
-            position_upper=_mix(lim0.position_upper, lim1.position_upper, alpha),
-            velocity=float(_mix(lim0.velocity, lim1.velocity, alpha)))
+        ctl.dynamics = type(dyn1)(blended(dyn0.gains, dyn1.gains, alpha))
+        ctl.forcing = blended(force0, force1, alpha)
+        ctl.limits = blended(lim0, lim1, alpha)
         return False
