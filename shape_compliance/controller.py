@@ -157,9 +157,7 @@ class ShapeController(LimitedCommands):
         force = self.forcing(external)
         if self.adaptation is not None:
             self.adaptation.update(force, dt)
-        if self._fast_dmp:
-            self._dmp_step(force, dt)
-        elif self._uses_jacobian_rate:
+        if self._uses_jacobian_rate:
             omega = gait.current.temporal_frequency
             jac_rate = shape.jacobian_phase_derivative(sigma_d, phase) * omega
             jac_accel = None if self._jacobian_accel is None else \
@@ -195,34 +193,6 @@ class ShapeController(LimitedCommands):
         # Exact eq. (9) for a basis that moves in time needs J_dd too (travelling windows).
         self._jacobian_accel = self.shape.jacobian_phase_second_derivative \
             if self._uses_jacobian_rate else None
-        self._fast_dmp = type(dynamics) is ShapeSpaceDMP
-        self._dmp_key = None
-
-    def _dmp_step(self, force: np.ndarray, dt: float) -> None:
-        """dynamics.implicit_euler_step for diagonal gains as one cached linear map.
-
-        Backward Euler is linear in (e, e_dot, F): e_dot' = k1 e_dot + k2 (F - K e) and
-        e' = e + dt e_dot', with k1 = M / D, k2 = dt / D, D = M + dt B + dt^2 K; one matrix
-        product replaces the seven element-wise operations. The matrix follows a change of dt
-        or of the gains object; gains are never edited in place (the node swaps whole
-        dynamics objects).
-        """
-        g = self.dynamics.gains
-        key = self._dmp_key
-        if key is None or dt != key[0] or g is not key[1]:
-            den = g.mass + dt * g.damping + dt * dt * g.stiffness
-            keep, gain = g.mass / den, dt / den
-            p = keep.size
-            rate = np.hstack([np.diag(-gain * g.stiffness), np.diag(keep), np.diag(gain)])
-            position = rate * dt
-            position[:, :p] += np.eye(p)
-            self._dmp_map = np.vstack([position, rate])
-            self._dmp_key = (dt, g)
-            self._dmp_p = p
-        x = self._dmp_map @ np.concatenate((self.e, self.e_dot, force))
-        p = self._dmp_p
-        self.e = x[:p]
-        self.e_dot = x[p:]
 
     def _refused(self) -> np.ndarray:
         """What goes out instead of a command that was not finite."""

@@ -27,7 +27,7 @@ import numpy as np
 
 from shape_compliance.adaptation import NominalAdaptation
 from shape_compliance.control import ControlOutput
-from shape_compliance.dynamics import implicit_euler_step, ShapeGains, ShapeSpaceDMP
+from shape_compliance.dynamics import ShapeGains, ShapeSpaceDMP
 from shape_compliance.forcing import ShapeForcing
 from shape_compliance.gait import GaitParameters, NominalGait
 from shape_compliance.limits import CommandLimiter, CommandLimits, LimitedCommands
@@ -239,9 +239,7 @@ class CPGController(LimitedCommands):
             external = sin_phi * (self.effort_sign * np.asarray(effort)[self.active])
         force = self.forcing(external) if self.force_driven else self._zero_force
         nominal = self.shape.nominal(cur, gait.phase)
-        g = self.dynamics.gains
-        e, self.r_dot = implicit_euler_step(g.mass, g.damping, g.stiffness, self.r - nominal,
-                                            self.r_dot, force, dt)
+        e, self.r_dot = self.dynamics.step(self.r - nominal, self.r_dot, force, dt)
         r = nominal + e
         bounded = self._limiter.bound_shape(r)
         if bounded is not None:

@@ -83,17 +83,40 @@ class ShapeSpaceDMP:
     def __init__(self, gains: ShapeGains) -> None:
         """Create the dynamics.
 
-        :param gains: one M, B, K per shape parameter.
+        :param gains: one M, B, K per shape parameter (never edited in place: a live change
+            makes new dynamics).
         """
         gains.validate()
         self.gains = gains
+        self._dt: Optional[float] = None
 
     def step(self, e: np.ndarray, e_dot: np.ndarray, force: np.ndarray, dt: float,
              jacobian: Optional[np.ndarray] = None, jacobian_rate: Optional[np.ndarray] = None,
              jacobian_accel: Optional[np.ndarray] = None) -> Tuple[np.ndarray, np.ndarray]:
-        """Advance one step; the Jacobian arguments are unused (kept for one interface)."""
+        """Advance one backward-Euler step; the Jacobian arguments are unused (one interface).
+
+        With diagonal gains the step is linear in (e, e_dot, F): e_dot' = k1 e_dot +
+        k2 (F - K e) and e' = e + dt e_dot', with k1 = M / D, k2 = dt / D and
+        D = M + dt B + dt^2 K, so one product with a matrix kept for the last dt replaces the
+        seven element-wise operations of :func:`implicit_euler_step`.
+        """
+        if dt != self._dt:
+            self._prepare(dt)
+        x = self._map @ np.concatenate((e, e_dot, force))
+        p = self._p
+        return x[:p], x[p:]
+
+    def _prepare(self, dt: float) -> None:
         g = self.gains
-        return implicit_euler_step(g.mass, g.damping, g.stiffness, e, e_dot, force, dt)
+        den = g.mass + dt * g.damping + dt * dt * g.stiffness
+        keep, gain = g.mass / den, dt / den
+        p = keep.size
+        rate = np.hstack([np.diag(-gain * g.stiffness), np.diag(keep), np.diag(gain)])
+        position = rate * dt
+        position[:, :p] += np.eye(p)
+        self._map = np.vstack([position, rate])
+        self._p = p
+        self._dt = dt
 
     def steady_state(self, force: np.ndarray, jacobian: Optional[np.ndarray] = None
                      ) -> np.ndarray:
