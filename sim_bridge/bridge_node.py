@@ -86,6 +86,7 @@ see :class:`sim_bridge.simulator.Push`.
 
 from array import array
 import sys
+import time
 from typing import List, Optional, Sequence
 
 from builtin_interfaces.msg import Time as TimeMsg
@@ -104,6 +105,7 @@ from tf2_msgs.msg import TFMessage
 
 from shape_compliance.parameter_schema import ParameterError
 from shape_compliance.ros_common.parameters import declare_parameters
+from shape_compliance.supervision.log_throttle import LogThrottle
 
 from .bridge_run import BridgeRun, TickState
 from .kinematics import RobotFrames, Transform
@@ -111,7 +113,7 @@ from .pacing import LOCKSTEP_IDLE_PERIOD
 from .plant_config import bridge_schema, plant_description, plant_from_parameters, \
     robot_description_urdf
 
-WARN_THROTTLE = 2.0  # s wall
+WARN_THROTTLE_NS = 2_000_000_000  # steady clock
 #: How long a stopping bridge waits for its last samples to be acknowledged.
 FLUSH_TIMEOUT = Duration(seconds=1.0)
 #: (direction, name, type, what): the node's topics; the command topic is a parameter.
@@ -149,6 +151,7 @@ class SimBridgeNode(Node):
     def __init__(self, stop=None, cli_args: Optional[List[str]] = None) -> None:
         super().__init__('sim_bridge', cli_args=cli_args)
         self._stop = stop
+        self._throttles = {level: LogThrottle(WARN_THROTTLE_NS) for level in ('info', 'warn')}
         # A bad value ends the start in one ParameterError line naming it and its rule.
         p = declare_parameters(self, bridge_schema())
         plant = plant_from_parameters(p)
@@ -338,17 +341,19 @@ class SimBridgeNode(Node):
 
         :param level: 'info' or 'warn'.
         :param text: the line.
-        :param throttle: at most one such line per ``WARN_THROTTLE`` seconds.
+        :param throttle: at most one such line of this level per ``WARN_THROTTLE_NS``.
         """
-        # One call site per severity and throttling: rclpy refuses a call site whose severity
-        # changes between calls (it raised mid-run when a warning followed an info line).
+        if throttle:
+            held = self._throttles[level].admit(time.monotonic_ns())
+            if held is None:
+                return
+            if held:
+                text += f' ({held} more such lines held back)'
+        # One call site per severity: rclpy refuses a call site whose severity changes
+        # between calls (it raised mid-run when a warning followed an info line).
         logger = self.get_logger()
-        if level == 'warn' and throttle:
-            logger.warning(text, throttle_duration_sec=WARN_THROTTLE)
-        elif level == 'warn':
+        if level == 'warn':
             logger.warning(text)
-        elif throttle:
-            logger.info(text, throttle_duration_sec=WARN_THROTTLE)
         else:
             logger.info(text)
 

@@ -12,6 +12,7 @@ from std_msgs.msg import Float64MultiArray
 
 NAMES = [f'joint_{i:02d}' for i in range(1, 19)]
 CONFIG = 'config/fig2_whole_body.yaml'
+PUBLISH_PERIOD = 0.005   # s between calls of a wait's publish: a 200 Hz driver
 RESEND_AFTER = 5.0   # s without an answer before a repeatable request is sent again
 
 
@@ -26,16 +27,20 @@ class SpunNode:
         self.executor.add_node(self.node)
 
     def spin(self, seconds, publish=None):
+        """Spin for `seconds`, calling `publish` every PUBLISH_PERIOD."""
         end = time.monotonic() + seconds
-        while time.monotonic() < end:
-            if publish is not None:
-                publish()
-            self.executor.spin_once(timeout_sec=0.005)
+        self.wait_for(lambda: time.monotonic() >= end, seconds + 1.0, publish)
 
     def wait_for(self, predicate, timeout, publish=None):
+        """Spin until `predicate` holds or `timeout` seconds pass, calling `publish` at a
+        driver's pace (every PUBLISH_PERIOD): a loop that published on every turn would
+        flood the node under test as fast as this process runs, and on a loaded machine
+        starve its control loop, which is not what a test is about."""
         end = time.monotonic() + timeout
+        due = 0.0
         while time.monotonic() < end and not predicate():
-            if publish is not None:
+            if publish is not None and time.monotonic() >= due:
+                due = time.monotonic() + PUBLISH_PERIOD
                 publish()
             self.executor.spin_once(timeout_sec=0.005)
         return predicate()

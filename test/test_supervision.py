@@ -15,6 +15,7 @@ from shape_compliance.factory import build_controller
 from shape_compliance.gait import GaitParameters
 from shape_compliance.supervision.goal_envelope import GoalEnvelope
 from shape_compliance.supervision.input_gate import JointStateGate
+from shape_compliance.supervision.log_throttle import LogThrottle
 from shape_compliance.supervision.loop_health import Level, loop_health, LoopSnapshot
 from shape_compliance.supervision.tick_clock import TickClock
 from shape_compliance.supervision.unanswered import UnansweredRequests
@@ -244,3 +245,14 @@ def test_a_request_unanswered_past_the_limit_is_handed_back_once():
     assert calls.resent == 2 and len(calls) == 0
     with pytest.raises(ValueError):
         UnansweredRequests(0)
+
+
+def test_the_log_throttle_lets_one_line_a_period_through_and_counts_the_rest():
+    throttle = LogThrottle(2000 * MS)
+    assert throttle.admit(0) == 0
+    assert [throttle.admit(t * MS) for t in (1, 500, 1999)] == [None, None, None]
+    assert throttle.admit(2000 * MS) == 3                # the lines held back since
+    assert throttle.admit(2001 * MS) is None
+    assert throttle.admit(10_000 * MS) == 1
+    with pytest.raises(ValueError):
+        LogThrottle(0)

@@ -42,9 +42,11 @@ from shape_compliance.ros_common.parameters import (declare_parameters, paramete
 from shape_compliance.ros_common.spin import set_realtime_priority
 from shape_compliance.ros_common.startup import StartupTimeline
 from shape_compliance.supervision.deadline import DeadlineLoop
+from shape_compliance.supervision.goal_desk import GoalDesk
 from shape_compliance.supervision.goal_envelope import GoalEnvelope, Verdict
 from shape_compliance.supervision.input_gate import JointStateGate
 from shape_compliance.supervision.keyed_goal import GoalKeys
+from shape_compliance.supervision.log_throttle import LogThrottle
 from shape_compliance.supervision.loop_health import loop_health, LoopSnapshot
 from shape_compliance.supervision.overload import OverloadMonitor
 from shape_compliance.supervision.tick_clock import TickClock
@@ -67,7 +69,7 @@ TOPICS = (
     ('pub', '/diagnostics', 'diagnostic_msgs/DiagnosticArray', 'loop health'),
 )
 _TOPIC = {name.split('/')[-1]: name for _, name, _, _ in TOPICS}
-_LOG_THROTTLE_S = 2.0
+_LOG_THROTTLE_NS = 2_000_000_000
 _TWO_PI = 2.0 * math.pi
 
 #: The node's parameters about the loop around the controller; the others build it, and a
@@ -131,14 +133,16 @@ class ControllerRuntime:
         self.family = self.config['shape_family']
         self.joint_names: List[str] = list(self.config['joint_names'])
         self._n_windows = self.controller.shape.n_windows
-        self.goal_keys = GoalKeys.for_shape(self.family, self.controller.shape.names,
-                                            self._n_windows)
+        self._rejection_log = LogThrottle(_LOG_THROTTLE_NS)
         self.gate = JointStateGate(self.joint_names, self.config['allow_extra_joints'],
                                    self._log_rejection)
         self.watchdog = FeedbackWatchdog(self.config['feedback_timeout_periods'],
                                          self.config['watchdog_action'])
         self.clock = TickClock(self.period, self.lockstep)
-        self.rejected_goals = 0
+        self.goals = GoalDesk(self.controller, self.family,
+                              GoalKeys.for_shape(self.family, self.controller.shape.names,
+                                                 self._n_windows),
+                              self.envelope, self._lock, self._log)
         self.stats = LoopStats(self.period)
         self.overload = OverloadMonitor(float(self.config['rate']), self.lockstep)
         self._ramp: Optional[TuningRamp] = None
@@ -174,8 +178,8 @@ class ControllerRuntime:
     def rejected(self) -> Dict[str, int]:
         """Rejections by reason: the gate's, and ``goal`` once a goal was rejected."""
         counts = dict(self.gate.rejected)
-        if self.rejected_goals:
-            counts['goal'] = self.rejected_goals
+        if self.goals.rejected:
+            counts['goal'] = self.goals.rejected
         return counts
 
     @property
@@ -300,8 +304,11 @@ class ControllerRuntime:
     # -- input ---------------------------------------------------------------------------
 
     def _log_rejection(self, reason: str, detail: str) -> None:
-        self.node.get_logger().warning(f'rejected joint state: {detail}',
-                                       throttle_duration_sec=_LOG_THROTTLE_S)
+        held = self._rejection_log.admit(time.monotonic_ns())
+        if held is not None:
+            self.node.get_logger().warning(
+                f'rejected joint state: {detail}' +
+                (f' ({held} more rejected since the last report)' if held else ''))
 
     def _on_joint_state(self, msg: JointState) -> None:
         # Timed only while the loop is behind (OverloadMonitor): one attribute read else.
@@ -327,16 +334,18 @@ class ControllerRuntime:
             self._tick(Time.from_msg(msg.header.stamp), msg.header.stamp)
 
     def _on_goal(self, msg: GaitGoal) -> None:
-        verdict = self.take_goal(self.gait_goal(msg), msg.shape_family)
+        verdict = self.goals.take(self.gait_goal(msg), msg.shape_family)
         self._publish_status(verdict, goal=msg)
 
     def _on_shape_goal(self, msg: ShapeGoal) -> None:
-        self._publish_status(self.take_keyed_goal(msg), shape_goal=msg)
+        self._publish_status(self.goals.take_keyed(msg.shape_family, msg.names, msg.values),
+                             shape_goal=msg)
 
     def _on_set_gait(self, request: SetGait.Request,
                      response: SetGait.Response) -> SetGait.Response:
-        verdict = self.take_keyed_goal(request.goal)
-        status = self._publish_status(verdict, shape_goal=request.goal)
+        goal = request.goal
+        verdict = self.goals.take_keyed(goal.shape_family, goal.names, goal.values)
+        status = self._publish_status(verdict, shape_goal=goal)
         response.accepted = status.accepted
         response.code = status.code
         response.reason = status.reason
@@ -351,7 +360,7 @@ class ControllerRuntime:
             status.goal = goal
         if shape_goal is not None:
             status.shape_goal = shape_goal
-        names, values = self.goal_keys.keyed(self.controller.gait.target)
+        names, values = self.goals.in_force()
         status.in_force = ShapeGoal(shape_family=self.family, names=list(names),
                                     values=list(values))
         status.header.stamp = status.in_force.header.stamp = \
@@ -360,62 +369,16 @@ class ControllerRuntime:
         return status
 
     def gait_goal(self, msg: GaitGoal) -> GaitParameters:
-        """The goal a GaitGoal (version 1) asks for: its four values and windows.
+        """The goal a GaitGoal (version 1) asks for (the twists in force stay)."""
+        return self.goals.gait_goal(msg.offset, msg.amplitude, msg.spatial_frequency,
+                                    msg.temporal_frequency, msg.window_amplitudes)
 
-        It cannot name twists, so the twists in force stay.
-
-        :param msg: the goal.
-        :return: the goal as gait parameters.
-        """
-        return GaitParameters(msg.offset, msg.amplitude, msg.spatial_frequency,
-                              msg.temporal_frequency, tuple(msg.window_amplitudes),
-                              self.controller.gait.target.window_twists)
-
-    def take_keyed_goal(self, msg: ShapeGoal) -> Verdict:
-        """Judge a ShapeGoal against the goal in force and the envelope; set it if accepted.
-
-        :param msg: the keyed goal.
-        :return: the verdict.
-        """
-        if msg.shape_family and msg.shape_family != self.family:
-            return self.take_goal(self.controller.gait.target, msg.shape_family)
-        goal = self.goal_keys.apply(self.controller.gait.target, list(msg.names),
-                                    list(msg.values))
-        if isinstance(goal, Verdict):
-            return self._rejected(goal)
-        return self.take_goal(goal, msg.shape_family)
-
-    def take_goal(self, goal: GaitParameters, family: str = '') -> Verdict:
-        """Judge `goal` against the envelope and make it the gait's target if accepted.
-
-        :param goal: the goal.
-        :param family: the family it is meant for ('': any).
-        :return: the verdict (rejections are counted and logged).
-        """
-        verdict = self.envelope().evaluate(goal, family)
-        if not verdict.accepted:
-            return self._rejected(verdict)
-        with self._lock:
-            self.controller.set_goal(goal)
-        self.node.get_logger().info(
-            f'gait goal: offset {goal.offset:.3f} amplitude {goal.amplitude:.3f} '
-            f'eta {goal.spatial_frequency:.3f} omega {goal.temporal_frequency:.3f}'
-            + (f' windows {list(goal.window_amplitudes)}' if goal.window_amplitudes else '')
-            + (f' twists {list(goal.window_twists)}' if goal.window_twists else ''))
-        return verdict
-
-    def _rejected(self, verdict: Verdict) -> Verdict:
-        self.rejected_goals += 1
-        self.node.get_logger().warning(f'rejected gait goal: {verdict.reason}')
-        return verdict
-
-    def check_goal(self, msg: GaitGoal) -> str:
-        """Why `msg` is outside the safety envelope, or '' when it is acceptable.
-
-        :param msg: the goal.
-        :return: the reason for rejecting it, empty if accepted.
-        """
-        return self.envelope().check(self.gait_goal(msg), msg.shape_family)
+    def _log(self, level: str, line: str) -> None:
+        # One call site per severity: rclpy refuses another severity from the same line.
+        if level == 'warning':
+            self.node.get_logger().warning(line)
+        else:
+            self.node.get_logger().info(line)
 
     # -- parameters ------------------------------------------------------------------------
 
