@@ -36,7 +36,6 @@ from shape_compliance.configuration import SCHEMA
 from shape_compliance.factory import build_controller
 from shape_compliance.gait import GaitParameters
 from shape_compliance.loop_stats import LoopStats
-from shape_compliance.parameter_schema import ParameterError
 from shape_compliance.ros_common.parameters import (declare_parameters, parameter_values,
                                                     plain_value)
 from shape_compliance.ros_common.spin import set_realtime_priority
@@ -49,6 +48,7 @@ from shape_compliance.supervision.keyed_goal import GoalKeys
 from shape_compliance.supervision.log_throttle import LogThrottle
 from shape_compliance.supervision.loop_health import loop_health, LoopSnapshot
 from shape_compliance.supervision.overload import OverloadMonitor
+from shape_compliance.supervision.parameter_changes import ParameterChanges
 from shape_compliance.supervision.tick_clock import TickClock
 from shape_compliance.supervision.watchdog import FeedbackWatchdog
 from shape_compliance.tuning import TuningRamp
@@ -71,15 +71,6 @@ TOPICS = (
 _TOPIC = {name.split('/')[-1]: name for _, name, _, _ in TOPICS}
 _LOG_THROTTLE_NS = 2_000_000_000
 _TWO_PI = 2.0 * math.pi
-
-#: The node's parameters about the loop around the controller; the others build it, and a
-#: change of those is validated by building a controller and reached through a tuning ramp.
-LOOP_PARAMETERS = frozenset((
-    'rate', 'trigger', 'feedback_timeout_periods', 'watchdog_action', 'tuning_ramp_time',
-    'diagnostics_period', 'max_amplitude', 'max_offset', 'max_spatial_frequency',
-    'max_temporal_frequency', 'input_queue_depth', 'joint_states_qos', 'command_history_depth',
-    'allow_extra_joints', 'thread_priority',
-    'deadline_spin_us', 'shape_state_decimation', 'commands_array_decimation'))
 
 
 def joint_states_qos(config: Dict[str, Any]) -> QoSProfile:
@@ -122,6 +113,7 @@ class ControllerRuntime:
             raise ValueError(f"parameter 'deadline_spin_us': must be less than one period "
                              f"({self.period * 1e6:.0f} us at rate {self.config['rate']:g} Hz)")
         self.controller = build_controller(self.config)
+        self.parameters = ParameterChanges(self.config, self.trigger)
         if self.trigger != 'deadline':
             # The executor's thread runs the ticks; with 'deadline' the control thread does,
             # and takes the priority itself when it starts.
@@ -383,36 +375,22 @@ class ControllerRuntime:
     # -- parameters ------------------------------------------------------------------------
 
     def _on_set_parameters(self, params) -> SetParametersResult:
-        # Gains, forcing terms and limits are checked by building a controller from them;
-        # _after_set_parameters reaches them over tuning_ramp_time so the command does not jump.
-        changes = {p.name: plain_value(p.value) for p in params if p.name in SCHEMA}
-        try:
-            changes = SCHEMA.validate(changes)
-        except ParameterError as exc:
-            return SetParametersResult(successful=False, reason=str(exc))
-        if 'rate' in changes and not self.lockstep:
-            return SetParametersResult(successful=False,
-                                       reason=f"rate is fixed while the loop runs (trigger "
-                                              f"'{self.trigger}')")
-        if set(changes) - LOOP_PARAMETERS:
-            try:
-                build_controller({**self.config, **changes})
-            except ValueError as exc:
-                return SetParametersResult(successful=False, reason=str(exc))
-        return SetParametersResult(successful=True)
+        reason = self.parameters.refusal(
+            {p.name: plain_value(p.value) for p in params if p.name in SCHEMA})
+        return SetParametersResult(successful=reason is None, reason=reason or '')
 
     def _after_set_parameters(self, params) -> None:
-        changes = SCHEMA.validate({p.name: plain_value(p.value) for p in params
-                                   if p.name in SCHEMA})
+        changes = self.parameters.take({p.name: plain_value(p.value) for p in params
+                                        if p.name in SCHEMA})
         if not changes:
             return
-        self.config = {**self.config, **changes}
+        self.config = self.parameters.config
         self.gate.allow_extra_joints = self.config['allow_extra_joints']
         self.watchdog.timeout_periods = self.config['feedback_timeout_periods']
         self.watchdog.action = self.config['watchdog_action']
         self.clock.period = self.period
         self.overload.rate = float(self.config['rate'])
-        if set(changes) - LOOP_PARAMETERS:
+        if self.parameters.rebuilds(changes):
             target = build_controller(self.config)
             with self._lock:
                 self._ramp = TuningRamp(self.controller, target,
