@@ -16,7 +16,7 @@ setup(
     # Each node's parameter schema (shape_compliance.parameter_schema reads them).
     package_data={'shape_compliance': ['schemas/*.yaml'],
                   'sim_bridge': ['bridge_parameters.yaml']},
-    # Every file the executables read at run time from share/ (configs.config_dir,
+    # Every file the executables read at run time from share/ (resources.config_dir,
     # scenarios.resolve_scenario_path, the launch files); test_colcon_build checks them.
     data_files=[
         ('share/ament_index/resource_index/packages', ['resource/' + package_name]),

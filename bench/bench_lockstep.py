@@ -31,7 +31,7 @@ import time
 from typing import List
 
 
-from shape_compliance.experiments.configs import config_dir
+from shape_compliance.ros_common.resources import config_dir
 from shape_compliance.experiments.launch import (entry_command, private_ros_env,
                                                  process_domain, ProcessGroup)
 from shape_compliance.factory import build_controller, with_defaults

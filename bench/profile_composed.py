@@ -27,7 +27,7 @@ from typing import Callable, Dict, List
 
 from bench_lockstep import add_run_arguments, lockstep_entries
 
-from shape_compliance.experiments.configs import config_dir
+from shape_compliance.ros_common.resources import config_dir
 from shape_compliance.experiments.launch import private_ros_env, process_domain
 from shape_compliance.graph import COMPONENTS, ros_arguments
 from shape_compliance.ros_common.container import load_class

@@ -56,6 +56,7 @@ import numpy as np
 from shape_compliance.configuration import DEFAULTS
 from shape_compliance.families import nominal_joint_positions
 from shape_compliance.parameter_files import read_parameter_file
+from shape_compliance.ros_common.resources import config_dir, ResourceNotFoundError
 import yaml
 
 from .faults import BridgeFaults, bridge_faults_from_config, stalls_from_config
@@ -69,7 +70,6 @@ from .snake import centred_base_pose, joint_names as snake_names, planar_body_po
 from .terrain import Box, Obstacle, Peg, pegs_from_config, Sphere, support_height
 
 ROBOTS = ('snake', 'hexapod')
-SCENARIO_DIR = Path(__file__).resolve().parents[1] / 'config' / 'scenarios'
 TOP_KEYS = {'name', 'description', 'robot', 'seed', 'duration', 'stop_when_out_of_pegs',
             'physics_rate', 'gravity', 'solver_iterations', 'peg_friction', 'sea', 'snake',
             'hexapod', 'start', 'terrain', 'start_clearance', 'pushes', 'stalls', 'faults'}
@@ -396,14 +396,10 @@ def resolve_scenario_path(path: Union[str, Path]) -> Path:
 
 
 def _scenario_dirs() -> List[Path]:
-    dirs = [SCENARIO_DIR]
     try:
-        from ament_index_python.packages import get_package_share_directory
-        dirs.append(Path(get_package_share_directory('shape_compliance')) / 'config' /
-                    'scenarios')
-    except Exception:  # noqa: BLE001 - no ament index: the source tree only
-        pass
-    return dirs
+        return [config_dir() / 'scenarios']
+    except ResourceNotFoundError:
+        return []
 
 
 def _build(data: Dict[str, Any], seed: Optional[int], source: Optional[Path],

@@ -167,7 +167,7 @@ def test_the_graph_sees_every_kind_of_import():
     # pass every rule below without looking.
     assert 'shape_compliance.cpg' in GRAPH['shape_compliance.factory']
     assert 'sim_bridge.faults' in GRAPH['sim_bridge.scenarios']          # from .faults import
-    assert 'ament_index_python' in GRAPH['sim_bridge.scenarios']         # inside a function
+    assert 'ament_index_python' in GRAPH['shape_compliance.ros_common.resources']  # in a function
     assert 'rclpy' in GRAPH['shape_compliance.nodes.controller_node']
     assert len(GRAPH) > 50
 

@@ -67,7 +67,7 @@ def test_colcon_builds_both_packages(tmp_path):
     shutil.rmtree(tmp_path / 'src')   # what colcon built from is gone
     where = subprocess.run(
         [sys.executable, '-c', 'import shape_compliance, sim_bridge.scenarios as s; '
-         'from shape_compliance.experiments.configs import config_dir; '
+         'from shape_compliance.ros_common.resources import config_dir; '
          'print(shape_compliance.__file__); print(config_dir()); '
          "print(s.resolve_scenario_path('fig2_push'))"],
         env=installed, cwd=tmp_path, capture_output=True, text=True, timeout=60)

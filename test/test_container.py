@@ -12,7 +12,7 @@ import pytest
 from ros_probe import CONFIG, good_state, Probe
 
 from shape_compliance import graph
-from shape_compliance.experiments.configs import config_dir
+from shape_compliance.ros_common.resources import config_dir
 from shape_compliance.experiments.launch import entry_command, executable, ProcessGroup
 from shape_compliance.ros_common.container import load_class, parse_command_line
 

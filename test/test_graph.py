@@ -17,7 +17,7 @@ import yaml
 
 from shape_compliance import graph
 from shape_compliance.configuration import SCHEMA as CONTROLLER_SCHEMA
-from shape_compliance.experiments.configs import config_dir
+from shape_compliance.ros_common.resources import config_dir
 from shape_compliance.experiments.launch import entry_command
 from shape_compliance.nodes import controller_runtime
 from shape_compliance.parameter_files import ALL_NODES, read_parameter_file

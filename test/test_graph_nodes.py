@@ -17,7 +17,7 @@ from std_msgs.msg import Float64MultiArray
 
 from shape_compliance import graph
 from shape_compliance.configuration import SCHEMA
-from shape_compliance.experiments.configs import config_dir
+from shape_compliance.ros_common.resources import config_dir
 from shape_compliance.experiments.launch import ProcessGroup
 from shape_compliance.nodes.controller_node import ControllerNode
 from shape_compliance.parameter_files import read_parameter_file

@@ -12,20 +12,7 @@ from typing import Any, Dict, Mapping, Optional
 import yaml
 
 from shape_compliance.parameter_files import read_parameter_file
-
-#: config/ of the source tree; an installed package uses its share directory instead.
-REPO_CONFIG = Path(__file__).resolve().parents[2] / 'config'
-
-
-def config_dir() -> Path:
-    """The package's config directory: the source tree's, else the installed share.
-
-    :return: the directory.
-    """
-    if REPO_CONFIG.is_dir():
-        return REPO_CONFIG
-    from ament_index_python.packages import get_package_share_directory
-    return Path(get_package_share_directory('shape_compliance')) / 'config'
+from shape_compliance.ros_common.resources import config_dir
 
 
 def controller_parameters(path: Path) -> Dict[str, Any]:

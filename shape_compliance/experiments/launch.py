@@ -23,7 +23,7 @@ import tempfile
 import time
 from typing import Dict, Iterator, List, Optional, Sequence
 
-from shape_compliance.experiments.configs import config_dir
+from shape_compliance.ros_common.resources import config_dir
 from shape_compliance.graph import (container_arguments, LaunchArgument, NodeEntry,
                                     parse_arguments, robot_graph, ROBOT_ARGUMENTS,
                                     ros_arguments, SIMULATION_ARGUMENTS, simulation_graph)

@@ -16,12 +16,10 @@ all, :func:`message_definition` falls back to the ``ros2idl`` encoding as rosbag
 
 from dataclasses import dataclass
 import functools
-import importlib.util
-import os
-from pathlib import Path
 import re
-import sys
-from typing import Callable, List, Optional, Set, Tuple
+from typing import Callable, Optional, Set, Tuple
+
+from shape_compliance.ros_common.resources import package_share_directory, ResourceNotFoundError
 
 __all__ = [
     'DEFINITION_DELIMITER',
@@ -51,7 +49,7 @@ _PRIMITIVE_TYPES = frozenset({
 _MAX_RECURSION_DEPTH = 50
 
 
-class DefinitionNotFoundError(LookupError):
+class DefinitionNotFoundError(ResourceNotFoundError):
     """No installed definition file exists for a message type."""
 
 
@@ -93,47 +91,12 @@ def _split_type_name(type_name: str) -> Tuple[str, str, str]:
     return package, namespace or 'msg', name
 
 
-def _prefix_candidates(package: str) -> List[Path]:
-    prefixes = [Path(p) for p in os.environ.get('AMENT_PREFIX_PATH', '').split(os.pathsep) if p]
-    prefixes.append(Path(sys.prefix))
-    # Wheel-based installs (no sourced setup script) put share/ next to lib/pythonX.Y/: walk up
-    # from the package's Python module to find it.
-    try:
-        spec = importlib.util.find_spec(package)
-    except (ImportError, ValueError):
-        spec = None
-    if spec is not None and spec.origin:
-        prefixes.extend(Path(spec.origin).resolve().parents)
-    return prefixes
-
-
-@functools.lru_cache(maxsize=None)
-def package_share_directory(package: str) -> Path:
-    """Return the ``share/<package>`` directory of an installed ROS package.
-
-    Uses the ament index when ``AMENT_PREFIX_PATH`` is set, and otherwise looks next to the
-    Python interpreter's prefix and the package's Python module (pip-installed ROS wheels).
-
-    :param package: the ROS package name
-    :return: the package's share directory
-    :raises DefinitionNotFoundError: if the package is not installed
-    """
-    try:
-        from ament_index_python.packages import get_package_share_directory
-        return Path(get_package_share_directory(package))
-    except Exception:
-        # An unset AMENT_PREFIX_PATH raises OSError, an unknown package a LookupError.
-        pass
-    for prefix in _prefix_candidates(package):
-        candidate = prefix / 'share' / package
-        if candidate.is_dir():
-            return candidate
-    raise DefinitionNotFoundError(f'package {package!r} is not installed (no share/{package})')
-
-
 @functools.lru_cache(maxsize=None)
 def _definition_file_text(package: str, namespace: str, name: str, extension: str) -> str:
-    path = package_share_directory(package) / namespace / f'{name}{extension}'
+    try:
+        path = package_share_directory(package) / namespace / f'{name}{extension}'
+    except ResourceNotFoundError as exc:
+        raise DefinitionNotFoundError(str(exc)) from None
     try:
         # newline='' keeps the file's bytes: rosbag2 stores the text unaltered.
         with open(path, encoding='utf-8', newline='') as stream:

@@ -9,8 +9,9 @@ module imports anywhere, and only using it needs them.
 from pathlib import Path
 from typing import Any, Callable, Dict, List, Sequence
 
-from shape_compliance.graph import (container_arguments, LaunchArgument, NodeEntry, PACKAGE,
+from shape_compliance.graph import (container_arguments, LaunchArgument, NodeEntry,
                                     parse_arguments)
+from shape_compliance.ros_common.resources import config_dir
 
 
 def package_installed(package: str) -> bool:
@@ -25,12 +26,6 @@ def package_installed(package: str) -> bool:
     except PackageNotFoundError:
         return False
     return True
-
-
-def config_dir() -> Path:
-    """The installed ``share/shape_compliance/config``."""
-    from ament_index_python.packages import get_package_share_directory
-    return Path(get_package_share_directory(PACKAGE)) / 'config'
 
 
 def launch_node(entry: NodeEntry, config: Path) -> Any:
