@@ -343,8 +343,16 @@ def test_a_stalled_disk_overflows_the_bounded_queue_and_says_so(ros_env, tmp_pat
             received = i - 1
             spin_until(lambda: recorder.writer.queued + sum(
                 recorder.writer.dropped().values()) >= received, 'a message was not taken')
-        spin_until(lambda: any(s.level == b'\x01' for s in reports), 'no overflow report')
-        warn = [s for s in reports if s.level == b'\x01'][-1]
+        # A report may come while the drops are still being counted (a loaded machine
+        # publishes slowly): the one to read is the first that has all of them.
+
+        def full_report():
+            return next((s for s in reports if s.level == b'\x01' and int(
+                {kv.key: kv.value for kv in s.values}.get(f'dropped {JOINTS_TOPIC}', 0)) >=
+                extra), None)
+
+        spin_until(lambda: full_report() is not None, 'no overflow report with every drop')
+        warn = full_report()
         values = {kv.key: kv.value for kv in warn.values}
         assert values[f'dropped {JOINTS_TOPIC}'] == str(extra)
         assert values['capacity'] == str(DEFAULT_MIN_CAPACITY)
