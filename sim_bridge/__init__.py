@@ -1,1 +1,1 @@
-"""PyBullet stand-in for series-elastic robots: SEA modules, robot models and the bridge node."""
+"""Series-elastic robots on PyBullet or MuJoCo: SEA modules, robot models and the bridge."""

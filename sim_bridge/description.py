@@ -1,4 +1,4 @@
-"""One robot description (URDF) for PyBullet, ``/robot_description`` and TF. No ROS here.
+"""One robot description (URDF) for the physics engines, ``/robot_description`` and TF. No ROS.
 
 :func:`snake_description` and :func:`hexapod_description` build a :class:`RobotDescription`
 from the simulator's own parameters (:class:`sim_bridge.snake.SnakeParams`,
@@ -12,7 +12,7 @@ Two spellings of one model (:meth:`RobotDescription.urdf`):
 * ``target='ros'`` (``/robot_description``, robot_state_publisher, RViz, Foxglove): standard
   URDF only. A capsule, which urdfdom does not know, is written as a cylinder and two
   spheres; the fixed frames (the snake's ``head_camera``, the hexapod's feet) are there.
-* ``target='bullet'`` (``loadURDF``, :mod:`sim_bridge.bullet_urdf`): capsules as Bullet's
+* ``target='bullet'`` (``loadURDF``, :mod:`sim_bridge.physics.bullet_urdf`): capsules as Bullet's
   ``<capsule>``, the collision shape the simulator has always used; no massless fixed frames,
   which would add PyBullet links and renumber the bodies; the joints ``continuous``, because
   Bullet turns a revolute joint's limits into a joint-limit constraint, and the modules' range
@@ -274,7 +274,7 @@ def _geometry_xml(shape: Shape, target: str) -> List[Tuple[str, Vector]]:
 
 def _shape_elements(tag: str, shape: Shape, target: str, extra: str = '') -> List[str]:
     out = []
-    rot = _rotation(shape.rpy)
+    rot = rotation_matrix(shape.rpy)
     for geometry, along in _geometry_xml(shape, target):
         xyz = tuple(shape.xyz[i] + rot[i][2] * along for i in range(3)) if along else shape.xyz
         out += [f'    <{tag}>', f'      {_origin(xyz, shape.rpy)}',
@@ -359,7 +359,29 @@ def quaternion_from_rpy(rpy: Sequence[float]) -> Tuple[float, float, float, floa
     return tuple(v / norm for v in q)
 
 
-def _rotation(rpy: Sequence[float]) -> List[List[float]]:
+def rpy_from_quaternion(quat: Sequence[float]) -> Vector:
+    """Roll, pitch and yaw of a quaternion (x, y, z, w), as PyBullet's getEulerFromQuaternion.
+
+    :param quat: a unit quaternion.
+    :return: (roll, pitch, yaw) [rad].
+    """
+    x, y, z, w = (float(v) for v in quat)
+    sarg = -2.0 * (x * z - w * y)
+    # At pitch ±pi/2 only roll + yaw is defined: roll is taken as 0.
+    if sarg <= -0.99999:
+        return (0.0, -0.5 * math.pi, 2.0 * math.atan2(x, -y))
+    if sarg >= 0.99999:
+        return (0.0, 0.5 * math.pi, 2.0 * math.atan2(-x, y))
+    return (math.atan2(2.0 * (y * z + w * x), w * w - x * x - y * y + z * z), math.asin(sarg),
+            math.atan2(2.0 * (x * y + w * z), w * w + x * x - y * y - z * z))
+
+
+def rotation_matrix(rpy: Sequence[float]) -> List[List[float]]:
+    """The rotation matrix of a URDF ``rpy``, as Bullet computes it (``btMatrix3x3``).
+
+    :param rpy: (roll, pitch, yaw) [rad].
+    :return: rows of the 3 x 3 matrix.
+    """
     # btMatrix3x3::setRotation, operation for operation.
     x, y, z, w = quaternion_from_rpy(rpy)
     s = 2.0 / (x * x + y * y + z * z + w * w)
@@ -388,7 +410,7 @@ def _shape_aabb(shape: Shape, origin: Sequence[float]) -> Tuple[List[float], Lis
         half = [radius, radius, radius + 0.5 * length]
     else:
         half = _box_half_extents(shape.size)
-    rot = _rotation(shape.rpy)
+    rot = rotation_matrix(shape.rpy)
     extent = [half[0] * abs(rot[i][0]) + half[1] * abs(rot[i][1]) + half[2] * abs(rot[i][2])
               for i in range(3)]
     return [origin[i] - extent[i] for i in range(3)], [origin[i] + extent[i] for i in range(3)]

@@ -20,7 +20,7 @@ the nominal stance of Fig. 9, pitch 1 = −A and pitch 2 = +A (beta = (−1, +1)
 down by A and leaves the tibia vertical under the knee.
 
 Bodies (for poses and pushes): 0 = the body, then per leg coxa, femur, tibia:
-body 1 + 3 (leg − 1) + j for joint j = 0 (yaw), 1, 2; PyBullet link index = body − 1.
+body 1 + 3 (leg − 1) + j for joint j = 0 (yaw), 1, 2; the engine's link index = body − 1.
 
 Geometry and masses are the Snake Monster's (KDC_Project ``SMPhysicalParameters.m``):
 chassis 2.37 kg with the six hip modules on it, hips 0.093 m to the side and 0.097 m apart
@@ -37,11 +37,11 @@ import math
 from typing import Any, List, Mapping, Optional, Sequence, Tuple
 
 import numpy as np
-import pybullet
 
-from .bullet_urdf import load_robot
-from .description import ALONG_X, Joint, Link, RobotDescription, Shape
+from .description import (ALONG_X, Joint, Link, quaternion_from_rpy, RobotDescription,
+                          rpy_from_quaternion, Shape)
 from .faults import Stall, stalls_from_config
+from .physics import DEFAULT_ENGINE, check_engine, PhysicsEngine, RobotContact
 from .sea import HEBI_GAIN_RATE, lowpass_time_constant, SEAParams
 from .simulator import _rotate, Push, pushes_from_config, SEARobotSimulator
 from .terrain import Obstacle, obstacles_from_config, Peg, pegs_from_config, support_height
@@ -253,28 +253,25 @@ def hexapod_description(params: HexapodParams = HexapodParams(),
     return RobotDescription('sea_hexapod', tuple(links), tuple(joints), tuple(feet))
 
 
-def build_hexapod(client, params: HexapodParams, base_position: Sequence[float],
+def build_hexapod(engine: PhysicsEngine, params: HexapodParams,
+                  base_position: Sequence[float],
                   base_orientation: Sequence[float] = (0.0, 0.0, 0.0, 1.0),
-                  visual: bool = False, sea: SEAParams = HEXAPOD_SEA) -> int:
-    """Load the hexapod's description (:func:`hexapod_description`) into a PyBullet client.
+                  visual: bool = False, sea: SEAParams = HEXAPOD_SEA) -> None:
+    """Load the hexapod's description (:func:`hexapod_description`) into an engine.
 
-    The velocity motors are off, ready for torques.
+    The joints are free, ready for torques.
 
-    :param client: a ``BulletClient``.
+    :param engine: the engine, its world built.
     :param params: geometry and masses.
     :param base_position: body centre [m].
     :param base_orientation: body orientation (x, y, z, w).
     :param visual: also load visual shapes (GUI only).
     :param sea: the modules (the description's joint limits; no effect on the physics).
-    :return: the body unique id.
     """
-    body = load_robot(client, hexapod_description(params, sea), base_position,
-                      base_orientation, visual=visual)
-    for link in range(-1, 3 * N_LEGS):
-        friction = params.foot_friction if link >= 0 and link % 3 == 2 \
-            else params.link_friction
-        client.changeDynamics(body, link, lateralFriction=friction, restitution=0.0)
-    return body
+    friction = tuple(params.foot_friction if body > 0 and body % 3 == 0
+                     else params.link_friction for body in range(params.n_bodies))
+    engine.load_robot(hexapod_description(params, sea), base_position, base_orientation,
+                      RobotContact(friction, restitution=0.0), visual=visual)
 
 
 @dataclass(frozen=True)
@@ -339,31 +336,6 @@ class Platform:
                 and abs(y - self.center[1]) <= self.size[1] / 2)
 
 
-def build_platform(client, platform: Platform, ground: int) -> int:
-    """A fixed base with one prismatic link, the platform box, its frame at the top surface.
-
-    :param client: a ``BulletClient``.
-    :param platform: the platform.
-    :param ground: the ground's body id (collisions between the two are switched off).
-    :return: the body unique id.
-    """
-    half = [platform.size[0] / 2, platform.size[1] / 2, platform.thickness / 2]
-    col = client.createCollisionShape(pybullet.GEOM_BOX, halfExtents=half,
-                                      collisionFramePosition=[0, 0, -platform.thickness / 2])
-    body = client.createMultiBody(
-        baseMass=0.0, baseCollisionShapeIndex=-1,
-        basePosition=[platform.center[0], platform.center[1], 0.0],
-        linkMasses=[20.0], linkCollisionShapeIndices=[col], linkVisualShapeIndices=[-1],
-        linkPositions=[[0, 0, 0]], linkOrientations=[[0, 0, 0, 1]],
-        linkInertialFramePositions=[[0, 0, -platform.thickness / 2]],
-        linkInertialFrameOrientations=[[0, 0, 0, 1]], linkParentIndices=[0],
-        linkJointTypes=[pybullet.JOINT_PRISMATIC], linkJointAxis=[[0, 0, 1]])
-    client.changeDynamics(body, 0, lateralFriction=platform.friction, restitution=0.0)
-    client.setCollisionFilterPair(body, ground, 0, -1, 0)
-    client.resetJointState(body, 0, platform.initial_height, 0.0)
-    return body
-
-
 @dataclass(frozen=True)
 class HexapodConfig:
     """Everything that defines a hexapod run (the hexapod's :class:`SimConfig`).
@@ -385,7 +357,8 @@ class HexapodConfig:
     :param base_yaw: body heading at reset [rad].
     :param gui: open the PyBullet GUI.
     :param seed: seed of the sensor-noise generator (negative: 0, like the bridge's -1).
-    :param solver_iterations: PyBullet solver iterations.
+    :param solver_iterations: the physics engine's solver iterations.
+    :param engine: the physics engine, 'pybullet' or 'mujoco' (:mod:`sim_bridge.physics`).
     """
 
     physics_rate: float = 1000.0
@@ -404,11 +377,13 @@ class HexapodConfig:
     gui: bool = False
     seed: int = 0
     solver_iterations: int = 50
+    engine: str = DEFAULT_ENGINE
 
     def __post_init__(self) -> None:
         """Normalise sequences and check the values."""
         if not (math.isfinite(self.physics_rate) and self.physics_rate > 0.0):
             raise ValueError('physics_rate must be finite and > 0')
+        check_engine(self.engine)
         object.__setattr__(self, 'seed', max(0, int(self.seed)))
         for name in ('pushes', 'pegs', 'obstacles', 'stalls'):
             object.__setattr__(self, name, tuple(getattr(self, name)))
@@ -439,7 +414,7 @@ class HexapodConfig:
 
 
 class HexapodSimulator(SEARobotSimulator):
-    """The SEA hexapod in PyBullet; the API of :class:`sim_bridge.simulator.SnakeSimulator`.
+    """The SEA hexapod; the API of :class:`sim_bridge.simulator.SnakeSimulator`.
 
     :param config: the run's configuration.
     """
@@ -448,7 +423,6 @@ class HexapodSimulator(SEARobotSimulator):
         self.params = config.hexapod
         super().__init__(config, self.params.n_joints, self.params.n_bodies, joint_names(),
                          self.params.body_masses)
-        self.platform = -1
         self.reset()
 
     # ----------------------------------------------------------------------------- setup
@@ -462,18 +436,17 @@ class HexapodSimulator(SEARobotSimulator):
         :param base_yaw: body heading [rad]; the config's when ``None``.
         """
         cfg = self.config
-        c = self._client
         # The platform after the ground, pegs and obstacles: the body ids stay as they were.
         q0 = self._reset_world(initial_joint_positions)
-        self.platform = -1 if cfg.platform is None else build_platform(c, cfg.platform,
-                                                                       self.ground)
+        if cfg.platform is not None:
+            self.engine.add_platform(cfg.platform)
         pos = base_position if base_position is not None else cfg.base_position
         pos = (0.0, 0.0) if pos is None else tuple(float(v) for v in pos)
         yaw = cfg.base_yaw if base_yaw is None else float(base_yaw)
         if len(pos) == 2:
             pos = (pos[0], pos[1], self.standing_height(q0, pos, yaw))
-        orn = c.getQuaternionFromEuler([0.0, 0.0, yaw])
-        self.body = build_hexapod(c, self.params, pos, orn, visual=cfg.gui, sea=cfg.sea)
+        orn = quaternion_from_rpy((0.0, 0.0, yaw))
+        build_hexapod(self.engine, self.params, pos, orn, visual=cfg.gui, sea=cfg.sea)
         self._place(q0)
 
     def standing_height(self, q: Sequence[float], xy: Sequence[float], yaw: float) -> float:
@@ -507,19 +480,12 @@ class HexapodSimulator(SEARobotSimulator):
             t = self._steps * self.dt
             self._sea_torques(t)
             if plat is not None:
-                self._drive_platform(plat, t)
+                # The top over the coming step: its position now and the velocity it keeps.
+                self.engine.set_platform(plat.top(t), plat.velocity(t))
             if self.config.pushes:
                 self._apply_pushes(t)
-            self._step_sim()
+            self.engine.step()
             self._steps += 1
-
-    def _drive_platform(self, plat: Platform, t: float) -> None:
-        # The top over the coming step: its position now and the velocity it keeps.
-        c = self._client
-        v = plat.velocity(t)
-        c.resetJointState(self.platform, 0, plat.top(t), v)
-        c.setJointMotorControl2(self.platform, 0, pybullet.VELOCITY_CONTROL, targetVelocity=v,
-                                force=1e6)
 
     def _apply_pushes(self, t: float) -> None:
         self._push_magnitudes[:] = 0.0
@@ -533,38 +499,32 @@ class HexapodSimulator(SEARobotSimulator):
             d = np.asarray(push.direction)
             force = (push.force * scale / np.linalg.norm(d)) * d
             for b in push.links:
-                self._apply_force(self.body, b - 1, force.tolist(), com[b].tolist(),
-                                  pybullet.WORLD_FRAME)
+                self.engine.apply_force(b - 1, force.tolist(), com[b].tolist())
             self._push_magnitudes[k] = push.force * scale * len(push.links)
 
     # ----------------------------------------------------------------------------- reading
     def joint_frames(self) -> Tuple[np.ndarray, np.ndarray]:
         """World positions and unit axes of the joints (18, 3) each."""
-        links = self._get_link_states(self.body, self._link_idx, computeForwardKinematics=1)
-        pos = np.array([s[4] for s in links])
-        quat = np.array([s[5] for s in links])
+        pos, quat = self.engine.link_frame_poses(self._link_idx)
         return pos, _rotate(quat, joint_axes())
 
     def foot_positions(self) -> np.ndarray:
         """World centres of the six feet (6, 3) [m]."""
-        links = self._get_link_states(self.body, list(range(2, self.n_joints, 3)),
-                                      computeForwardKinematics=1)
-        pos = np.array([s[4] for s in links])
-        quat = np.array([s[5] for s in links])
+        pos, quat = self.engine.link_frame_poses(list(range(2, self.n_joints, 3)))
         down = np.tile([self.params.tibia_offset, 0.0, -self.params.tibia_length], (N_LEGS, 1))
         return pos + _rotate(quat, down)
 
     def body_roll_pitch(self) -> Tuple[float, float]:
         """Roll and pitch of the body [rad] (positive roll: the left side up)."""
-        _, orn = self._get_base(self.body)
-        roll, pitch, _ = self._client.getEulerFromQuaternion(orn)
+        _, orn = self.engine.base_pose()
+        roll, pitch, _ = rpy_from_quaternion(orn)
         return float(roll), float(pitch)
 
     def platform_height(self) -> Optional[float]:
         """Current top of the platform [m], ``None`` without one."""
-        if self.platform < 0:
+        if self.config.platform is None:
             return None
-        return float(self._client.getJointState(self.platform, 0)[0])
+        return self.engine.platform_height()
 
 
 def hexapod_config_from_dict(data: Mapping[str, Any]) -> HexapodConfig:

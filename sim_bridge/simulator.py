@@ -1,8 +1,10 @@
-"""PyBullet simulation of the series-elastic snake: physics, SEA modules and scripted pushes.
+"""Simulation of the series-elastic snake: physics, SEA modules and scripted pushes.
 
 No ROS here; :mod:`sim_bridge.bridge_node` only translates messages to and from this class.
-Determinism: :meth:`SnakeSimulator.reset` rebuilds the whole world, and every step issues the
-same PyBullet calls in the same order, so equal configurations give identical trajectories.
+The physics is an engine of :mod:`sim_bridge.physics` (PyBullet by default, or MuJoCo: the
+configuration's ``engine``). Determinism: :meth:`SnakeSimulator.reset` rebuilds the whole
+world, and every step issues the same engine calls in the same order, so equal
+configurations give identical trajectories.
 """
 
 from dataclasses import dataclass, field, replace
@@ -10,14 +12,13 @@ import math
 from typing import Any, Iterable, List, Mapping, Optional, Sequence, Tuple
 
 import numpy as np
-import pybullet
-from pybullet_utils import bullet_client
 
+from .description import quaternion_from_rpy
 from .faults import Stall, stalls_from_config, StallSchedule
+from .physics import check_engine, DEFAULT_ENGINE, make_engine, PhysicsEngine
 from .sea import SEAParams, SeriesElasticActuators
 from .snake import build_snake, joint_axes, joint_names, SnakeParams
-from .terrain import (build_ground, build_obstacles, build_pegs, Obstacle, obstacles_from_config,
-                      Peg, pegs_from_config)
+from .terrain import Obstacle, obstacles_from_config, Peg, pegs_from_config
 
 PUSH_MODES = ('flatten', 'world')
 FLATTEN_LINES = ('head_tail', 'principal')
@@ -147,7 +148,8 @@ class SimConfig:
     :param fixed_base: weld the head module to the world.
     :param gui: open the PyBullet GUI instead of DIRECT mode.
     :param seed: seed of the sensor-noise generator (negative: 0, like the bridge's -1).
-    :param solver_iterations: PyBullet constraint solver iterations.
+    :param solver_iterations: the physics engine's constraint solver iterations.
+    :param engine: the physics engine, 'pybullet' or 'mujoco' (:mod:`sim_bridge.physics`).
     """
 
     physics_rate: float = 1000.0
@@ -166,11 +168,13 @@ class SimConfig:
     gui: bool = False
     seed: int = 0
     solver_iterations: int = 50
+    engine: str = DEFAULT_ENGINE
 
     def __post_init__(self) -> None:
         """Normalise sequences to tuples and check the rates."""
         if not (math.isfinite(self.physics_rate) and self.physics_rate > 0.0):
             raise ValueError('physics_rate must be finite and > 0')
+        check_engine(self.engine)
         object.__setattr__(self, 'seed', max(0, int(self.seed)))
         object.__setattr__(self, 'pushes', tuple(self.pushes))
         object.__setattr__(self, 'pegs', tuple(self.pegs))
@@ -191,7 +195,7 @@ class SimConfig:
 
 
 class SEARobotSimulator:
-    """What the PyBullet robots made of SEA modules share: commands, time, joint state, poses.
+    """What the robots made of SEA modules share: commands, time, joint state, poses.
 
     Subclasses (:class:`SnakeSimulator`, :class:`sim_bridge.hexapod.HexapodSimulator`) call
     :meth:`__init__` with their robot's sizes, build the robot in :meth:`reset` (starting with
@@ -213,27 +217,12 @@ class SEARobotSimulator:
         self.n_bodies = n_bodies
         self.joint_names = list(names)
         self.masses = masses
-        mode = pybullet.GUI if config.gui else pybullet.DIRECT
-        self._client = bullet_client.BulletClient(connection_mode=mode)
+        self.engine: Optional[PhysicsEngine] = make_engine(config.engine, config.gui)
         self.sea = SeriesElasticActuators(n_joints, config.sea, self.dt, config.seed)
-        # BulletClient builds a functools.partial on every attribute access; bind the
-        # functions of the per-step path once.
-        c = self._client
-        self._get_joint_states = c.getJointStates
-        self._set_joint_array = c.setJointMotorControlArray
-        self._get_link_states = c.getLinkStates
-        self._get_base = c.getBasePositionAndOrientation
-        self._apply_force = c.applyExternalForce
-        self._step_sim = c.stepSimulation
-        self._joint_idx = list(range(n_joints))
         self._link_idx = list(range(n_bodies - 1))
         self._steps = 0
         self._push_magnitudes = np.zeros(len(config.pushes))
         self._stalls = StallSchedule(config.stalls, n_joints)
-        self.body = -1
-        self.ground = -1
-        self.pegs: List[int] = []
-        self.obstacles: List[int] = []
 
     def _reset_world(self, initial_joint_positions: Optional[Sequence[float]]) -> np.ndarray:
         """Empty the world and rebuild its ground, pegs and obstacles; check the start angles.
@@ -243,15 +232,11 @@ class SEARobotSimulator:
         :raises ValueError: on a wrong length or a non-finite angle.
         """
         cfg = self.config
-        c = self._client
-        c.resetSimulation()
-        c.setPhysicsEngineParameter(fixedTimeStep=self.dt,
-                                    numSolverIterations=cfg.solver_iterations,
-                                    deterministicOverlappingPairs=1)
-        c.setGravity(0.0, 0.0, -cfg.gravity)
-        self.ground = build_ground(c)
-        self.pegs = build_pegs(c, cfg.pegs, cfg.peg_friction)
-        self.obstacles = build_obstacles(c, cfg.obstacles)
+        e = self.engine
+        e.reset(self.dt, cfg.gravity, cfg.solver_iterations)
+        e.add_ground()
+        e.add_pegs(cfg.pegs, cfg.peg_friction)
+        e.add_obstacles(cfg.obstacles)
         q0 = initial_joint_positions
         if q0 is None:
             q0 = cfg.initial_joint_positions
@@ -262,9 +247,7 @@ class SEARobotSimulator:
 
     def _place(self, q0: np.ndarray) -> None:
         """Set the built robot's joints to ``q0`` at rest, motors holding them; time to 0."""
-        c = self._client
-        for j, angle in enumerate(q0):
-            c.resetJointState(self.body, j, float(angle), 0.0)
+        self.engine.set_joint_states(q0, np.zeros(self.n_joints))
         self.sea.reset(q0)
         self._stalls.reset()
         self._steps = 0
@@ -275,35 +258,27 @@ class SEARobotSimulator:
         stalls = self._stalls
         if stalls.stalls and stalls.changed(t):
             self.sea.set_stalled(stalls.mask(t))
-        states = self._get_joint_states(self.body, self._joint_idx)
-        n = self.n_joints
-        q = np.fromiter((s[0] for s in states), float, n)
-        qd = np.fromiter((s[1] for s in states), float, n)
-        tau = self.sea.update(q, qd)
-        self._set_joint_array(self.body, self._joint_idx, pybullet.TORQUE_CONTROL,
-                              forces=tau.tolist())
+        q, qd = self.engine.joint_states()
+        self.engine.set_joint_torques(self.sea.update(q, qd))
 
     def close(self) -> None:
-        """Disconnect from PyBullet."""
-        if self._client is not None:
-            try:
-                self._client.disconnect()
-            except pybullet.error:
-                pass
-            self._client = None
+        """Release the physics engine."""
+        if self.engine is not None:
+            self.engine.close()
+            self.engine = None
 
     def __enter__(self) -> 'SEARobotSimulator':
-        """Use as a context manager that closes the client."""
+        """Use as a context manager that closes the engine."""
         return self
 
     def __exit__(self, *exc) -> None:
-        """Close the client."""
+        """Close the engine."""
         self.close()
 
     @property
-    def client(self) -> bullet_client.BulletClient:
-        """The PyBullet client, for terrains and probes that these classes do not cover."""
-        return self._client
+    def client(self) -> Any:
+        """The engine's own handle (PyBullet's client), for probes these classes do not cover."""
+        return self.engine.native
 
     def set_command(self, positions: Sequence[float],
                     velocities: Optional[Sequence[float]] = None,
@@ -344,9 +319,7 @@ class SEARobotSimulator:
 
         :return: three arrays of length n_joints.
         """
-        states = self._get_joint_states(self.body, self._joint_idx)
-        q = np.fromiter((s[0] for s in states), float, self.n_joints)
-        qd = np.fromiter((s[1] for s in states), float, self.n_joints)
+        q, qd = self.engine.joint_states()
         return q, qd, self.sea.measured_effort(q)
 
     def joint_positions(self) -> np.ndarray:
@@ -357,19 +330,16 @@ class SEARobotSimulator:
 
         :return: array (n_joints,).
         """
-        states = self._get_joint_states(self.body, self._joint_idx)
-        return np.fromiter((s[0] for s in states), float, self.n_joints)
+        return self.engine.joint_states()[0]
 
     def body_poses(self) -> Tuple[np.ndarray, np.ndarray]:
         """Centre-of-mass positions and orientations of all bodies (snake: head first).
 
         :return: positions (n_bodies, 3) [m] and quaternions (n_bodies, 4) (x, y, z, w).
         """
-        base_pos, base_orn = self._get_base(self.body)
-        links = self._get_link_states(self.body, self._link_idx, computeForwardKinematics=1)
-        pos = np.array([base_pos] + [s[0] for s in links])
-        orn = np.array([base_orn] + [s[1] for s in links])
-        return pos, orn
+        base_pos, base_orn = self.engine.base_pose()
+        pos, orn = self.engine.link_com_poses(self._link_idx)
+        return np.vstack([base_pos, pos]), np.vstack([base_orn, orn])
 
     def link_positions(self) -> np.ndarray:
         """Centre-of-mass positions of all bodies, in :meth:`body_poses` order.
@@ -383,7 +353,7 @@ class SEARobotSimulator:
 
         :return: position (3,) [m] and quaternion (4,) (x, y, z, w).
         """
-        pos, orn = self._get_base(self.body)
+        pos, orn = self.engine.base_pose()
         return np.array(pos), np.array(orn)
 
     def external_force(self) -> Tuple[float, np.ndarray]:
@@ -395,7 +365,7 @@ class SEARobotSimulator:
 
 
 class SnakeSimulator(SEARobotSimulator):
-    """The SEA snake in PyBullet, advanced in fixed physics steps.
+    """The SEA snake, advanced in fixed physics steps.
 
     :param config: the run's configuration.
     """
@@ -425,10 +395,9 @@ class SnakeSimulator(SEARobotSimulator):
             # Half a millimetre of clearance so the first contact is not a penetration.
             pos = (0.0, 0.0, cfg.snake.module_radius + 5e-4)
         yaw = cfg.base_yaw if base_yaw is None else float(base_yaw)
-        c = self._client
-        orn = c.getQuaternionFromEuler([0.0, 0.0, yaw])
-        self.body = build_snake(c, cfg.snake, pos, orn, fixed_base=cfg.fixed_base,
-                                visual=cfg.gui, sea=cfg.sea)
+        orn = quaternion_from_rpy((0.0, 0.0, yaw))
+        build_snake(self.engine, cfg.snake, pos, orn, fixed_base=cfg.fixed_base,
+                    visual=cfg.gui, sea=cfg.sea)
         self._place(q0)
 
     # ----------------------------------------------------------------------------- stepping
@@ -441,7 +410,7 @@ class SnakeSimulator(SEARobotSimulator):
             self._sea_torques(self._steps * self.dt)
             if self.config.pushes:
                 self._apply_pushes(self._steps * self.dt)
-            self._step_sim()
+            self.engine.step()
             self._steps += 1
 
     def _init_push_rows(self, pushes: Sequence[Push]) -> None:
@@ -473,10 +442,9 @@ class SnakeSimulator(SEARobotSimulator):
         pos = np.zeros((self.n_bodies, 3))
         rows = []
         if self._read_base:
-            rows.append(self._get_base(self.body)[0])
+            rows.append(self.engine.base_pose()[0])
         if self._read_links:
-            rows += [s[0] for s in self._get_link_states(self.body, self._read_links,
-                                                         computeForwardKinematics=1)]
+            rows += list(self.engine.link_com_poses(self._read_links)[0])
         pos[self._read_bodies] = rows
         return pos
 
@@ -499,8 +467,7 @@ class SnakeSimulator(SEARobotSimulator):
         mags = np.linalg.norm(forces, axis=1)
         for row in np.flatnonzero(mags > 0.0):
             body = int(self._row_body[row])
-            self._apply_force(self.body, body - 1, forces[row].tolist(), com[body].tolist(),
-                              pybullet.WORLD_FRAME)
+            self.engine.apply_force(body - 1, forces[row].tolist(), com[body].tolist())
         self._push_magnitudes[:] = np.bincount(self._row_push, weights=mags,
                                                minlength=len(self.config.pushes))
 
@@ -556,9 +523,7 @@ class SnakeSimulator(SEARobotSimulator):
 
         :return: positions (n_joints, 3) [m] and unit axes (n_joints, 3), head first.
         """
-        links = self._get_link_states(self.body, self._link_idx, computeForwardKinematics=1)
-        pos = np.array([s[4] for s in links])
-        quat = np.array([s[5] for s in links])
+        pos, quat = self.engine.link_frame_poses(self._link_idx)
         return pos, _rotate(quat, joint_axes(self.n_joints))
 
 

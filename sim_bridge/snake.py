@@ -1,4 +1,4 @@
-"""Model of the 18-module series-elastic snake: its description (URDF), loaded into PyBullet.
+"""Model of the 18-module series-elastic snake: its description (URDF), loaded into an engine.
 
 Layout (``N`` = ``n_joints``, 18 by default, head first)::
 
@@ -8,8 +8,8 @@ Layout (``N`` = ``n_joints``, 18 by default, head first)::
 There are N modules and N joints, as in the paper: the actuator of module i drives joint i,
 whose output is the next module (or, for the last one, the tail cap). So the robot has
 N + 1 bodies; the head cap (camera and connector) is part of body 0. Body 0 (the head module)
-is the PyBullet base; body b >= 1 is PyBullet link ``b - 1``, which is also the child link of
-joint b (joint index ``b - 1``).
+is the engine's base; body b >= 1 is the engine's link ``b - 1``, which is also the child link
+of joint b (joint index ``b - 1``).
 
 Frames: in the straight pose the head points along the base's +x, the body extends toward
 −x, +z is up. Odd joints (1, 3, ...) rotate about the local +z axis (yaw, in the ground plane),
@@ -31,8 +31,8 @@ from typing import List, Sequence, Tuple
 
 import numpy as np
 
-from .bullet_urdf import load_robot
 from .description import ALONG_X, Joint, Link, RobotDescription, Shape
+from .physics import PhysicsEngine, RobotContact
 from .sea import SEAParams
 
 FRICTION_MODES = ('isotropic', 'anisotropic')
@@ -42,8 +42,9 @@ FRICTION_MODES = ('isotropic', 'anisotropic')
 class SnakeParams:
     """Geometry, mass and contact parameters of the snake.
 
-    Friction in Bullet is the product of the two bodies' coefficients; the ground and pegs are
-    given 1.0 so that the values below are the effective link-ground coefficients.
+    Friction is the product of the two bodies' coefficients (:mod:`sim_bridge.physics`); the
+    ground and pegs are given 1.0 so that the values below are the effective link-ground
+    coefficients.
 
     :param n_joints: number of modules = number of joints.
     :param module_length: length of one module along the body [m].
@@ -192,39 +193,37 @@ def snake_description(params: SnakeParams = SnakeParams(),
     return RobotDescription('sea_snake', tuple(links), tuple(joints), (camera,))
 
 
-def build_snake(client, params: SnakeParams, base_position: Sequence[float],
+def build_snake(engine: PhysicsEngine, params: SnakeParams, base_position: Sequence[float],
                 base_orientation: Sequence[float] = (0.0, 0.0, 0.0, 1.0),
                 fixed_base: bool = False, visual: bool = False,
-                sea: SEAParams = SEAParams()) -> int:
-    """Load the snake's description (:func:`snake_description`) into a PyBullet client.
+                sea: SEAParams = SEAParams()) -> None:
+    """Load the snake's description (:func:`snake_description`) into an engine.
 
-    :param client: a ``BulletClient`` (or the ``pybullet`` module).
+    :param engine: the engine, its world built.
     :param params: snake parameters.
     :param base_position: world position of the head module's centre [m].
     :param base_orientation: world orientation of the head module (x, y, z, w).
     :param fixed_base: weld the head module to the world (cantilever experiments).
     :param visual: also load visual shapes (only useful with the GUI).
     :param sea: the modules (the description's joint limits; no effect on the physics).
-    :return: the body unique id.
     """
-    body = load_robot(client, snake_description(params, sea), base_position, base_orientation,
-                      fixed_base=fixed_base, self_collision=params.self_collision,
-                      visual=visual)
-    _set_friction(client, body, params)
-    return body
+    engine.load_robot(snake_description(params, sea), base_position, base_orientation,
+                      snake_contact(params), fixed_base=fixed_base,
+                      self_collision=params.self_collision, visual=visual)
 
 
-def _set_friction(client, body: int, params: SnakeParams) -> None:
-    for link in range(-1, params.n_joints):
-        if params.friction_mode == 'isotropic':
-            client.changeDynamics(body, link, lateralFriction=params.friction,
-                                  anisotropicFriction=[1.0, 1.0, 1.0])
-        else:
-            lateral = max(params.friction_lateral, 1e-9)
-            # Bullet scales the friction directions in the link's inertial frame, whose x is
-            # the body axis.
-            client.changeDynamics(body, link, lateralFriction=lateral,
-                                  anisotropicFriction=[params.friction_axial / lateral, 1.0, 1.0])
+def snake_contact(params: SnakeParams) -> RobotContact:
+    """The snake's friction: one coefficient for every body, or the anisotropic pair.
+
+    :param params: snake parameters.
+    :return: the contact parameters.
+    """
+    n = params.n_bodies
+    if params.friction_mode == 'isotropic':
+        return RobotContact((params.friction,) * n, ((1.0, 1.0, 1.0),) * n)
+    lateral = max(params.friction_lateral, 1e-9)
+    # The directions are scaled in the link's inertial frame, whose x is the body axis.
+    return RobotContact((lateral,) * n, ((params.friction_axial / lateral, 1.0, 1.0),) * n)
 
 
 def straight_body_positions(params: SnakeParams, base_position: Sequence[float],

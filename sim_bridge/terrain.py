@@ -2,7 +2,8 @@
 
 Pegs are the peg boards of Figs. 3 and 10; boxes and spheres make rocks (Fig. 6) and rock piles
 (Fig. 7). Everything here is static (mass 0): Bullet does not collide static bodies with each
-other, so rocks may overlap one another and the ground freely.
+other, so rocks may overlap one another and the ground freely. The engines of
+:mod:`sim_bridge.physics` build them.
 """
 
 from dataclasses import dataclass
@@ -10,7 +11,8 @@ import math
 from typing import Any, Iterable, List, Mapping, Sequence, Tuple, Union
 
 import numpy as np
-import pybullet
+
+from .description import rotation_matrix
 
 
 @dataclass(frozen=True)
@@ -115,8 +117,7 @@ Obstacle = Union[Box, Sphere]
 def _corners(size: Sequence[float], rpy: Sequence[float]) -> np.ndarray:
     half = np.asarray(size, dtype=float) / 2.0
     signs = np.array([[i, j, k] for i in (-1, 1) for j in (-1, 1) for k in (-1, 1)], float)
-    rot = np.array(pybullet.getMatrixFromQuaternion(
-        pybullet.getQuaternionFromEuler(list(rpy)))).reshape(3, 3)
+    rot = np.array(rotation_matrix(rpy))
     return (signs * half) @ rot.T
 
 
@@ -188,56 +189,3 @@ def pegs_from_config(items: Iterable[Any]) -> List[Peg]:
         except (TypeError, ValueError) as exc:
             raise ValueError(f'peg {i}: {exc}') from exc
     return pegs
-
-
-def build_ground(client, friction: float = 1.0) -> int:
-    """Create an infinite ground plane at z = 0.
-
-    :param client: a ``BulletClient``.
-    :param friction: its lateral friction (multiplied with the other body's).
-    :return: the body unique id.
-    """
-    shape = client.createCollisionShape(pybullet.GEOM_PLANE)
-    ground = client.createMultiBody(0.0, shape)
-    client.changeDynamics(ground, -1, lateralFriction=friction, restitution=0.0)
-    return ground
-
-
-def build_pegs(client, pegs: Sequence[Peg], friction: float = 1.0) -> List[int]:
-    """Create static pegs.
-
-    :param client: a ``BulletClient``.
-    :param pegs: the pegs.
-    :param friction: their lateral friction (multiplied with the snake's).
-    :return: body unique ids, one per peg.
-    """
-    ids = []
-    for peg in pegs:
-        shape = client.createCollisionShape(pybullet.GEOM_CYLINDER, radius=peg.radius,
-                                            height=peg.height)
-        body = client.createMultiBody(0.0, shape, -1, [peg.x, peg.y, peg.height / 2])
-        client.changeDynamics(body, -1, lateralFriction=friction, restitution=0.0)
-        ids.append(body)
-    return ids
-
-
-def build_obstacles(client, obstacles: Sequence[Obstacle]) -> List[int]:
-    """Create static boxes and spheres.
-
-    :param client: a ``BulletClient``.
-    :param obstacles: the obstacles.
-    :return: body unique ids, one per obstacle.
-    """
-    ids = []
-    for obs in obstacles:
-        if isinstance(obs, Box):
-            shape = client.createCollisionShape(pybullet.GEOM_BOX,
-                                                halfExtents=[v / 2 for v in obs.size])
-            orn = client.getQuaternionFromEuler(list(obs.rpy))
-        else:
-            shape = client.createCollisionShape(pybullet.GEOM_SPHERE, radius=obs.radius)
-            orn = [0.0, 0.0, 0.0, 1.0]
-        body = client.createMultiBody(0.0, shape, -1, list(obs.position), orn)
-        client.changeDynamics(body, -1, lateralFriction=obs.friction, restitution=0.0)
-        ids.append(body)
-    return ids

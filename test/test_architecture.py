@@ -10,7 +10,8 @@ resolved. The layers, bottom up:
 - ``sim_bridge`` may import the core, never the controller's construction (the factory),
   its nodes or the experiments, not even through another module;
 - ``nodes`` never import the experiments or the simulator;
-- only the experiments see both sides.
+- only the experiments see both sides;
+- a physics engine's API is called only by its implementation under ``sim_bridge.physics``.
 """
 
 import ast
@@ -202,6 +203,25 @@ def test_nodes_never_import_the_experiments_or_the_simulator():
            for b in sorted(edges)
            if b in GRAPH and _layer(b) in ('experiments', 'sim_bridge')]
     assert not bad, 'nodes import against the arrow:\n  ' + '\n  '.join(bad)
+
+
+# Each physics engine's Python packages and the only modules that may import them.
+ENGINE_APIS = {'pybullet': ('sim_bridge.physics.pybullet_engine',
+                            'sim_bridge.physics.bullet_urdf'),
+               'pybullet_utils': ('sim_bridge.physics.pybullet_engine',)}
+
+
+def test_only_the_engine_implementations_import_an_engine():
+    bench = {f'bench.{path.stem}': path for path in sorted((ROOT / 'bench').glob('*.py'))}
+    graph = dict(GRAPH)
+    for name, path in bench.items():
+        tree = ast.parse(path.read_text(encoding='utf-8'), str(path))
+        graph[name] = {target.split('.')[0]: line for target, line in _imported(tree, name, False)}
+    bad = [f'{a} -> {b} (line {line})' for a, edges in sorted(graph.items())
+           for b, line in sorted(edges.items()) if b in ENGINE_APIS and a not in ENGINE_APIS[b]]
+    assert not bad, 'engine APIs called outside sim_bridge.physics:\n  ' + '\n  '.join(bad)
+    for api, owners in ENGINE_APIS.items():
+        assert all(api in GRAPH[owner] for owner in owners), api
 
 
 def test_every_module_imports():

@@ -46,20 +46,21 @@ def test_tf_of_the_urdf_puts_every_link_where_pybullet_has_it(robot):
     try:
         rng = np.random.default_rng(3)
         for j in range(sim.n_joints):
-            sim.client.resetJointState(sim.body, j, float(rng.uniform(-1.2, 1.2)))
+            sim.client.resetJointState(sim.engine.body, j, float(rng.uniform(-1.2, 1.2)))
         frames = RobotFrames(desc.urdf('ros'), desc.links[0].com)
         poses = _world_links(frames, sim)
         for k, link in enumerate(desc.links[1:]):
-            state = sim.client.getLinkState(sim.body, k, computeForwardKinematics=1)
+            state = sim.client.getLinkState(sim.engine.body, k, computeForwardKinematics=1)
             # PyBullet reports link states in single precision.
             assert np.allclose(poses[link.name][0], state[4], atol=1e-6), link.name
             assert abs(abs(np.dot(poses[link.name][1], state[5])) - 1.0) < 1e-6
         # The inertias PyBullet uses are the file's, and those it computes from the shapes.
         for k, link in enumerate(desc.links):
-            info = sim.client.getDynamicsInfo(sim.body, k - 1)
+            info = sim.client.getDynamicsInfo(sim.engine.body, k - 1)
             assert info[0] == link.mass and tuple(info[2]) == link.inertia
             assert tuple(info[3]) == link.com
-        names = [sim.client.getJointInfo(sim.body, j)[1].decode() for j in range(sim.n_joints)]
+        names = [sim.client.getJointInfo(sim.engine.body, j)[1].decode()
+                 for j in range(sim.n_joints)]
         assert names == sim.joint_names == desc.joint_names
     finally:
         sim.close()

@@ -42,8 +42,10 @@ def test_each_scenario_loads_and_builds_a_simulator(path):
         sim.step(100)
         pos = sim.link_positions()
         assert np.all(np.isfinite(pos)) and np.all(pos[:, 2] > 0.0)
-        assert len(sim.pegs) == len(sc.pegs)
-        assert len(sim.obstacles) == len(sc.config.obstacles)
+        # PyBullet's bodies: the ground, the pegs, the obstacles, the platform, the robot.
+        platform = getattr(sc.config, 'platform', None) is not None
+        assert sim.client.getNumBodies() == \
+            2 + len(sc.pegs) + len(sc.config.obstacles) + platform
     if sc.pegs:
         # The snake starts among its pegs and touches none of them.
         assert not front_half_outside(pos, sc.peg_hull())

@@ -36,7 +36,7 @@ def c_shape(curvature: float = 0.25) -> np.ndarray:
 def test_structure(sim):
     assert sim.n_joints == 18 and sim.n_bodies == 19
     assert sim.joint_names == joint_names() == [f'joint_{i:02d}' for i in range(1, 19)]
-    assert sim.client.getNumJoints(sim.body) == 18
+    assert sim.client.getNumJoints(sim.engine.body) == 18
     _, axes = sim.joint_frames()
     # Odd joints (joint_01, ...) yaw about world z, even joints pitch about a horizontal axis.
     assert np.allclose(np.abs(axes[0::2, 2]), 1.0)

@@ -25,7 +25,7 @@ from typing import Dict, Optional, Sequence
 
 import pybullet
 
-from .description import RobotDescription
+from ..description import RobotDescription
 
 _DIRECTORY: Optional[Path] = None
 _WRITTEN: Dict[str, Path] = {}
