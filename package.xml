@@ -35,7 +35,8 @@
   <!-- rosdep keys of rosdistro's rosdep/python.yaml (test/data/rosdep_keys.yaml). The pip
        keys need PIP_BREAK_SYSTEM_PACKAGES=1 on Ubuntu 24.04 (README). mcap-ros2-support
        brings mcap; dask and distributed (experiment engine dask) and foxglove-sdk (the live
-       view) have no key: pip, where they are wanted. -->
+       view) have no key: pip, where they are wanted, as for mujoco (physics engine mujoco,
+       requirements.txt). -->
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>

@@ -37,6 +37,7 @@
     pegs: '[]'                  # "[{x: -0.3, y: 0.1, radius: 0.02}, [-0.6, -0.1, 0.02]]"
     peg_friction: 1.0
     solver_iterations: 50
+    engine: pybullet            # pybullet | mujoco (docs/simulator.md, Two engines)
     sea:                        # series-elastic modules (sources: docs/simulator.md)
       control_strategy: ''      # '' = the robot's: strategy3 (snake) | strategy4 | motor_servo
       firmware_rate: 1000.0     # Hz, the firmware sub-steps each physics step

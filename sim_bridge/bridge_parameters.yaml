@@ -183,10 +183,18 @@ sim_bridge:
   solver_iterations:
     type: int
     default_value: 50
-    description: PyBullet solver iterations
+    description: Iterations of the physics engine's constraint solver
     read_only: true
     validation:
       bounds<>: [1, 1000]
+  engine:
+    type: string
+    default_value: pybullet
+    description: 'Physics engine: ''pybullet'' (the default) or ''mujoco'' (the same robot, terrain
+      and SEA modules on MuJoCo''s contacts; docs/simulator.md, Two engines)'
+    read_only: true
+    validation:
+      one_of<>: [[pybullet, mujoco]]
   sea:
     control_strategy:
       type: string

@@ -11,8 +11,8 @@ Parameters are the node's (:data:`BRIDGE_SCHEMA`), flat (``sea.stiffness``) or n
 unknown one is an error. Without ``scenario`` the snake is described by the parameters;
 with one, ``initial_joint_positions``, ``base_pose``, ``pushes`` and ``pegs`` are not used
 (:attr:`BridgePlant.ignored` names those that were given) and ``sea.*``, ``snake.*``,
-``physics_rate``, ``gravity``, ``solver_iterations``, ``peg_friction``, ``gui`` and
-``fault.*`` override the scenario where they differ from their defaults.
+``physics_rate``, ``gravity``, ``solver_iterations``, ``peg_friction``, ``engine``, ``gui``
+and ``fault.*`` override the scenario where they differ from their defaults.
 """
 
 from dataclasses import dataclass, replace
@@ -41,7 +41,8 @@ ROBOT_DEFAULT = ''
 SCENARIO_REPLACES = ('initial_joint_positions', 'base_pose', 'pushes', 'pegs')
 
 #: Parameters that override a scenario where they differ from their defaults.
-SCENARIO_OVERRIDES = ('physics_rate', 'gravity', 'solver_iterations', 'peg_friction')
+SCENARIO_OVERRIDES = ('physics_rate', 'gravity', 'solver_iterations', 'peg_friction',
+                      'engine')
 
 #: The ``fault.*`` parameters that are :class:`BridgeFaults` fields (the others make a stall).
 BRIDGE_FAULTS = ('drop_probability', 'delay_ticks', 'restart_at')
@@ -250,7 +251,7 @@ def _snake_config(p: Mapping[str, Any]) -> SimConfig:
     radius = _dataclass_replace(SnakeParams(), data['snake'], 'snake').module_radius
     data.update(physics_rate=p['physics_rate'], gravity=p['gravity'], gui=bool(p['gui']),
                 seed=max(0, int(p['seed'])), peg_friction=p['peg_friction'],
-                solver_iterations=int(p['solver_iterations']),
+                solver_iterations=int(p['solver_iterations']), engine=p['engine'],
                 initial_joint_positions=[float(v) for v in p['initial_joint_positions']],
                 base_position=(base[0], base[1], radius + 5e-4), base_yaw=base[2])
     return config_from_dict(data)
@@ -260,7 +261,7 @@ def plant_description(config: PlantConfig) -> RobotDescription:
     """The robot description of a plant's robot, from the parameters it is simulated with.
 
     :param config: the plant's simulator configuration.
-    :return: the description (its URDF is what PyBullet loads and what the bridge publishes).
+    :return: the description (what the engine loads and the bridge publishes as URDF).
     """
     if isinstance(config, HexapodConfig):
         return hexapod_description(config.hexapod, config.sea)

@@ -15,6 +15,7 @@ Schema (all keys optional except ``robot``; lengths in m, angles in rad, times i
   duration: 120.0                    # simulated seconds (0: forever)
   stop_when_out_of_pegs: false       # Fig. 10 rule, used by the bridge
   physics_rate: 1000.0               # and gravity, solver_iterations, peg_friction
+  engine: pybullet                   # pybullet | mujoco (sim_bridge.physics)
   sea: {stiffness: 8.0, ...}         # SEAParams fields
   snake: {friction: 0.2, ...}        # SnakeParams fields (robot: snake)
   hexapod: {body_mass: 2.4, ...}     # HexapodParams fields (robot: hexapod)
@@ -71,8 +72,9 @@ from .terrain import Box, Obstacle, Peg, pegs_from_config, Sphere, support_heigh
 ROBOTS = ('snake', 'hexapod')
 SCENARIO_DIR = Path(__file__).resolve().parents[1] / 'config' / 'scenarios'
 TOP_KEYS = {'name', 'description', 'robot', 'seed', 'duration', 'stop_when_out_of_pegs',
-            'physics_rate', 'gravity', 'solver_iterations', 'peg_friction', 'sea', 'snake',
-            'hexapod', 'start', 'terrain', 'start_clearance', 'pushes', 'stalls', 'faults'}
+            'physics_rate', 'gravity', 'solver_iterations', 'peg_friction', 'engine', 'sea',
+            'snake', 'hexapod', 'start', 'terrain', 'start_clearance', 'pushes', 'stalls',
+            'faults'}
 START_KEYS = {'joint_positions', 'serpenoid', 'controller_config', 'position', 'heading', 'z',
               'fixed_base'}
 TerrainItem = Union[Peg, Box, Sphere, Platform]
@@ -438,7 +440,7 @@ def _build(data: Dict[str, Any], seed: Optional[int], source: Optional[Path],
     platforms = [t for t in terrain if isinstance(t, Platform)]
     sea = replace(HEXAPOD_SEA if robot == 'hexapod' else SEAParams(), **(data.get('sea') or {}))
     common = {k: data[k] for k in ('physics_rate', 'gravity', 'solver_iterations',
-                                   'peg_friction') if k in data}
+                                   'peg_friction', 'engine') if k in data}
     common['pushes'] = pushes_from_config(data.get('pushes') or [])
     clearance = float(data.get('start_clearance', 0.01))
     position = [float(v) for v in start.get('position', (0.0, 0.0))]

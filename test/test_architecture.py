@@ -208,7 +208,8 @@ def test_nodes_never_import_the_experiments_or_the_simulator():
 # Each physics engine's Python packages and the only modules that may import them.
 ENGINE_APIS = {'pybullet': ('sim_bridge.physics.pybullet_engine',
                             'sim_bridge.physics.bullet_urdf'),
-               'pybullet_utils': ('sim_bridge.physics.pybullet_engine',)}
+               'pybullet_utils': ('sim_bridge.physics.pybullet_engine',),
+               'mujoco': ('sim_bridge.physics.mujoco_engine',)}
 
 
 def test_only_the_engine_implementations_import_an_engine():

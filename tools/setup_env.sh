@@ -301,7 +301,7 @@ main() {
     log "installing pinned ROS 2 Jazzy wheels and Python dependencies for Python $py_version (a few minutes)"
     pip_install 'installing the pinned packages' "$venv/setup-pip.log" \
       -r "$repo/requirements-ros.txt" -r "$repo/requirements.txt"
-    check_import 'rclpy, numpy, pybullet, mcap, matplotlib' \
+    check_import 'rclpy, numpy, pybullet, mujoco, mcap, matplotlib' \
       "the packages installed but do not import (line above); remove $venv and rerun"
     fix_cmake_exports
     build_msgs

@@ -78,16 +78,19 @@ def controller_dict(name: str, overrides: Optional[Mapping[str, Any]] = None
 
 
 def with_plant(bridge: Dict[str, Any], cfg: Mapping[str, Any]) -> Dict[str, Any]:
-    """Bridge parameters with the experiment's module overrides (``cfg['sea']``) added.
+    """Bridge parameters with the experiment's plant overrides (``sea``, ``engine``) added.
 
     An experiment config may name SEA module parameters (``sea: {stiffness: 7.0}``, or
-    ``--set sea='{control_strategy: motor_servo}'``) to rerun it on another plant; they
-    reach the simulator in fast mode and the bridge's ``sea.*`` parameters in nodes mode.
+    ``--set sea='{control_strategy: motor_servo}'``) to rerun it on another plant, and the
+    physics engine (``--set engine=mujoco``); they reach the simulator in fast mode and the
+    bridge's ``sea.*`` and ``engine`` parameters in nodes mode.
 
     :param bridge: the run's bridge parameters (changed in place).
     :param cfg: the experiment config.
     :return: ``bridge``.
     """
+    if cfg.get('engine'):
+        bridge['engine'] = str(cfg['engine'])
     sea = cfg.get('sea') or {}
     if not isinstance(sea, Mapping):
         raise ValueError(f"experiment key 'sea' must be a mapping of module parameters, "

@@ -13,7 +13,7 @@ from typing import Any, Dict, List, Mapping, Optional, Sequence
 import numpy as np
 import yaml
 
-from shape_compliance.experiments.configs import controller_dict
+from shape_compliance.experiments.configs import controller_dict, with_plant
 from shape_compliance.experiments.figure import run_then_report
 from shape_compliance.experiments.run_spec import RunSpec
 from shape_compliance.experiments.trace import ShortRecording
@@ -222,7 +222,8 @@ def specs(cfg: Mapping[str, Any], seed: int, trials: int) -> List[RunSpec]:
     initial = build_controller(params).nominal_command()
     return [RunSpec(name='fig2', variant='whole-body serpenoid', controller=params,
                     controller_name=cfg['controller'],
-                    bridge=bridge_params(cfg, initial, seed), duration=float(cfg['duration']),
+                    bridge=with_plant(bridge_params(cfg, initial, seed), cfg),
+                    duration=float(cfg['duration']),
                     control_rate=float(cfg['control_rate']), seed=int(seed))]
 
 

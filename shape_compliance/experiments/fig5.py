@@ -14,7 +14,7 @@ from typing import Any, Dict, List, Mapping, Sequence, Tuple
 import numpy as np
 import yaml
 
-from shape_compliance.experiments.configs import controller_dict
+from shape_compliance.experiments.configs import controller_dict, with_plant
 from shape_compliance.experiments.figure import run_then_report
 from shape_compliance.experiments.plotting import pyplot, save_figure
 from shape_compliance.experiments.lockstep import quiet_stdout
@@ -99,7 +99,8 @@ def specs(cfg: Mapping[str, Any], seed: int, trials: int) -> List[RunSpec]:
     initial = build_controller(params).nominal_command()
     return [RunSpec(name='fig5', variant='three static windows', controller=params,
                     controller_name=cfg['controller'],
-                    bridge=bridge_params(cfg, initial, seed), duration=float(cfg['duration']),
+                    bridge=with_plant(bridge_params(cfg, initial, seed), cfg),
+                    duration=float(cfg['duration']),
                     control_rate=float(cfg.get('control_rate', 200.0)), seed=seed)]
 
 

@@ -23,7 +23,7 @@ from typing import Any, List, Optional, Sequence, Tuple
 import numpy as np
 
 #: The engines a simulator can run on, the default first.
-ENGINES = ('pybullet',)
+ENGINES = ('pybullet', 'mujoco')
 DEFAULT_ENGINE = ENGINES[0]
 
 Vector = Tuple[float, float, float]
@@ -236,11 +236,16 @@ def make_engine(name: str = DEFAULT_ENGINE, gui: bool = False) -> PhysicsEngine:
     """A new, empty engine.
 
     :param name: an entry of :data:`ENGINES`.
-    :param gui: open the engine's viewer.
+    :param gui: open the engine's viewer (PyBullet only).
     :return: the engine; :meth:`PhysicsEngine.reset` it before use.
     :raises ValueError: on an unknown name, or a viewer the engine does not have.
     """
     check_engine(name)
+    if name == 'mujoco':
+        if gui:
+            raise ValueError('the mujoco engine has no GUI here; use engine pybullet for gui')
+        from .mujoco_engine import MujocoEngine
+        return MujocoEngine()
     from .pybullet_engine import PybulletEngine
     return PybulletEngine(gui)
 
