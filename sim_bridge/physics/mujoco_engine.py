@@ -231,10 +231,12 @@ class MujocoEngine(PhysicsEngine):
         """``xfrc_applied``: the force at the centre of mass and its moment about it."""
         self._kinematics()
         b = self._bodies[link + 1]
-        f = np.asarray(force, dtype=float)
-        arm = np.asarray(position, dtype=float) - self.data.xipos[b]
-        self.data.xfrc_applied[b, :3] += f
-        self.data.xfrc_applied[b, 3:] += np.cross(arm, f)
+        fx, fy, fz = (float(v) for v in force)
+        com = self.data.xipos[b]
+        rx, ry, rz = (float(position[i]) - float(com[i]) for i in range(3))
+        # Plain floats: numpy's cross of two 3-vectors costs more than the physics step.
+        self.data.xfrc_applied[b] += (fx, fy, fz, ry * fz - rz * fy, rz * fx - rx * fz,
+                                      rx * fy - ry * fx)
 
     def set_platform(self, top: float, velocity: float) -> None:
         """Move the mocap platform's top to ``top`` (contacts see it at rest)."""
