@@ -55,6 +55,24 @@ def test_fig2_through_the_nodes_matches_fast_mode(ros_env, tmp_path, composed):
 
 @pytest.mark.ros
 @pytest.mark.slow
+def test_fig2_on_mujoco_through_the_nodes_matches_fast_mode(ros_env, tmp_path):
+    # --set engine=mujoco reaches the bridge node, which then runs what fast mode runs.
+    over = {'engine': 'mujoco'}
+    rows = run_experiment('fig2', 'nodes', output=tmp_path, overrides=over, log=_quiet)
+    assert rows[0]['check'] == 'PASS', rows
+    run = tmp_path / 'runs' / 'fig2-nodes' / 'fig2-00'
+    assert 'engine: mujoco' in (run / 'sim_bridge.yaml').read_text()
+    nodes = trace_from_bag(run / 'bag')
+    run_experiment('fig2', 'fast', output=tmp_path, jobs=1, overrides=over, log=_quiet)
+    fast = Trace.load(tmp_path / 'runs' / 'fig2-fast' / 'fig2-00' / 'trace.npz')
+    n = min(len(fast.t), len(nodes.t))
+    assert n >= 1400
+    assert np.allclose(nodes.desired[:n], fast.desired[:n], atol=1e-6)
+    assert np.allclose(nodes.external[:n], fast.external[:n], atol=1e-6)
+
+
+@pytest.mark.ros
+@pytest.mark.slow
 def test_short_fig10_trial_through_the_nodes(ros_env, tmp_path):
     overrides = {'duration': 5.0, 'only': 'fig10_three_windows', 'calibrate_offset': False}
     rows = run_experiment('fig10', 'nodes', trials=1, output=tmp_path, overrides=overrides,
