@@ -73,8 +73,16 @@ class MujocoEngine(PhysicsEngine):
     def __init__(self) -> None:
         self.model = None
         self.data = None
+        self._options = (0.001, 9.81, 50)
+        # (kind, index, geom element, friction) of every static item, in the order added.
         self._world: List[Tuple[str, int, str, float]] = []
         self._platform = None
+        # The robot's bodies (MuJoCo ids, base first), its joints' qpos and qvel slices, and
+        # who owns each geom (for the contact reports); set when the robot is loaded.
+        self._bodies = np.zeros(0, dtype=int)
+        self._q = self._qd = slice(0, 0)
+        self._geom_owner: dict = {}
+        # Whether xpos and xipos belong to the current qpos (mj_step leaves them one behind).
         self._fresh = False
 
     # ------------------------------------------------------------------------- building
