@@ -30,8 +30,10 @@ setup(
     ],
     install_requires=['setuptools', 'numpy', 'PyYAML', 'pybullet', 'mcap', 'matplotlib'],
     # Only `experiment --engine dask` / `--scheduler` needs distributed, only foxglove_view
-    # and `demo --foxglove` need foxglove-sdk (imported there).
-    extras_require={'dask': ['distributed'], 'foxglove': ['foxglove-sdk']},
+    # and `demo --foxglove` need foxglove-sdk, only the physics engine mujoco needs mujoco
+    # (imported there).
+    extras_require={'dask': ['distributed'], 'foxglove': ['foxglove-sdk'],
+                    'mujoco': ['mujoco']},
     zip_safe=True,
     maintainer='shape_compliance maintainers',
     maintainer_email='maintainers@shape-compliance.invalid',
