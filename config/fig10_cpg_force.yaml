@@ -1,6 +1,8 @@
-# Fig. 10 "CPG with force": the CPG's amplitude dynamics driven by the nine-window
-# controller's amplitude force, F_i = sin(phi_i) tau_ext_i - F_offset (windows fixed at the
-# joints), with the nine-window M, B, K.
+# Fig. 10 "CPG with force (oscillator)", a named baseline; the paper's CPG with force is
+# config/fig10_cpg_force_windows.yaml (nine windows fixed at the joints). Here: the CPG's
+# amplitude dynamics driven by the nine-window controller's amplitude force,
+# F_i = sin(phi_i) tau_ext_i - F_offset (windows fixed at the joints), with the nine-window
+# M, B, K.
 /**:
   ros__parameters:
     shape_family: cpg_force

@@ -1,20 +1,18 @@
-# Fig. 10 "Single Amplitude": centralized amplitude compliance over the whole body. One static
-# activation window wide enough (psi = 1000) to be flat over the body, so
-# theta = A sin(eta s - omega t) with sigma = (A): the serpenoid's amplitude as the single
-# shape parameter (the serpenoid's (A1, A2) would also let the wave's phase comply).
+# Fig. 10 "Single Amplitude": centralized amplitude compliance over the whole body, in
+# (A1, A2) as in Section IV-A: the serpenoid theta = kappa + A1 sin(eta s) + A2 cos(eta s) with the
+# nominal A1 = A0 cos(omega t), A2 = -A0 sin(omega t), i.e. exactly A0 sin(eta s - omega t); kappa
+# held. M, B, K are those of the windows (the paper: "controller constants held fixed").
+# config/fig10_single_amplitude_a.yaml is the earlier variant compliant in A alone.
 /**:
   ros__parameters:
-    shape_family: windows
+    shape_family: serpenoid
     shape_joints: odd
     dynamics: dmp
-    # One amplitude collects the torque of all nine joints: K three times the windows' one
-    # (2 N m on every joint moves A by ~0.4 rad), same time constant 0.32 s.
-    mass: [3.0]
-    damping: [19.0]
-    stiffness: [30.0]
-    window_centers: [3.141592653589793]
-    window_width: 1000.0
-    window_travel: false
+    mass: [1.0]
+    damping: [6.3]
+    stiffness: [10.0]
+    compliant_parameters: [A1, A2]
+    offset: 0.0
     amplitude: 1.0           # the paper's A0 = 1; joint limits are +-1.57 rad on this snake
     spatial_frequency: 1.5
     temporal_frequency: 1.0

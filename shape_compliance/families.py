@@ -51,11 +51,14 @@ def _build_windows(cfg: Mapping[str, Any], s: np.ndarray, torsional: bool) -> Sh
             bool(cfg['window_ghosts']), bool(cfg['window_normalize']))
     try:
         if not torsional:
-            return ActivationWindows(*args)
+            return ActivationWindows(*args, normalize_static=bool(cfg['window_normalize_static']))
+        if cfg['window_normalize_static']:
+            raise ConfigError('window_normalize_static', 'is for planar windows only')
         planes = active_joint_indices(cfg) % 2   # 0-based even: the odd-joint plane
         return TorsionalWindows(*args, planes=planes, twists=list(cfg['window_twists']))
     except ValueError as exc:
-        key = 'window_twists' if 'twists' in str(exc) else 'window_centers'
+        key = 'window_twists' if 'twists' in str(exc) else \
+            'window_normalize_static' if 'normalize_static' in str(exc) else 'window_centers'
         raise ConfigError(key, str(exc)) from exc
 
 

@@ -5,6 +5,7 @@ import pathlib
 import numpy as np
 import pytest
 
+from shape_compliance.experiments.controlled import serpenoid_deviation
 from shape_compliance.factory import build_controller, DEFAULTS
 from shape_compliance.parameter_files import read_parameter_file
 
@@ -14,13 +15,18 @@ FILES = {
     'fig6_torsional.yaml': ('torsional_windows', 3),
     'fig7_torsional_rocks.yaml': ('torsional_windows', 3),
     'fig9_hexapod.yaml': ('hexapod_legs', 6),
-    'fig10_single_amplitude.yaml': ('windows', 1),
+    'fig10_single_amplitude.yaml': ('serpenoid', 3),
+    'fig10_single_amplitude_a.yaml': ('windows', 1),
     'fig10_three_windows.yaml': ('windows', 3),
+    'fig10_three_windows_pulses.yaml': ('windows', 3),
     'fig10_six_windows.yaml': ('windows', 6),
     'fig10_nine_windows.yaml': ('windows', 9),
     'fig10_cpg.yaml': ('cpg', 9),
     'fig10_cpg_force.yaml': ('cpg_force', 9),
+    'fig10_cpg_force_windows.yaml': ('windows', 9),
 }
+#: The named variants of Fig. 10 that do not play the nominal gait.
+OFF_GAIT = ('fig10_three_windows_pulses.yaml',)
 
 
 def _parameters(name):
@@ -46,7 +52,7 @@ def test_config_loads_and_runs(name):
 
 @pytest.mark.parametrize('name', [n for n in FILES if n.startswith('fig10')])
 def test_fig10_controllers_share_the_wave(name):
-    """eta = 1.5, A0 = 1, omega = 1 for all six; the nominal peak amplitude is A0."""
+    """eta = 1.5, A0 = 1, omega = 1 for all; the nominal peak amplitude is A0."""
     params = _parameters(name)
     assert (params['spatial_frequency'], params['amplitude'],
             params['temporal_frequency']) == (1.5, 1.0, 1.0)
@@ -55,6 +61,33 @@ def test_fig10_controllers_share_the_wave(name):
     for _ in range(700):                      # a wave cycle and more, through recirculations
         peak = max(peak, np.max(np.abs(ctl.step(0.01, None).command)))
     assert peak == pytest.approx(1.0, abs=0.03)
+
+
+@pytest.mark.parametrize('name', [n for n in FILES if n.startswith('fig10')])
+def test_fig10_controllers_play_the_serpenoid_within_3_percent(name):
+    """One nominal gait: open loop, every joint within 3 % of A0 of A0 sin(eta s - omega t).
+
+    The rule for the windows: psi = half the window spacing, a travelling lattice normalized
+    by its sum at a centre (between centres it sums up to 2.8 % less), a static one joint by
+    joint. Three windows with Fig. 5's psi = pi / 6 is the named variant that does not.
+    """
+    deviation = serpenoid_deviation(_parameters(name))
+    if name in OFF_GAIT:
+        assert deviation > 0.2
+    else:
+        assert deviation <= 0.03
+        # Single amplitude and the CPGs reproduce it exactly, the lattices to their ripple.
+        if _parameters(name)['shape_family'] != 'windows' or \
+                _parameters(name).get('window_normalize_static'):
+            assert deviation < 1e-9
+
+
+def test_the_paper_cpg_with_force_is_nine_windows_fixed_at_the_joints():
+    nine, forced = (_parameters(f'fig10_{n}.yaml') for n in ('nine_windows', 'cpg_force_windows'))
+    assert nine['window_travel'] and not forced['window_travel']
+    differ = {k for k in set(nine) | set(forced) if nine.get(k) != forced.get(k)}
+    assert differ == {'window_travel', 'window_ghosts', 'window_normalize',
+                      'window_normalize_static'}
 
 
 def test_fig10_dmp_gains_match_the_cpg_amplitude_dynamics():

@@ -48,7 +48,7 @@ CASES = {
     'hexapod': _file('fig9_hexapod'),
     'cpg': _file('fig10_cpg'),
     'cpg_force': _file('fig10_cpg_force', friction_offset=[0.05]),
-    'windows_admittance': _file('fig10_three_windows', dynamics='admittance'),
+    'windows_admittance': _file('fig10_three_windows_pulses', dynamics='admittance'),
     'serpenoid_adaptation': _file('fig2_whole_body', temporal_frequency=1.0,
                                   adaptation_time_constant=10.0, sigma_lower=[-2.0],
                                   sigma_upper=[0.9]),

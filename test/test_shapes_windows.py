@@ -68,6 +68,26 @@ def test_normalised_lattice_reproduces_the_serpenoid_peak_amplitude():
     assert np.allclose(wide.evaluate(np.ones(9), 0.3), np.sin(ETA * S - 0.3), atol=1e-3)
 
 
+def test_static_windows_normalized_joint_by_joint_are_a_partition_of_unity():
+    centers, spacing = window_layout('joints', ETA, 0, S)
+    shape = ActivationWindows(S, centers, spacing / 2, ETA, normalize_static=True)
+    sigma = np.linspace(0.5, 1.5, 9)
+    raw = np.exp(-(S[:, None] - centers[None, :]) ** 2 / (2 * (spacing / 2) ** 2))
+    weights = raw / raw.sum(axis=1, keepdims=True)
+    for phase in (0.0, 2.0):
+        assert np.allclose(shape.evaluate(np.ones(9), phase), np.sin(ETA * S - phase))
+        assert np.allclose(shape.evaluate(sigma, phase), (weights @ sigma) *
+                           np.sin(ETA * S - phase))
+        assert np.allclose(shape.jacobian(sigma, phase),
+                           np.sin(ETA * S - phase)[:, None] * weights)
+    assert np.allclose(shape.amplitude_envelope(sigma, 0.0), weights @ sigma)
+    # Without it the end joints have one neighbour less: 11 % short of A.
+    plain = ActivationWindows(S, centers, spacing / 2, ETA)
+    assert plain.amplitude_envelope(np.ones(9), 0.0)[0] == pytest.approx(1.135, abs=0.01)
+    with pytest.raises(ValueError, match='normalize_static'):
+        ActivationWindows(S, centers, spacing / 2, ETA, True, spacing, normalize_static=True)
+
+
 def test_recirculation_remap_and_amplitude_passing():
     shape = _three()
     sigma = np.array([0.4, 1.0, 1.6])

@@ -58,6 +58,7 @@ import yaml
 
 from shape_compliance.experiments import statistics as st
 from shape_compliance.experiments.configs import controller_dict, with_plant
+from shape_compliance.experiments.controlled import scaled_compliance
 from shape_compliance.experiments.plotting import pyplot, save_figure
 from shape_compliance.experiments.run_spec import HullExit, RunSpec
 from shape_compliance.experiments.trace import ShortRecording, Trace
@@ -384,26 +385,6 @@ def sweep_trials(cfg: Mapping[str, Any], seed: int, trials: int, execute
     runs, _ = run_trials(cfg, seed, trials, execute)
     return {label: {s: (m.cycles_per_metre, m.exited) for s, m in by_seed.items()}
             for label, by_seed in seeded_metrics(runs).items()}
-
-
-def scaled_compliance(params: Dict[str, Any], scale: float) -> Dict[str, Any]:
-    """A controller made `scale` times more compliant: M, B and K all divided by `scale`.
-
-    The same as multiplying F_sigma by `scale` (same natural frequency and damping ratio).
-    An investigation knob of the experiment config (``compliance_scale``), applied to every
-    controller alike; the plain CPG has no force input and is unchanged.
-
-    :param params: controller factory keys.
-    :param scale: > 0; 1 leaves the controller as it is.
-    :return: the new keys.
-    """
-    if scale == 1.0 or params.get('shape_family') == 'cpg':
-        return params
-    out = dict(params)
-    for key in ('mass', 'damping', 'stiffness'):
-        if key in out:
-            out[key] = [float(v) / scale for v in out[key]]
-    return out
 
 
 def needs_offset(params: Mapping[str, Any], cfg: Mapping[str, Any]) -> bool:

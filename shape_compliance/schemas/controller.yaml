@@ -231,6 +231,11 @@ shape_controller:
     default_value: true
     description: Divide a travelling lattice by its sum at a centre
     read_only: true
+  window_normalize_static:
+    type: bool
+    default_value: false
+    description: 'Static planar windows: divide each joint''s window weights by their sum (equal amplitudes give A at every joint)'
+    read_only: true
   window_twists:
     type: double_array
     default_value: []

@@ -31,7 +31,11 @@ since the head ghosts follow sigma_1.
 Normalisation (travelling windows only, on by default): the lattice of unit windows sums to
 c = sum_m exp(-(m spacing)^2 / (2 psi^2)) at a window centre, 1.27 for windows one spacing =
 2 psi apart; the basis is divided by c so that equal amplitudes A reproduce the serpenoid's
-peak amplitude A (the paper's A0 = 1 for every controller of Fig. 10).
+peak amplitude A (the paper's A0 = 1 for every controller of Fig. 10). Static windows have
+no lattice beyond the body ends, so one constant cannot do it; with `normalize_static` each
+joint's window weights are divided by their sum instead (a partition of unity), and equal
+amplitudes A give exactly A at every joint (Fig. 10's CPG with force: nine windows fixed at
+the joints).
 """
 
 import math
@@ -97,7 +101,8 @@ class ActivationWindows(ShapeFunction):
     def __init__(self, arc_length: np.ndarray, centers: Sequence[float], width: float,
                  spatial_frequency: float = 1.5, travel: bool = False,
                  spacing: Optional[float] = None, ghosts: bool = True, normalize: bool = True,
-                 ghost_coverage: float = DEFAULT_COVERAGE) -> None:
+                 ghost_coverage: float = DEFAULT_COVERAGE, normalize_static: bool = False
+                 ) -> None:
         """Create the windows over joints at arc lengths `arc_length`.
 
         :param arc_length: s of each driven joint (see :func:`body_arc_length`).
@@ -111,7 +116,9 @@ class ActivationWindows(ShapeFunction):
             theta continuous across recirculation.
         :param normalize: divide a travelling lattice by its sum at a centre (see module).
         :param ghost_coverage: how many widths beyond the body ends ghosts reach.
-        :raises ValueError: for bad widths, spacings or centres.
+        :param normalize_static: static windows: each joint's weights sum to 1 (see module).
+        :raises ValueError: for bad widths, spacings or centres, or `normalize_static` on
+            travelling windows.
         """
         self.s = np.asarray(arc_length, dtype=float)
         self.n_joints = self.s.size
@@ -139,6 +146,10 @@ class ActivationWindows(ShapeFunction):
             raise ValueError('travelling windows need centres evenly spaced by the spacing')
         self.centers0 = centers
         self.ghosts = bool(ghosts) and self.travel
+        if normalize_static and self.travel:
+            raise ValueError('normalize_static is for static windows (travelling ones use '
+                             'normalize)')
+        self.normalize_static = bool(normalize_static)
         self._build_lattice(float(ghost_coverage), bool(normalize) and self.travel)
         self._eta = float(spatial_frequency)
         self._eta_s = self._eta * self.s
@@ -187,7 +198,11 @@ class ActivationWindows(ShapeFunction):
         self._pf = np.zeros((k, w + 1))
         self._pf[:, :w] = proj / norm
         if not self.travel:
-            self._g_static = np.exp(-self._a ** 2)
+            self._g_static = self._static_weights(np.exp(-self._a ** 2))
+
+    def _static_weights(self, g: np.ndarray) -> np.ndarray:
+        """Static window weights, each row divided by its sum when `normalize_static`."""
+        return g / g.sum(axis=1, keepdims=True) if self.normalize_static else g
 
     def _offset(self, phase: float) -> float:
         """Window displacement along s at `phase` in the current lattice labelling."""
@@ -248,6 +263,8 @@ class ActivationWindows(ShapeFunction):
         s = self.s if arc_length is None else np.asarray(arc_length, dtype=float)
         mu = self.lattice0 + self._offset(phase)
         g = np.exp(-(s[:, None] - mu[None, :]) ** 2 / (2.0 * self.width ** 2))
+        if not self.travel:
+            g = self._static_weights(g)
         pf = self._pf
         return g @ (pf[:, :self.n_windows] @ np.asarray(sigma, dtype=float) + pf[:, -1])
 
