@@ -3,8 +3,8 @@
 import numpy as np
 import pytest
 
-from shape_compliance.experiments import controlled
-from shape_compliance.experiments.configs import controller_dict
+from shape_compliance.experiments import controlled, fig10
+from shape_compliance.experiments.configs import controller_dict, experiment_config
 from shape_compliance.experiments.trace import Trace
 from shape_compliance.shapes import body_arc_length
 
@@ -101,3 +101,32 @@ def test_sign_flips_count_the_turns_against_the_nominal():
     flipped = 0.8 * nominal
     flipped[20:30, 1:] *= -1
     assert controlled.sign_flips(_trace(['kappa', 'A1', 'A2'], flipped, nominal)) == 1
+
+
+def test_the_experiment_runs_each_controller_matched_and_beside_its_rigid_twin():
+    cfg = dict(experiment_config('fig10'), amplitude_floor=0.0)
+    entries = fig10._controllers(cfg)
+    names = [fig10.entry_name(e) for e in entries]
+    assert names == ['fig10_single_amplitude', 'fig10_single_amplitude_rigid',
+                     'fig10_three_windows', 'fig10_three_windows_rigid', 'fig10_six_windows',
+                     'fig10_six_windows_rigid', 'fig10_nine_windows', 'fig10_nine_windows_rigid',
+                     'fig10_cpg', 'fig10_cpg_force_windows', 'fig10_cpg_force_windows_rigid']
+    base = fig10._base_controllers(cfg, entries)
+    target = controlled.flattening_compliance(_params('fig10_nine_windows'))
+    for e in entries:
+        params = base[fig10.entry_name(e)]
+        if 'twin_of' in e:
+            assert params == controlled.rigid_twin(base[e['twin_of']])
+        elif params['shape_family'] != 'cpg':
+            assert controlled.flattening_compliance(params) == pytest.approx(target, rel=1e-9)
+        if params['shape_family'] == 'windows':
+            assert params['sigma_lower'] == [0.0]
+    # The twin flies with its controller's F_offset.
+    twin = entries[names.index('fig10_six_windows_rigid')]
+    assert fig10.with_offset(twin, base['fig10_six_windows_rigid'],
+                             {'fig10_six_windows': [0.2] * 6})['friction_offset'] == [0.2] * 6
+    assert not fig10.needs_offset(base['fig10_six_windows_rigid'], cfg)
+    literal = fig10._base_controllers(dict(cfg, compliance_rule='literal'), entries[:1])
+    assert literal['fig10_single_amplitude']['stiffness'] == [10.0]
+    assert base['fig10_single_amplitude']['stiffness'][0] == pytest.approx(
+        10.0 * controlled.flattening_compliance(_params('fig10_single_amplitude')) / target)

@@ -2,12 +2,21 @@
 # The protocol is described in shape_compliance/experiments/fig10.py and
 # docs/results/README.md, Fig. 10. Controller constants: config/fig10_*.yaml, fixed for all trials.
 controllers:                       # left to right as in the paper's chart
+  # Every windowed controller plays the serpenoid within 3 % (one nominal gait); the named
+  # variants that do not, or that comply differently, are run with --set controllers=...:
+  # fig10_three_windows_pulses (psi = pi / 6), fig10_single_amplitude_a (A alone, own M, B, K),
+  # fig10_cpg_force (the phase-oscillator CPG with force).
   - {label: Single Amplitude, config: fig10_single_amplitude}
   - {label: Three Windows, config: fig10_three_windows}
   - {label: Six Windows, config: fig10_six_windows}
   - {label: Nine Windows, config: fig10_nine_windows}
   - {label: CPG, config: fig10_cpg}
-  - {label: CPG with force, config: fig10_cpg_force}
+  - {label: CPG with force, config: fig10_cpg_force_windows}   # the paper's: windows fixed at the joints
+rigid_twins: true                  # each force-driven controller also runs with compliance off
+compliance_rule: matched           # 'matched': M, B, K scaled so every controller flattens as
+compliance_reference: fig10_nine_windows   # much as this one (its file's constants) under a
+                                   # uniform torque against the bend; 'literal': the files' M, B, K
+amplitude_floor: null              # a number (0: no bend flips) bounds window amplitudes below
 trials: 30                         # per controller; trial i uses seed + i for layout and pose
                                    # (the documented protocol; `--trials 5` is the old one)
 duration: 120.0                    # s, or until the front half leaves the pegs' convex hull
@@ -35,15 +44,19 @@ compliance_scale: 1.0              # investigation knob: M, B, K of every force-
 # The paper's claims (Section VI), each a chain of "left beats right" links by controller config
 # (lower cycles per metre is better). Every link is a paired test over the shared layouts; the
 # verdicts are computed by fig10.claims at `statistics.level`, Holm-corrected over all links.
+# With rigid_twins each controller's "compliant < its rigid twin" is a family of its own
+# (fig10.twin_claims, Holm over the controllers).
 claims:
   - name: more windows help (nine < six < three < single)
     links: [[fig10_nine_windows, fig10_six_windows], [fig10_six_windows, fig10_three_windows],
             [fig10_three_windows, fig10_single_amplitude]]
   - name: every windowed controller < CPG with force
-    links: [[fig10_single_amplitude, fig10_cpg_force], [fig10_three_windows, fig10_cpg_force],
-            [fig10_six_windows, fig10_cpg_force], [fig10_nine_windows, fig10_cpg_force]]
+    links: [[fig10_single_amplitude, fig10_cpg_force_windows],
+            [fig10_three_windows, fig10_cpg_force_windows],
+            [fig10_six_windows, fig10_cpg_force_windows],
+            [fig10_nine_windows, fig10_cpg_force_windows]]
   - name: the force improves the CPG (CPG with force < CPG)
-    links: [[fig10_cpg_force, fig10_cpg]]
+    links: [[fig10_cpg_force_windows, fig10_cpg]]
 statistics:
   level: 0.05                      # family-wise, Holm over every link of every claim
   interval: 0.95                   # bootstrap intervals (median, geometric mean), Wilson (exits)

@@ -58,7 +58,8 @@ import yaml
 
 from shape_compliance.experiments import statistics as st
 from shape_compliance.experiments.configs import controller_dict, with_plant
-from shape_compliance.experiments.controlled import scaled_compliance
+from shape_compliance.experiments.controlled import flattening_compliance, matched, \
+    rigid_twin, scaled_compliance, sign_flips
 from shape_compliance.experiments.plotting import pyplot, save_figure
 from shape_compliance.experiments.run_spec import HullExit, RunSpec
 from shape_compliance.experiments.trace import ShortRecording, Trace
@@ -112,6 +113,7 @@ class TrialMetric:
     head_arc: float        # raw arc length of the head [m]
     displacement: float    # |head(T) - head(0)|, period-averaged ends [m]
     exited: bool           # ended by leaving the hull (else by the time limit)
+    flips: int = 0         # amplitudes turned against their nominal (controlled.sign_flips)
 
     @property
     def cycles_per_metre(self) -> float:
@@ -162,12 +164,43 @@ def trial_metric(pose_t: np.ndarray, head_xy: np.ndarray, omega: float, duration
 
 
 # ------------------------------------------------------------------------------ specs
-def _controllers(cfg: Mapping[str, Any]) -> List[Dict[str, str]]:
+def entry_name(entry: Mapping[str, Any]) -> str:
+    """A controller entry's name: its ``name``, else its config's.
+
+    :param entry: the entry.
+    :return: the name.
+    """
+    return str(entry.get('name') or entry['config'])
+
+
+def _plain_cpg(entry: Mapping[str, Any]) -> bool:
+    return controller_dict(entry['config']).get('shape_family') == 'cpg'
+
+
+def _controllers(cfg: Mapping[str, Any]) -> List[Dict[str, Any]]:
+    """The controllers of the experiment, each {label, config, name, set[, twin_of]}.
+
+    ``name`` (default the config's) keys offsets, claims and results; ``set`` holds
+    parameter overrides. With ``rigid_twins`` every force-driven controller is followed by
+    its twin: label ``<label> (rigid)``, name ``<name>_rigid``, compliance off
+    (:func:`shape_compliance.experiments.controlled.rigid_twin`). ``only`` keeps the entries
+    whose name, config or label it lists (a twin goes with its controller).
+    """
+    items = []
+    for c in cfg['controllers']:
+        entry = dict(c)
+        entry.setdefault('name', entry['config'])
+        entry['set'] = dict(entry.get('set') or {})
+        items.append(entry)
+        if cfg.get('rigid_twins') and not _plain_cpg(entry):
+            items.append({'label': f"{entry['label']} (rigid)", 'config': entry['config'],
+                          'name': f"{entry['name']}_rigid", 'twin_of': entry['name'],
+                          'set': rigid_twin(entry['set'])})
     only = cfg.get('only')
-    items = [dict(c) for c in cfg['controllers']]
     if only:
-        wanted = [only] if isinstance(only, str) else list(only)
-        items = [c for c in items if c['config'] in wanted or c['label'] in wanted]
+        wanted = set([only] if isinstance(only, str) else list(only))
+        items = [c for c in items if wanted & {c['name'], c['config'], c['label'],
+                                               c.get('twin_of')}]
     return items
 
 
@@ -235,9 +268,9 @@ def trial_spec(entry: Mapping[str, Any], params: Mapping[str, Any], cfg: Mapping
               'peg_friction': float(cfg['peg_friction']),
               'snake': {'friction_mode': 'isotropic', 'friction': float(cfg['friction'])}}
     return RunSpec(name='fig10', variant=entry['label'], controller=dict(params),
-                   controller_name=entry['config'], bridge=with_plant(bridge, cfg),
+                   controller_name=entry_name(entry), bridge=with_plant(bridge, cfg),
                    duration=float(cfg['duration']), control_rate=float(cfg['control_rate']),
-                   seed=int(seed), label=f"{entry['config']}-trial{index}",
+                   seed=int(seed), label=f"{entry_name(entry)}-trial{index}",
                    stop=HullExit(hull.tolist(), FRONT_BODIES))
 
 
@@ -261,9 +294,9 @@ def calibration_spec(entry: Mapping[str, Any], params: Mapping[str, Any],
               'initial_joint_positions': q0, 'base_pose': base, 'seed': 0,
               'snake': {'friction_mode': 'isotropic', 'friction': float(cfg['friction'])}}
     return RunSpec(name='fig10', variant=entry['label'], controller=dict(params),
-                   controller_name=entry['config'], bridge=with_plant(bridge, cfg),
+                   controller_name=entry_name(entry), bridge=with_plant(bridge, cfg),
                    duration=duration, control_rate=float(cfg['control_rate']), pose_rate=10.0,
-                   seed=0, open_loop=True, label=f"{entry['config']}-calibration")
+                   seed=0, open_loop=True, label=f"{entry_name(entry)}-calibration")
 
 
 def offset_from_trace(trace: Trace, params: Mapping[str, Any],
@@ -291,8 +324,37 @@ def offset_from_trace(trace: Trace, params: Mapping[str, Any],
 # ------------------------------------------------------------------------------ the run
 def _base_controllers(cfg: Mapping[str, Any], entries: Sequence[Mapping[str, Any]]
                       ) -> Dict[str, Dict[str, Any]]:
+    """Each entry's controller keys: its config and ``set``, compliance by the config's rule.
+
+    ``compliance_rule``: ``literal`` (the files' M, B, K) or ``matched`` (M, B, K scaled so that
+    the compliance to a uniform flattening torque is that of ``compliance_reference`` with its
+    file's constants; :func:`shape_compliance.experiments.controlled.matched`). A twin is
+    matched as its controller is, then made rigid. ``compliance_scale`` then divides every
+    controller's M, B, K. ``amplitude_floor`` (a number) bounds the amplitudes of window and
+    CPG-with-force controllers from below (0: no bend flips).
+    """
     scale = float(cfg.get('compliance_scale', 1.0))
-    return {e['config']: scaled_compliance(controller_dict(e['config']), scale) for e in entries}
+    rule = cfg.get('compliance_rule', 'literal')
+    if rule not in ('literal', 'matched'):
+        raise ValueError(f"compliance_rule must be 'literal' or 'matched', got {rule!r}")
+    target = None
+    if rule == 'matched':
+        target = flattening_compliance(controller_dict(cfg['compliance_reference']))
+    floor = cfg.get('amplitude_floor')
+    out = {}
+    for e in entries:
+        overrides = dict(e.get('set') or {})
+        enabled = overrides.pop('compliance_enabled', True)
+        params = controller_dict(e['config'], overrides)
+        if target is not None:
+            params = matched(params, target)
+        params = scaled_compliance(params, scale)
+        if floor is not None and params.get('shape_family') in ('windows', 'cpg_force'):
+            params['sigma_lower'] = [float(floor)]
+        if not enabled:
+            params = rigid_twin(params)
+        out[e['name']] = params
+    return out
 
 
 def calibration_specs(cfg: Mapping[str, Any]) -> List[RunSpec]:
@@ -303,8 +365,8 @@ def calibration_specs(cfg: Mapping[str, Any]) -> List[RunSpec]:
     """
     entries = _controllers(cfg)
     base = _base_controllers(cfg, entries)
-    return [calibration_spec(e, base[e['config']], cfg) for e in entries
-            if needs_offset(base[e['config']], cfg)]
+    return [calibration_spec(e, base[e['name']], cfg) for e in entries
+            if needs_offset(base[e['name']], cfg)]
 
 
 def specs(cfg: Mapping[str, Any], seed: int, trials: int,
@@ -314,18 +376,41 @@ def specs(cfg: Mapping[str, Any], seed: int, trials: int,
     :param cfg: config/experiments/fig10.yaml (with overrides).
     :param seed: base seed; trial i uses seed + i.
     :param trials: trials per controller.
-    :param offsets: controller config -> calibrated F_offset (others keep their own).
+    :param offsets: controller name -> calibrated F_offset (others keep their own).
     :return: the run specs, controller by controller.
     """
     entries = _controllers(cfg)
     base = _base_controllers(cfg, entries)
-    shapes = [build_controller(p).nominal_command().tolist() for p in base.values()]
+    shapes = layout_shapes(base)
     out = []
     for e in entries:
-        params = dict(base[e['config']])
-        if offsets and e['config'] in offsets:
-            params['friction_offset'] = list(offsets[e['config']])
+        params = with_offset(e, base[e['name']], offsets)
         out.extend(trial_spec(e, params, cfg, seed + i, i, shapes) for i in range(trials))
+    return out
+
+
+def layout_shapes(base: Mapping[str, Mapping[str, Any]]) -> List[List[float]]:
+    """The start shapes the pegs keep clear of: every controller's (one array per seed).
+
+    :param base: name -> controller keys (:func:`_base_controllers`).
+    :return: joint vectors.
+    """
+    return [build_controller(dict(p)).nominal_command().tolist() for p in base.values()]
+
+
+def with_offset(entry: Mapping[str, Any], params: Mapping[str, Any],
+                offsets: Optional[Mapping[str, Sequence[float]]]) -> Dict[str, Any]:
+    """A controller's keys with its calibrated F_offset (a twin takes its controller's).
+
+    :param entry: the controller's entry.
+    :param params: its keys.
+    :param offsets: name -> F_offset.
+    :return: the keys.
+    """
+    out = dict(params)
+    key = entry.get('twin_of', entry['name'])
+    if offsets and key in offsets:
+        out['friction_offset'] = list(offsets[key])
     return out
 
 
@@ -394,7 +479,8 @@ def needs_offset(params: Mapping[str, Any], cfg: Mapping[str, Any]) -> bool:
     :param cfg: the experiment config (calibrate_offset).
     :return: True to calibrate.
     """
-    if not cfg.get('calibrate_offset', True) or params.get('shape_family') == 'cpg':
+    if not cfg.get('calibrate_offset', True) or params.get('shape_family') == 'cpg' or \
+            params.get('compliance_enabled') is False:
         return False
     return not len(params.get('friction_offset', []))
 
@@ -413,6 +499,7 @@ def seeded_metrics(runs: Sequence[Tuple[Mapping[str, Any], Trace]]
         duration = float(trace.meta.get('duration', trace.t[-1] if trace.t.size else 0.0))
         m = trial_metric(trace.pose_t, trace.positions[:, 0, :2], omega, duration,
                          bool(trace.meta.get('stopped_early', False)))
+        m.flips = sign_flips(trace)
         out.setdefault(spec.variant, {})[int(spec.seed)] = m
     return {k: dict(sorted(v.items())) for k, v in out.items()}
 
@@ -500,6 +587,19 @@ class ClaimVerdict:
     verdict: str
 
 
+def twin_claims(entries: Sequence[Mapping[str, Any]]) -> List[Dict[str, Any]]:
+    """One claim per controller with a rigid twin: "compliance helps" (compliant < twin).
+
+    :param entries: the controllers (:func:`_controllers`).
+    :return: claims in the form of the config's ``claims``.
+    """
+    labels = {entry_name(e): e['label'] for e in entries}
+    return [{'name': f"compliance helps {labels.get(e['twin_of'], e['twin_of'])} "
+                     '(compliant < rigid twin)',
+             'links': [[e['twin_of'], entry_name(e)]]}
+            for e in entries if e.get('twin_of')]
+
+
 def claims(cfg: Mapping[str, Any], per: Mapping[str, Mapping[int, TrialMetric]],
            entries: Sequence[Mapping[str, str]]) -> List[ClaimVerdict]:
     """The verdicts of the paper's claims (``cfg['claims']``) on these trials.
@@ -512,7 +612,7 @@ def claims(cfg: Mapping[str, Any], per: Mapping[str, Mapping[int, TrialMetric]],
     :param entries: the controllers (config -> label).
     :return: one verdict per claim.
     """
-    label = {e['config']: e['label'] for e in entries}
+    label = {entry_name(e): e['label'] for e in entries}
     stats = statistics_config(cfg)
     wanted = []
     for claim in cfg.get('claims') or []:
@@ -561,12 +661,12 @@ def report(cfg: Mapping[str, Any], runs: list, out: Path, mode: str,
     stats = statistics_config(cfg)
     out = Path(out)
     lines = ['controller,seed,duration_s,exited,cycles,distance_m,head_arc_m,displacement_m,'
-             'cycles_per_metre']
+             'cycles_per_metre,sign_flips']
     for label, by_seed in per.items():
         for s, m in by_seed.items():
             lines.append(f'{label},{s},{m.duration:.2f},{int(m.exited)},{m.cycles:.3f},'
                          f'{m.distance:.4f},{m.head_arc:.4f},{m.displacement:.4f},'
-                         f'{m.cycles_per_metre:.4f}')
+                         f'{m.cycles_per_metre:.4f},{m.flips}')
     (out / f'fig10_trials_{mode}.csv').write_text('\n'.join(lines) + '\n')
     order = [e['label'] for e in entries if e['label'] in per]
     pairs = ['a,b,layouts,a_better,ties,b_better,median_ratio,T_plus,p_two_sided']
@@ -578,7 +678,9 @@ def report(cfg: Mapping[str, Any], runs: list, out: Path, mode: str,
     (out / f'fig10_pairs_{mode}.csv').write_text('\n'.join(pairs) + '\n')
     summaries = {label: controller_summary(list(per[label].values()), stats)
                  for label in order}
-    verdicts = claims(cfg, per, entries)
+    # Two families, each Holm-corrected on its own: compliant against twin, the paper's.
+    verdicts = claims({**cfg, 'claims': twin_claims(entries)}, per, entries) + \
+        claims(cfg, per, entries)
     plot(per, order, out / f'fig10_{mode}.png', cfg, summaries, verdicts)
     rows = []
     level = f"{100 * stats['interval']:g} %"
@@ -588,7 +690,7 @@ def report(cfg: Mapping[str, Any], runs: list, out: Path, mode: str,
         values = list(per[e['label']].values())
         sm = summaries[e['label']]
         cpm = [m.cycles_per_metre for m in values]
-        offset = (offsets or {}).get(e['config'])
+        offset = (offsets or {}).get(e.get('twin_of', entry_name(e)))
         # Median and geometric mean too: one stalled trial (D -> 0, cycles per metre -> inf)
         # dominates a mean, and trials span two decades.
         details = (f"median {sm['median']:.2f} {_interval(sm['median_ci'])}, geometric mean "

@@ -103,8 +103,13 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     if argv[:1] == ['sweep']:
         from shape_compliance.experiments import sweep
         return sweep.main(argv[1:])
+    if argv[:1] == ['preregistered']:
+        from shape_compliance.experiments import preregistered
+        return preregistered.main(argv[1:])
     parser = argparse.ArgumentParser(prog='experiment', description=__doc__.split('\n\n')[0],
-                                     epilog='experiment sweep --help: grids of config keys')
+                                     epilog='experiment sweep --help: grids of config keys; '
+                                            'experiment preregistered --help: the resumable '
+                                            'pre-registered Fig. 10 run')
     parser.add_argument('name', choices=EXPERIMENTS + ('all',))
     parser.add_argument('--mode', choices=('fast', 'nodes'), default='fast')
     parser.add_argument('--trials', type=int, default=None,
