@@ -72,6 +72,7 @@ def test_fig9_fast_anti_compliance_lowers_the_raised_side(tmp_path):
                           log=lambda _: None)
     assert [r['variant'] for r in rows] == ['anti-compliant', 'no compliance']
     assert rows[0]['check'] in ('PASS', 'FAIL') and 'F_g calibrated' in rows[0]['details']
+    assert 'change of J^T tau_ext per leg [' in rows[0]['details']
     runs = tmp_path / 'runs' / 'fig9-fast'
     comp = Trace.load(runs / 'fig9-v0' / 'trace.npz')
     rigid = Trace.load(runs / 'fig9-v1' / 'trace.npz')

@@ -141,11 +141,14 @@ def report(cfg: Mapping[str, Any], runs: list, out: Path, mode: str) -> list:
         settled = trace.t >= settle
         sig = (trace.desired[settled].mean(axis=0) if settled.any()
                else np.full(trace.desired.shape[1], math.nan))
+        change = load_change(trace, float(cfg['rise_start']), settle)
+        delta = ', '.join(f'{v:+.3f}' for v in change)
         row = {'experiment': 'fig9', 'mode': mode, 'variant': name, 'trials': 1,
                'metric': f'mean |roll| after {settle:g} s',
                'value': f'{math.degrees(roll):.2f} deg',
                'details': f'sigma per leg after the rise [{", ".join(f"{v:.2f}" for v in sig)}]'
-                          f' (nominal {trace.nominal[0, 0]:.2f}; legs 1, 3, 5 left)'}
+                          f' (nominal {trace.nominal[0, 0]:.2f}; legs 1, 3, 5 left); '
+                          f'change of J^T tau_ext per leg [{delta}] N m'}
         if name == order[0] and rigid in stats and name != rigid:
             ratio = roll / stats[rigid][2] if stats[rigid][2] > 0 else math.inf
             ok = ratio <= float(cfg.get('checks', {}).get('max_roll_ratio', 0.5))
@@ -153,6 +156,20 @@ def report(cfg: Mapping[str, Any], runs: list, out: Path, mode: str) -> list:
             row['details'] += f'; roll / rigid roll = {ratio:.2f}'
         rows.append(row)
     return rows
+
+
+def load_change(trace: Trace, before: float, after: float) -> np.ndarray:
+    """Each leg's measured shape force J^T tau_ext after settling less that before the rise.
+
+    :param trace: a run.
+    :param before: the rise starts here [s] (the mean of the ticks before it).
+    :param after: settled from here [s] (the mean of the ticks from it on).
+    :return: one value per leg [N m] (NaN where either span is empty).
+    """
+    early, late = trace.t < before, trace.t >= after
+    if not early.any() or not late.any():
+        return np.full(trace.external.shape[1], math.nan)
+    return trace.external[late].mean(axis=0) - trace.external[early].mean(axis=0)
 
 
 def plot(by: Mapping[str, Trace], stats: Mapping[str, Any], cfg: Mapping[str, Any],
