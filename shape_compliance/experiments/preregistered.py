@@ -326,6 +326,57 @@ def report(reg: Mapping[str, Any], out: Path) -> str:
     return text
 
 
+def classes(reg: Mapping[str, Any], out: Path) -> Dict[str, Dict[str, int]]:
+    """Each recorded trial's class (:mod:`outcomes`; exploratory), a CSV and one picture each.
+
+    Reads the traces the run left under ``run_root`` (trials whose trace is gone are left
+    out); writes ``fig10_classes.csv`` and ``fig10_classes.png`` (the first trial of each class
+    in the run's order, and the window amplitudes of the first jammed compliant trial).
+
+    :param reg: :func:`registration`.
+    :param out: the output directory of the run.
+    :return: controller -> class -> trials.
+    """
+    from shape_compliance.experiments import outcomes
+    from shape_compliance.experiments.trace import Trace
+    out = Path(out)
+    cfg = experiment(reg)
+    entries = {fig10.entry_name(e): e for e in fig10._controllers(cfg)}
+    base = fig10._base_controllers(cfg, list(entries.values()))
+    shapes = fig10.layout_shapes(base)
+    root = Path(reg.get('run_root', 'runs/preregistered'))
+    found: Dict[Tuple[str, int], str] = {}
+    examples: Dict[str, Any] = {}
+    jam = None
+    for r in read_rows(out / TRIALS):
+        name, seed = r['controller'], int(r['seed'])
+        path = root / f'{name}-seed{seed}' / 'trace.npz'
+        if not path.exists():
+            continue
+        trace = Trace.load(path)
+        kind = outcomes.classify(trace)
+        found[(name, seed)] = kind
+        if kind not in examples:
+            spec = fig10.trial_spec(entries[name], base[name], cfg, seed, 0, shapes)
+            pegs = yaml.safe_load(spec.bridge['pegs'])
+            examples[kind] = (trace, pegs, f"{entries[name]['label']}, seed {seed}")
+        if jam is None and kind == 'jammed at a peg' and not name.endswith('_rigid') and \
+                name != 'fig10_cpg':
+            jam = trace
+            jam.meta['label'] = f"{entries[name]['label']}, seed {seed}"
+    lines = ['controller,seed,class'] + [f'{n},{s},{k}' for (n, s), k in found.items()]
+    (out / 'fig10_classes.csv').write_text('\n'.join(lines) + '\n')
+    if examples:
+        ordered = {k: examples[k] for k in outcomes.CLASSES if k in examples}
+        outcomes.class_figure(ordered, out / 'fig10_classes.png', jam)
+    per: Dict[str, Dict[str, int]] = {}
+    for name in entries:
+        mine = {s: k for (n, s), k in found.items() if n == name}
+        if mine:
+            per[name] = outcomes.counts(mine)
+    return per
+
+
 def main(argv: Optional[Sequence[str]] = None) -> int:
     """``experiment preregistered run|report``.
 
@@ -334,7 +385,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     """
     parser = argparse.ArgumentParser(prog='experiment preregistered',
                                      description=__doc__.split('\n\n')[0])
-    parser.add_argument('action', choices=('run', 'report'))
+    parser.add_argument('action', choices=('run', 'report', 'classes'))
     parser.add_argument('--registration', default='fig10_preregistered',
                         help='config/experiments/<stem>.yaml or a path')
     parser.add_argument('--output', type=Path, default=Path('docs/results/preregistered'))
@@ -342,6 +393,10 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     parser.add_argument('--limit', type=int, default=None, help='new trials at most')
     args = parser.parse_args(argv)
     reg = registration(args.registration)
+    if args.action == 'classes':
+        for name, count in classes(reg, args.output).items():
+            print(name, ', '.join(f'{k} {v}' for k, v in count.items() if v))
+        return 0
     if args.action == 'run':
         run(reg, args.output, args.jobs, args.limit)
     print(report(reg, args.output))
