@@ -4,6 +4,7 @@ import math
 
 import numpy as np
 import pytest
+import yaml
 
 from shape_compliance.experiments import fig10
 from shape_compliance.experiments.configs import experiment_config
@@ -145,3 +146,25 @@ def test_claims_are_computed_supported_refuted_or_undecided():
     # Five layouts cannot decide anything at 0.05 two-sided (the smallest p is 1/16).
     few = {k: v[:5] for k, v in values.items()}
     assert {v.verdict for v in fig10.claims(cfg, _per(few), entries)} == {'undecided'}
+
+
+def test_the_papers_protocol_puts_every_trial_on_one_board_clear_of_its_jittered_start():
+    from sim_bridge.snake import SnakeParams
+    cfg = dict(experiment_config('fig10'), board={'seed': 5},
+               start={'yaw_jitter': 0.05, 'shift': 0.02})
+    entry = cfg['controllers'][3]
+    params = fig10.controller_dict(entry['config'])
+    specs = [fig10.trial_spec(entry, params, cfg, s, 0) for s in (11, 12, 13)]
+    assert specs[0].bridge['pegs'] == specs[1].bridge['pegs'] == specs[2].bridge['pegs']
+    assert specs[0].bridge['base_pose'] != specs[1].bridge['base_pose']
+    # Without a board each seed has its own.
+    own = [fig10.trial_spec(entry, params, experiment_config('fig10'), s, 0) for s in (11, 12)]
+    assert own[0].bridge['pegs'] != own[1].bridge['pegs']
+    snake = SnakeParams()
+    pegs = np.asarray(yaml.safe_load(specs[0].bridge['pegs']), dtype=float)
+    for seed in (11, 12, 13):
+        _, _, body, _, _ = fig10.start_pose(params, np.random.default_rng(seed), cfg)
+        discs = fig10.body_discs(body, snake.module_radius)
+        gap = np.hypot(pegs[:, None, 0] - discs[None, :, 0], pegs[:, None, 1] -
+                       discs[None, :, 1]) - pegs[:, None, 2] - discs[None, :, 2]
+        assert gap.min() >= cfg['pegs']['keep_out_gap'] - 1e-9

@@ -226,6 +226,19 @@ def start_pose(params: Mapping[str, Any], rng: np.random.Generator,
     return q0, [float(head[0]), float(head[1]), float(yaw)], body, centre, heading
 
 
+def start_reach(body: np.ndarray, cfg: Mapping[str, Any]) -> float:
+    """How far the start jitter can move a point of the body from its nominal start [m].
+
+    :param body: (bodies, >= 2) the nominal start, centred on the origin.
+    :param cfg: the experiment config (start: yaw_jitter, shift).
+    :return: sqrt(2) shift + yaw_jitter x the farthest body point from the centre.
+    """
+    start = cfg.get('start', {})
+    far = float(np.max(np.hypot(*np.asarray(body, dtype=float)[:, :2].T)))
+    return math.sqrt(2.0) * float(start.get('shift', 0.0)) + \
+        float(start.get('yaw_jitter', 0.0)) * far
+
+
 def trial_spec(entry: Mapping[str, Any], params: Mapping[str, Any], cfg: Mapping[str, Any],
                seed: int, index: int, clear_of: Optional[Sequence[Sequence[float]]] = None
                ) -> RunSpec:
@@ -234,7 +247,8 @@ def trial_spec(entry: Mapping[str, Any], params: Mapping[str, Any], cfg: Mapping
     :param entry: the controller's entry in the config (label, config).
     :param params: controller factory keys (friction_offset set).
     :param cfg: the experiment config.
-    :param seed: trial seed (layout and start pose).
+    :param seed: trial seed (layout and start pose; with ``board: {seed: B}`` in `cfg` the
+        start pose only: every trial meets the board of seed B, the paper's protocol).
     :param index: trial number (for the label).
     :param clear_of: start shapes (joint vectors) the pegs must keep clear of, each placed
         with the trial's centre and heading; default the controller's own. Giving every
@@ -247,6 +261,16 @@ def trial_spec(entry: Mapping[str, Any], params: Mapping[str, Any], cfg: Mapping
     snake = SnakeParams()
     pc = cfg['pegs']
     radius = snake.module_radius + float(pc['keep_out_gap'])
+    board = cfg.get('board')
+    peg_rng = rng
+    if board is not None:
+        # The paper's protocol: one board for every trial, clear of every start the jitter
+        # can give (the nominal start's discs grown by the jitter's reach).
+        peg_rng = np.random.default_rng(int(board['seed']))
+        centre, heading = np.zeros(2), 0.0
+        head, yaw = centred_base_pose(snake, q0, centre, heading)
+        body = planar_body_positions(snake, q0, head, yaw)
+        radius += start_reach(body, cfg)
     discs = [body_discs(body, radius)]
     for q in clear_of or []:
         head, yaw = centred_base_pose(snake, q, centre, heading)
@@ -255,7 +279,7 @@ def trial_spec(entry: Mapping[str, Any], params: Mapping[str, Any], cfg: Mapping
     region = pc['region']
     box = (-float(region['back']), -float(region['half_width']), float(region['front']),
            float(region['half_width']))
-    pegs = random_peg_array(rng, box, float(pc['density']), float(pc['radius']),
+    pegs = random_peg_array(peg_rng, box, float(pc['density']), float(pc['radius']),
                             float(pc['min_gap']), keep_out.tolist(),
                             max_tries=int(pc.get('max_tries', 2000)))
     hull = convex_hull([(p.x, p.y) for p in pegs])
