@@ -56,7 +56,8 @@ def test_fig2_through_the_nodes_matches_fast_mode(ros_env, tmp_path, composed):
 @pytest.mark.ros
 @pytest.mark.slow
 def test_short_fig10_trial_through_the_nodes(ros_env, tmp_path):
-    overrides = {'duration': 5.0, 'only': 'fig10_three_windows', 'calibrate_offset': False}
+    overrides = {'duration': 5.0, 'only': 'fig10_three_windows', 'calibrate_offset': False,
+                 'rigid_twins': False}
     rows = run_experiment('fig10', 'nodes', trials=1, output=tmp_path, overrides=overrides,
                           log=_quiet)
     assert [r['variant'] for r in rows] == ['Three Windows']

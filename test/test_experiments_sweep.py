@@ -13,7 +13,8 @@ from shape_compliance.experiments.cluster import client, DaskExecutor
 from shape_compliance.experiments.executor import Executor
 
 # A Fig. 10 point that costs a few seconds: one controller, no calibration, short trials.
-BASE = {'duration': 1.5, 'calibrate_offset': False, 'only': 'fig10_nine_windows'}
+BASE = {'duration': 1.5, 'calibrate_offset': False, 'only': 'fig10_nine_windows',
+        'rigid_twins': False}
 GRID = {'compliance_scale': [0.5, 2.0]}
 TRIALS = 3
 
