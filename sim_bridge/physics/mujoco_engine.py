@@ -10,7 +10,8 @@ a hinge without limit, damping or armature, driven through ``qfrc_applied``; pus
 Where MuJoCo differs from Bullet by design (docs/simulator.md, Two engines):
 
 * contacts are soft (MuJoCo's default ``solref``/``solimp``) and solved with its Newton
-  solver on a pyramidal friction cone (``solver_iterations`` its iterations); Bullet's are
+  solver on a pyramidal friction cone (``solver_iterations`` its iterations), then its
+  no-slip solver (:data:`NOSLIP_ITERATIONS`), so that static friction holds; Bullet's are
   hard constraints of its sequential-impulse solver;
 * MuJoCo takes the larger friction of two surfaces where Bullet multiplies them; the robot's
   geoms are given priority so the robot's coefficient wins against a world surface of 1, and a
@@ -35,6 +36,10 @@ from ..terrain import Box
 WORLD_BITS = (1, 2)
 ROBOT_BITS = (2, 1)
 ROBOT_SELF_BITS = (3, 3)
+# MuJoCo's soft friction lets a contact under a steady tangential load creep (the standing
+# hexapod's feet spread 4 cm in 4 s and its body sank 3 cm); its no-slip solver, run after
+# the main one, removes the creep (docs/simulator.md, Two engines).
+NOSLIP_ITERATIONS = 10
 
 
 def _num(value: float) -> str:
@@ -213,7 +218,8 @@ class MujocoEngine(PhysicsEngine):
         return (f'<mujoco model="{description.name}">'
                 '<compiler angle="radian"/>'
                 f'<option timestep="{_num(dt)}" gravity="0 0 {_num(-gravity)}" '
-                f'iterations="{int(iterations)}" integrator="Euler" cone="pyramidal"/>'
+                f'iterations="{int(iterations)}" integrator="Euler" cone="pyramidal" '
+                f'noslip_iterations="{NOSLIP_ITERATIONS}"/>'
                 '<default><geom condim="3"/></default>'
                 f'<worldbody>{"".join(world)}{robot}</worldbody></mujoco>')
 
