@@ -128,8 +128,28 @@ def test_free_serpenoid_joint_tracking_agrees():
     # Joint by joint, the two engines' angles stay within 0.01 rad (measured: 0.005).
     assert np.max(np.abs(runs['mujoco'][:, 0:18:2] - runs['pybullet'][:, 0:18:2])) < 0.01
     # The pitch joints carry the body on the floor: MuJoCo's soft contact lets them give
-    # (measured: 1.5 mrad against PyBullet's 0.06 mrad).
+    # (measured: 1.7 mrad against PyBullet's 0.06 mrad).
     assert np.max(np.abs(errors['mujoco'][:, 1::2])) < 0.005
+
+
+def test_the_standing_hexapod_holds_the_same_stance_in_both():
+    """Static friction holds the feet in both (MuJoCo needs its no-slip solver for it)."""
+    from sim_bridge.scenarios import load_scenario, SCENARIO_DIR
+    scenario = load_scenario(SCENARIO_DIR / 'hexapod_stand.yaml')
+    stance = {}
+    for engine in ENGINES:
+        with scenario.make_simulator(engine=engine) as sim:
+            sim.set_command(scenario.config.initial_joint_positions)
+            sim.step(4000)
+            centre = sim.base_pose()[0]
+            spread = np.linalg.norm(sim.foot_positions()[:, :2] - centre[:2], axis=1).mean()
+            stance[engine] = (spread, centre[2], sim.joint_state()[2][1::3])
+    (spread_b, z_b, e_b), (spread_m, z_m, e_m) = stance['pybullet'], stance['mujoco']
+    # Measured: feet 0.3451 and 0.3450 m out, body at 0.2748 and 0.2741 m, pitch-1 efforts
+    # -0.264 and -0.259 N m.
+    assert spread_m == pytest.approx(spread_b, abs=1e-3)
+    assert z_m == pytest.approx(z_b, abs=2e-3)
+    assert e_m == pytest.approx(e_b, rel=0.05)
 
 
 @pytest.mark.slow
@@ -169,7 +189,7 @@ def test_peg_contact_stops_the_body_in_both_with_different_forces():
     """Expected to differ: the peg's normal force (hard against soft contact).
 
     Module 10 pushed into a peg with 3 N for 1 s: both stop it at the peg's surface (within
-    0.1 mm here); the reported normal force was 3.23 N in PyBullet, 3.10 N in MuJoCo.
+    0.1 mm here); the reported normal force was 3.23 N in PyBullet, 3.16 N in MuJoCo.
     """
     peg = Peg(x=-0.576, y=0.06, radius=0.03)
     push = Push(links=[9], start=0.0, end=1.0, force=3.0, mode='world', direction=(0, 1, 0))
