@@ -134,8 +134,8 @@ def test_free_serpenoid_joint_tracking_agrees():
 
 def test_the_standing_hexapod_holds_the_same_stance_in_both():
     """Static friction holds the feet in both (MuJoCo needs its no-slip solver for it)."""
-    from sim_bridge.scenarios import load_scenario, SCENARIO_DIR
-    scenario = load_scenario(SCENARIO_DIR / 'hexapod_stand.yaml')
+    from sim_bridge.scenarios import load_scenario, resolve_scenario_path
+    scenario = load_scenario(resolve_scenario_path('hexapod_stand'))
     stance = {}
     for engine in ENGINES:
         with scenario.make_simulator(engine=engine) as sim:
