@@ -50,6 +50,10 @@ def test_verdicts_decide_complete_links_and_leave_the_rest_incomplete():
     assert pr.claim_verdicts(list(links.values())) == [
         ('H1', 'a helps', 'supported'), ('H1', 'b helps', 'not supported'),
         ('H1', 'c helps', 'incomplete')]
+    missing = pr.verdicts(dict(reg, hypotheses=[{'family': 'H2', 'claims': [
+        {'name': 'd helps', 'links': [['d', 'd_rigid']]}]}]), rows)
+    assert [h.verdict for h in missing] == ['not run']
+    assert pr.claim_verdicts(missing) == [('H2', 'd helps', 'not run')]
 
 
 def test_a_run_appends_each_trial_and_resumes_where_it_stopped(tmp_path):

@@ -265,7 +265,7 @@ def claim_verdicts(links: Sequence[Hypothesis]) -> List[Tuple[str, str, str]]:
 
     :param links: :func:`verdicts`.
     :return: (family, claim, verdict); a claim with a link not complete is 'incomplete'
-        unless a complete link already refutes it.
+        unless a complete link already refutes it ('not run' when no link has a trial).
     """
     order: Dict[Tuple[str, str], List[Hypothesis]] = {}
     for h in links:
@@ -275,6 +275,8 @@ def claim_verdicts(links: Sequence[Hypothesis]) -> List[Tuple[str, str, str]]:
         done = [h.verdict for h in hs if h.complete]
         if st.NOT_SUPPORTED in done:
             verdict = st.NOT_SUPPORTED
+        elif all(h.verdict == 'not run' for h in hs):
+            verdict = 'not run'
         elif len(done) < len(hs):
             verdict = 'incomplete'
         else:
