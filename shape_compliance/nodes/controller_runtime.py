@@ -101,10 +101,10 @@ class ControllerRuntime:
         """
         self.node = node
         self._on_failure = on_failure
-        self.config: Dict[str, Any] = parameter_values(node, SCHEMA) if declared else \
-            declare_parameters(node, SCHEMA)
-        trigger = self.config['trigger']
+        config = parameter_values(node, SCHEMA) if declared else declare_parameters(node, SCHEMA)
+        trigger = config['trigger']
         self.trigger = 'feedback' if trigger == 'joint_states' else trigger
+        self.parameters = ParameterChanges(config, self.trigger)
         self.lockstep = self.trigger == 'feedback'
         if self.trigger == 'deadline' and node.get_parameter('use_sim_time').value:
             raise ValueError("parameter 'trigger': 'deadline' runs on the steady clock; with "
@@ -113,7 +113,6 @@ class ControllerRuntime:
             raise ValueError(f"parameter 'deadline_spin_us': must be less than one period "
                              f"({self.period * 1e6:.0f} us at rate {self.config['rate']:g} Hz)")
         self.controller = build_controller(self.config)
-        self.parameters = ParameterChanges(self.config, self.trigger)
         if self.trigger != 'deadline':
             # The executor's thread runs the ticks; with 'deadline' the control thread does,
             # and takes the priority itself when it starts.
@@ -146,6 +145,11 @@ class ControllerRuntime:
         self._reset_run_state()
         node.add_on_set_parameters_callback(self._on_set_parameters)
         node.add_post_set_parameters_callback(self._after_set_parameters)
+
+    @property
+    def config(self) -> Dict[str, Any]:
+        """Every schema parameter's value in force."""
+        return self.parameters.config
 
     def param(self, name: str) -> Any:
         """Current value of a parameter."""
@@ -375,16 +379,13 @@ class ControllerRuntime:
     # -- parameters ------------------------------------------------------------------------
 
     def _on_set_parameters(self, params) -> SetParametersResult:
-        reason = self.parameters.refusal(
-            {p.name: plain_value(p.value) for p in params if p.name in SCHEMA})
+        reason = self.parameters.refusal(_schema_values(params))
         return SetParametersResult(successful=reason is None, reason=reason or '')
 
     def _after_set_parameters(self, params) -> None:
-        changes = self.parameters.take({p.name: plain_value(p.value) for p in params
-                                        if p.name in SCHEMA})
+        changes = self.parameters.take(_schema_values(params))
         if not changes:
             return
-        self.config = self.parameters.config
         self.gate.allow_extra_joints = self.config['allow_extra_joints']
         self.watchdog.timeout_periods = self.config['feedback_timeout_periods']
         self.watchdog.action = self.config['watchdog_action']
@@ -523,6 +524,11 @@ class ControllerRuntime:
         array = DiagnosticArray(status=[status])
         array.header.stamp = node.get_clock().now().to_msg()
         self._diag_pub.publish(array)
+
+
+def _schema_values(params) -> Dict[str, Any]:
+    """name -> plain value of the schema's parameters among rclpy `params`."""
+    return {p.name: plain_value(p.value) for p in params if p.name in SCHEMA}
 
 
 def topics_help() -> str:
