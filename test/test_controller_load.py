@@ -57,19 +57,26 @@ def test_a_restarted_bridge_is_commanded_again_and_diagnostics_carry_rates(ros_e
             values = [v for v in controller_reports() if 'achieved_rate_hz' in v][-1]
             assert float(values['achieved_rate_hz']) > 0.0
             assert 0.0 < float(values['real_time_factor']) < 2.0
-            # The bridge dies and a new one starts from sim time 0.
+            # The bridge dies and a new one starts from sim time 0. What is asked is that the
+            # controller commands it: the listener's own view of the new bridge is not needed
+            # for that (one discovery fewer to wait for), and only times the answer.
             last = listener.commands[-1][1]
             group.stop(['bridge0'])
-            group.start('bridge1', bridge)
-            assert listener.wait_for(lambda: any(s < last for _, s in listener.states), 60.0), \
-                group.log('bridge1')
-            first_state = next(t for t, s in listener.states if s < last)
+            heard_before = len(listener.states)
+            restarted = group.start('bridge1', bridge)
             # Generous: the figure that matters is the restart benchmark's.
             assert listener.wait_for(
-                lambda: any(s < last for _, s in listener.commands), 60.0), \
-                group.log('controller')
+                lambda: any(s < last for _, s in listener.commands), 60.0), (
+                f'no command on the restarted bridge\'s clock in 60 s: the bridge is '
+                f'{"running" if restarted.poll() is None else f"gone ({restarted.poll()})"}; '
+                f'the listener heard {len(listener.states) - heard_before} joint states since '
+                f'({sum(s < last for _, s in listener.states)} of the new bridge) and sees '
+                f'{listener.node.count_publishers("/joint_states")} publisher(s) of them\n'
+                + group.log('bridge1') + group.log('controller'))
             first_command = next(t for t, s in listener.commands if s < last)
-            print(f'first command {first_command - first_state:.3f} s after the restarted '
-                  "bridge's first joint state (as this listener saw both)")
+            first_state = next((t for t, s in listener.states if s < last), None)
+            if first_state is not None:
+                print(f'first command {first_command - first_state:.3f} s after the restarted '
+                      "bridge's first joint state (as this listener saw both)")
     finally:
         listener.close()

@@ -171,9 +171,22 @@ pip_advice() {
   fi
 }
 
+# Every requirement is pinned per Python, so pip never needs to backtrack: when it starts to,
+# a pin does not fit this Python, and an old pip would try every release of every dependency
+# for hours rather than say which one. Stop it there and name the package it was trying.
 pip_install() {
   local what=$1 log_file=$2; shift 2
-  if ! "$venv/bin/python" -m pip install --disable-pip-version-check "$@" >"$log_file" 2>&1; then
+  "$venv/bin/python" -m pip install --disable-pip-version-check "$@" >"$log_file" 2>&1 &
+  local pid=$! rc=0 backtracking=''
+  while kill -0 "$pid" 2>/dev/null; do
+    backtracking=$(grep -m1 -o 'pip is looking at multiple versions of [^ ]*' "$log_file") \
+      && { kill "$pid" 2>/dev/null || true; break; }
+    sleep 1
+  done
+  wait "$pid" || rc=$?
+  if [ -n "$backtracking" ]; then
+    die "$what: pip began to backtrack (first on ${backtracking#pip is looking at multiple versions of }): a pin in requirements*.txt, or a dependency of one, has no release for Python $py_version; pin it for that Python (full log: $log_file)"
+  elif [ "$rc" != 0 ]; then
     pip_errors "$log_file"
     die "$(pip_advice "$log_file" "$what")"
   fi
