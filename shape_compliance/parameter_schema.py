@@ -10,8 +10,14 @@ Rules understood (generate_parameter_library's names): ``bounds<>``, ``gt<>``, `
 ``lt<>``, ``lt_eq<>``, ``one_of<>``, ``not_empty<>``, ``unique<>``, ``size_gt<>``,
 ``size_lt<>``, ``element_bounds<>``, ``lower_element_bounds<>``, ``upper_element_bounds<>``,
 ``subset_of<>``.
+
+The experiment files (``config/experiments``), which are never ROS parameters, are described
+in the same form with two additions of theirs: type ``yaml`` for a structured value (a list of
+mappings, a nullable number) that its own module checks, and, as generate_parameter_library
+allows, no ``default_value`` for a key the file must give (:meth:`ParameterSchema.complete`).
 """
 
+import copy
 from dataclasses import dataclass, field
 import math
 import numbers
@@ -25,14 +31,17 @@ TYPES: Dict[str, Tuple[str, bool]] = {
     'bool': ('bool', False), 'int': ('int', False), 'double': ('double', False),
     'string': ('string', False), 'bool_array': ('bool', True), 'int_array': ('int', True),
     'double_array': ('double', True), 'string_array': ('string', True),
+    'yaml': ('yaml', False),
 }
+#: The default of a key that must be given (a spec without ``default_value``).
+REQUIRED = type('Required', (), {'__repr__': lambda self: 'REQUIRED'})()
 
 _SPEC_KEYS = {'type', 'default_value', 'description', 'read_only', 'validation'}
 _RULES = {'bounds<>', 'gt<>', 'gt_eq<>', 'lt<>', 'lt_eq<>', 'one_of<>', 'not_empty<>',
           'unique<>', 'size_gt<>', 'size_lt<>', 'element_bounds<>', 'lower_element_bounds<>',
           'upper_element_bounds<>', 'subset_of<>'}
 _ELEMENT_NAMES = {'bool': 'a bool', 'int': 'an integer', 'double': 'a double',
-                  'string': 'a string'}
+                  'string': 'a string', 'yaml': 'a YAML value'}
 
 
 class ParameterError(ValueError):
@@ -143,6 +152,8 @@ class ParameterSpec:
                 for v in value]
 
     def _element(self, item: Any, kind: str, exact: bool, rule: str, whole: Any = None) -> Any:
+        if kind == 'yaml':
+            return item
         bad = ParameterError(self.name, rule, item if whole is None else whole)
         if kind == 'bool':
             if not isinstance(item, bool):
@@ -255,9 +266,48 @@ class ParameterSchema:
         return name in self._specs
 
     def defaults(self) -> Dict[str, Any]:
-        """Return a fresh dict of every parameter's default, by dotted name."""
-        return {name: list(s.default) if s.is_array else s.default
-                for name, s in self._specs.items()}
+        """Return a fresh dict of every parameter's default, by dotted name (none for a key
+        that must be given)."""
+        return {name: list(s.default) if s.is_array else copy.deepcopy(s.default)
+                for name, s in self._specs.items() if s.default is not REQUIRED}
+
+    def complete(self, values: Mapping[str, Any]) -> Dict[str, Any]:
+        """Nested values checked and completed with the defaults, nested as they came.
+
+        A mapping under a name that groups parameters (``checks: {min_drop: 0.1}``) is read
+        as its dotted names; a parameter of type ``yaml`` is taken whole.
+
+        :param values: nested (or dotted) values, as a YAML file holds them.
+        :return: every parameter, nested.
+        :raises ParameterError: naming an unknown key (and the nearest known one), a bad
+            value, or a key that must be given and is not.
+        """
+        flat: Dict[str, Any] = {}
+        self._flatten(values, '', flat)
+        checked = self.validate(flat)
+        for name, spec in self._specs.items():
+            if spec.default is REQUIRED and name not in checked:
+                raise ParameterError(name, 'must be given')
+        nested: Dict[str, Any] = {}
+        for name, value in {**self.defaults(), **checked}.items():
+            *groups, leaf = name.split('.')
+            node = nested
+            for group in groups:
+                node = node.setdefault(group, {})
+            node[leaf] = value
+        return nested
+
+    def _flatten(self, values: Mapping[str, Any], prefix: str, out: Dict[str, Any]) -> None:
+        for key, value in values.items():
+            name = prefix + str(key)
+            if name in self._specs or not any(n.startswith(name + '.') for n in self._specs):
+                out[name] = value
+            elif value is None:
+                continue  # an empty group: its defaults
+            elif isinstance(value, Mapping):
+                self._flatten(value, name + '.', out)
+            else:
+                raise ParameterError(name, 'must be a mapping of its keys', value)
 
     def spec(self, name: str) -> ParameterSpec:
         """Return one parameter's spec.
@@ -309,12 +359,14 @@ class ParameterSchema:
         rows = ['| parameter | type | default | rules | description |',
                 '|---|---|---|---|---|']
         for s in self._specs.values():
-            flags = ('read-only' if s.read_only else '')
+            flags = ('read-only' if s.read_only else '') or \
+                ('must be given' if s.default is REQUIRED else '')
             rules = '; '.join(r for r in (s.rules().replace('|', '\\|'), flags) if r)
-            default = _short(list(s.default) if s.is_array else s.default, 40)
-            default = default.replace('|', '\\|')
+            default = '' if s.default is REQUIRED else \
+                _short(list(s.default) if s.is_array else s.default, 40).replace('|', '\\|')
             text = ' '.join(s.description.split()).replace('|', '\\|')
-            rows.append(f'| `{s.name}` | {s.type} | `{default}` | {rules} | {text} |')
+            default = f'`{default}`' if default else ''
+            rows.append(f'| `{s.name}` | {s.type} | {default} | {rules} | {text} |')
         return '\n'.join(rows) + '\n'
 
 
@@ -338,14 +390,15 @@ def _spec(name: str, entry: Mapping[str, Any]) -> ParameterSpec:
     kind = entry['type']
     if kind not in TYPES:
         raise ValueError(f"'{name}': unknown type {kind!r}")
-    if 'default_value' not in entry:
-        raise ValueError(f"'{name}': no default_value")
     validation = dict(entry.get('validation') or {})
     unknown = set(validation) - _RULES
     if unknown:
         raise ValueError(f"'{name}': unknown validation {sorted(unknown)[0]!r}")
     spec = ParameterSpec(name, kind, None, str(entry.get('description', '')).strip(),
                          bool(entry.get('read_only', False)), validation)
+    if 'default_value' not in entry:
+        return ParameterSpec(name, kind, REQUIRED, spec.description, spec.read_only,
+                             validation)
     try:
         default = spec.check(entry['default_value'])
     except ParameterError as exc:
@@ -382,5 +435,11 @@ def load_schema(node: str) -> ParameterSchema:
     :return: the schema.
     """
     if node not in _LOADED:
-        _LOADED[node] = ParameterSchema.from_file(SCHEMA_DIR / f'{node}.yaml')
+        schema = ParameterSchema.from_file(SCHEMA_DIR / f'{node}.yaml')
+        for spec in schema._specs.values():
+            # A ROS parameter has a type ROS knows and a value before anyone sets it.
+            if spec.type == 'yaml' or spec.default is REQUIRED:
+                raise ValueError(f'{node}.yaml: {spec.name!r}: a node parameter needs a ROS '
+                                 'type and a default_value')
+        _LOADED[node] = schema
     return _LOADED[node]

@@ -10,6 +10,7 @@ from same_computation import assert_same_rows
 
 from shape_compliance.experiments import sweep
 from shape_compliance.experiments.cluster import client, DaskExecutor
+from shape_compliance.experiments.configs import apply_overrides
 from shape_compliance.experiments.executor import Executor
 
 # A Fig. 10 point that costs a few seconds: one controller, no calibration, short trials.
@@ -28,14 +29,14 @@ def test_grid_forms_points_and_dotted_keys():
     assert len(pts) == 4 and pts[1] == {'compliance_scale': 0.5, 'sea.stiffness': 23,
                                         'pegs.density': 20}
     cfg = {'pegs': {'density': 30.0, 'radius': 0.02}, 'compliance_scale': 1.0}
-    out = sweep.apply_point(cfg, pts[1])
+    out = apply_overrides(cfg, pts[1])
     assert out['pegs'] == {'density': 20, 'radius': 0.02} and out['sea'] == {'stiffness': 23}
     assert cfg['pegs']['density'] == 30.0     # the config itself is left alone
     for bad in ('compliance_scale', 'compliance_scale=0.5', 'sea={stiffness: 7}'):
         with pytest.raises(ValueError):
             sweep.parse_grid([bad])
     with pytest.raises(ValueError):
-        sweep.apply_point({'pegs': 3}, {'pegs.density': 1})
+        apply_overrides({'pegs': 3}, {'pegs.density': 1})
 
 
 def _in_process(mode, run_root, label):

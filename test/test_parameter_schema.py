@@ -4,6 +4,7 @@ import math
 
 import numpy as np
 import pytest
+import yaml
 
 from shape_compliance.parameter_schema import load_schema, ParameterError, ParameterSchema
 
@@ -81,7 +82,6 @@ def test_nearest_suggests_a_name_for_a_misspelling_and_nothing_for_noise():
 
 @pytest.mark.parametrize('body, words', [
     ({'a': {'type': 'float', 'default_value': 1.0}}, "unknown type 'float'"),
-    ({'a': {'type': 'double'}}, 'no default_value'),
     ({'a': {'type': 'double', 'default_value': 1.0, 'units': 'm'}}, "unknown key 'units'"),
     ({'a': {'type': 'double', 'default_value': 1.0, 'validation': {'positive<>': None}}},
      "unknown validation 'positive<>'"),
@@ -110,3 +110,14 @@ def test_the_packaged_schemas_load(node):
         spec = schema.spec(name)
         assert spec.description, f'{node}: {name} has no description'
         schema.validate({name: spec.default})
+
+
+@pytest.mark.parametrize('entry', [{'type': 'double'}, {'type': 'yaml', 'default_value': 1}])
+def test_a_node_schema_needs_ros_types_and_defaults(tmp_path, monkeypatch, entry):
+    # Experiment files may have keys that must be given and structured values; a node may not.
+    import shape_compliance.parameter_schema as module
+    (tmp_path / 'probe_node.yaml').write_text(yaml.safe_dump({'probe_node': {'a': entry}}))
+    monkeypatch.setattr(module, 'SCHEMA_DIR', tmp_path)
+    with pytest.raises(ValueError, match="'a': a node parameter needs a ROS type and a "
+                                         'default_value'):
+        module.load_schema('probe_node')

@@ -6,13 +6,19 @@ mappings); nodes mode writes them to a parameter file for the real bridge, fast 
 same simulator from them in this process (:mod:`shape_compliance.experiments.lockstep`).
 """
 
+import copy
 from pathlib import Path
 from typing import Any, Dict, Mapping, Optional
 
 import yaml
 
 from shape_compliance.parameter_files import read_parameter_file
+from shape_compliance.parameter_schema import ParameterError, ParameterSchema, SCHEMA_DIR
 from shape_compliance.ros_common.resources import config_dir
+
+#: The experiment files' schemas: ``common.yaml`` and one per experiment.
+EXPERIMENT_SCHEMAS = SCHEMA_DIR / 'experiments'
+_SCHEMAS: Dict[str, ParameterSchema] = {}
 
 
 def controller_parameters(path: Path) -> Dict[str, Any]:
@@ -24,15 +30,68 @@ def controller_parameters(path: Path) -> Dict[str, Any]:
     return read_parameter_file(path)
 
 
-def experiment_config(name: str) -> Dict[str, Any]:
-    """The experiment definition ``config/experiments/<name>.yaml``.
+def experiment_schema(name: str) -> ParameterSchema:
+    """The keys of experiment ``name``: its own schema and the common one.
 
     :param name: experiment name ('fig2', 'fig5', ...).
-    :return: the parsed mapping.
+    :return: the schema (``shape_compliance/schemas/experiments``).
+    """
+    if name not in _SCHEMAS:
+        common, own = (ParameterSchema.from_file(EXPERIMENT_SCHEMAS / f'{stem}.yaml')
+                       for stem in ('common', name))
+        _SCHEMAS[name] = ParameterSchema(
+            name, [common.spec(n) for n in common.names()] + [own.spec(n) for n in own.names()])
+    return _SCHEMAS[name]
+
+
+def experiment_config(name: str, overrides: Optional[Mapping[str, Any]] = None
+                      ) -> Dict[str, Any]:
+    """The experiment definition ``config/experiments/<name>.yaml``, checked and complete.
+
+    Every key is checked against the experiment's schema (:func:`experiment_schema`), after
+    the overrides: a misspelt key in the file or in ``--set`` is an error that names it, and
+    a key the file leaves out has its schema default, so that no code keeps a default of its
+    own.
+
+    :param name: experiment name ('fig2', 'fig5', ...).
+    :param overrides: dotted key -> value, set on top of the file
+        (:func:`apply_overrides`).
+    :return: every key of the experiment, nested as in the file.
+    :raises ValueError: naming the file and the key, for an unknown key, a bad value or a
+        key that must be given.
     """
     path = config_dir() / 'experiments' / f'{name}.yaml'
     with open(path, encoding='utf-8') as handle:
-        return yaml.safe_load(handle)
+        cfg = apply_overrides(yaml.safe_load(handle) or {}, overrides or {})
+    try:
+        return experiment_schema(name).complete(cfg)
+    except ParameterError as exc:
+        where = f'{path.name} or --set' if overrides else path.name
+        detail = str(exc).partition(': ')[2].replace('unknown parameter', 'unknown key')
+        raise ValueError(f"experiment {name} ({where}): key '{exc.name}': {detail}") from None
+
+
+def apply_overrides(cfg: Mapping[str, Any], overrides: Mapping[str, Any]) -> Dict[str, Any]:
+    """A copy of an experiment config with values set (dotted keys reach into mappings).
+
+    :param cfg: the experiment config.
+    :param overrides: dotted key -> value (``pegs.density``).
+    :return: the new config.
+    :raises ValueError: where a dotted key goes through a value that is not a mapping.
+    """
+    out = copy.deepcopy(dict(cfg))
+    for key, value in overrides.items():
+        *parents, leaf = key.split('.')
+        node = out
+        for part in parents:
+            child = node.get(part)
+            if child is None:
+                child = node[part] = {}
+            elif not isinstance(child, dict):
+                raise ValueError(f'key {key!r}: {part!r} is not a mapping in the config')
+            node = child
+        node[leaf] = copy.deepcopy(value)
+    return out
 
 
 def controller_config_path(name: str) -> Path:

@@ -203,7 +203,7 @@ def bridge_params(cfg: Mapping[str, Any], initial: Sequence[float], seed: int
               for c in (4, 10, 16)]
     # A generous lockstep timeout: on a loaded 2-core machine a late answer is not a fault.
     return {'mode': 'lockstep', 'lockstep_timeout': 5.0,
-            'physics_rate': float(cfg.get('physics_rate', 1000.0)),
+            'physics_rate': float(cfg['physics_rate']),
             'publish_rate': float(cfg['control_rate']), 'duration': float(cfg['duration']),
             'initial_joint_positions': [float(v) for v in initial],
             'pushes': yaml.safe_dump(pushes), 'seed': int(seed),
@@ -238,9 +238,9 @@ def report(cfg, runs: list, out: Path, mode: str) -> list:
     """
     _, trace = runs[0]
     result = analyse_trace(trace, float(cfg['push_start']), float(cfg['push_end']))
-    checks = cfg.get('checks', {})
+    checks = cfg['checks']
     plot(result, Path(out) / f'fig2_{mode}.png')
-    ok = result.passed(float(checks.get('min_drop', 0.05)), float(checks.get('recovery_s', 2.5)))
+    ok = result.passed(float(checks['min_drop']), float(checks['recovery_s']))
     recovery = 'never' if result.recovered_at is None else \
         f'{result.recovered_at - result.push_end:.2f} s after release'
     pushed = (result.time > result.push_start + 0.5) & (result.time < result.push_end)

@@ -71,7 +71,7 @@ def bridge_params(cfg: Mapping[str, Any], initial: Sequence[float], seed: int) -
     pushes = []
     for phase in cfg['phases']:
         timing = {'start': float(phase['start']), 'end': float(phase['end']),
-                  'ramp': float(cfg.get('ramp', 0.2)), 'balance': True, 'mode': 'world'}
+                  'ramp': float(cfg['ramp']), 'balance': True, 'mode': 'world'}
         for bend in phase['bends']:
             crest, flanks = list(bend['crest']), list(bend['flanks'])
             side = float(np.sign(np.mean(d[crest] @ normal)))
@@ -80,7 +80,7 @@ def bridge_params(cfg: Mapping[str, Any], initial: Sequence[float], seed: int) -
             pushes.append(dict(timing, links=crest, force=force, direction=toward))
             pushes.append(dict(timing, links=flanks, direction=away,
                                force=force * len(crest) / len(flanks)))
-    return {'physics_rate': float(cfg.get('physics_rate', 1000.0)),
+    return {'physics_rate': float(cfg['physics_rate']),
             'duration': float(cfg['duration']), 'seed': int(seed),
             'initial_joint_positions': [float(v) for v in initial],
             'pushes': yaml.safe_dump(pushes, default_flow_style=True, width=1000).strip(),
@@ -101,7 +101,7 @@ def specs(cfg: Mapping[str, Any], seed: int, trials: int) -> List[RunSpec]:
                     controller_name=cfg['controller'],
                     bridge=with_plant(bridge_params(cfg, initial, seed), cfg),
                     duration=float(cfg['duration']),
-                    control_rate=float(cfg.get('control_rate', 200.0)), seed=seed)]
+                    control_rate=float(cfg['control_rate']), seed=seed)]
 
 
 @dataclass
@@ -151,8 +151,8 @@ def analyse(trace: Trace, cfg: Mapping[str, Any]) -> Fig5Result:
     """
     trace.require('fig5 analysis', control=2)
     t, a, a0 = trace.t, trace.desired, trace.nominal
-    checks = cfg.get('checks', {})
-    settle = float(checks.get('recovery_s', 1.5))
+    checks = cfg['checks']
+    settle = float(checks['recovery_s'])
     plist = phases(cfg)
     drops = np.zeros((len(plist), a.shape[1]))
     recovered = np.zeros(len(plist))
@@ -165,8 +165,8 @@ def analyse(trace: Trace, cfg: Mapping[str, Any]) -> Fig5Result:
         recovered[i] = float(np.max(np.abs(a[after] - a0[after]) / np.abs(a0[after]))) \
             if after.any() else np.inf
     return Fig5Result(t, a, a0, trace.external, plist, drops, recovered,
-                      float(checks.get('min_drop', 0.1)), float(checks.get('max_other', 0.1)),
-                      float(checks.get('tolerance', 0.05)))
+                      float(checks['min_drop']), float(checks['max_other']),
+                      float(checks['tolerance']))
 
 
 def plot(result: Fig5Result, path: Path) -> Path:

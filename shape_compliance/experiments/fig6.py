@@ -126,7 +126,7 @@ def analyse(trace: Trace, spec: RunSpec, cfg: Mapping[str, Any]) -> Conformity:
     obstacles = scenario.config.obstacles
     radius = scenario.config.snake.module_radius
     end = float(trace.pose_t[-1])
-    window = float(cfg.get('final_window', 0.5))
+    window = float(cfg['final_window'])
     final = trace.positions[trace.pose_t >= end - window].mean(axis=0)
     start = trace.positions[0]
     gap = clearance(final, obstacles, radius)
@@ -135,7 +135,7 @@ def analyse(trace: Trace, spec: RunSpec, cfg: Mapping[str, Any]) -> Conformity:
     twists = trace.desired[late].mean(axis=0)
     dev = trace.desired - trace.nominal
     peak = trace.desired[np.argmax(np.abs(dev), axis=0), np.arange(dev.shape[1])]
-    contacts = int(np.sum(gap < float(cfg.get('contact_tolerance', 0.005))))
+    contacts = int(np.sum(gap < float(cfg['contact_tolerance'])))
     return Conformity(start, final, gap, cantilevered, twists, peak,
                       trace.external[late].mean(axis=0), contacts,
                       commanded_arch(spec.controller, twists))
@@ -174,7 +174,7 @@ def report(cfg: Mapping[str, Any], runs: list, out: Path, mode: str) -> list:
                           f'arch {100 * s.arch:.1f} cm'}
         if name == order[0] and rigid in stats and name != rigid:
             lower = stats[rigid].overhang - s.overhang
-            need = float(cfg.get('checks', {}).get('min_lowering', 0.01))
+            need = float(cfg['checks']['min_lowering'])
             row['check'] = 'PASS' if lower >= need else 'FAIL'
             row['details'] += (f'; {100 * lower:.1f} cm lower than {rigid} '
                                f'(check: >= {100 * need:.1f} cm)')

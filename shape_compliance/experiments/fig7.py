@@ -37,7 +37,7 @@ def specs(cfg: Mapping[str, Any], seed: int, trials: int) -> List[RunSpec]:
         for the same run (``scenario``, ``seed``), as in :func:`fig6.specs`.
     """
     return [spec for trial in range(int(trials))
-            for spec in scenario_specs('fig7', cfg, int(seed) + trial, 20.0, trial)]
+            for spec in scenario_specs('fig7', cfg, int(seed) + trial, trial)]
 
 
 def heading(positions: np.ndarray) -> np.ndarray:

@@ -49,7 +49,7 @@ def specs(cfg: Mapping[str, Any], seed: int, trials: int) -> List[RunSpec]:
     :param trials: ignored.
     :return: one run spec per variant.
     """
-    return scenario_specs('fig9', cfg, seed, pose_rate=100.0)
+    return scenario_specs('fig9', cfg, seed)
 
 
 def calibration_spec(cfg: Mapping[str, Any], seed: int) -> RunSpec:
@@ -91,12 +91,12 @@ def run(cfg: Dict[str, Any], seed: int, trials: int, execute, out: Path, mode: s
     """
     run_specs = specs(cfg, seed, trials)
     note = 'F_g from the config'
-    if cfg.get('calibrate_gravity', False):
+    if cfg['calibrate_gravity']:
         cal = execute.sibling('fast')   # one run: on one worker whatever the engine
         done = cal([calibration_spec(cfg, seed)], 'F_g calibration')
         execute.failures.extend(cal.failures)
         if done:
-            skip = float(cfg.get('calibration_skip', 1.0))
+            skip = float(cfg['calibration_skip'])
             for spec in run_specs:
                 sign = float(spec.controller.get('compliance_sign', 1.0))
                 fg = gravity_feedforward(done[0][1], skip, sign)
@@ -120,7 +120,7 @@ def report(cfg: Mapping[str, Any], runs: list, out: Path, mode: str) -> list:
     """
     by = {spec.variant: trace for spec, trace in runs}
     order = [v['label'] for v in cfg['variants'] if v['label'] in by]
-    settle = float(cfg.get('settle_after', 4.0))
+    settle = float(cfg['settle_after'])
     stats = {}
     for name in order:
         trace = by[name]
@@ -151,7 +151,7 @@ def report(cfg: Mapping[str, Any], runs: list, out: Path, mode: str) -> list:
                           f'change of J^T tau_ext per leg [{delta}] N m'}
         if name == order[0] and rigid in stats and name != rigid:
             ratio = roll / stats[rigid][2] if stats[rigid][2] > 0 else math.inf
-            ok = ratio <= float(cfg.get('checks', {}).get('max_roll_ratio', 0.5))
+            ok = ratio <= float(cfg['checks']['max_roll_ratio'])
             row['check'] = 'PASS' if ok else 'FAIL'
             row['details'] += f'; roll / rigid roll = {ratio:.2f}'
         rows.append(row)

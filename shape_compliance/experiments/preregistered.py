@@ -59,9 +59,7 @@ def experiment(reg: Mapping[str, Any]) -> Dict[str, Any]:
     :param reg: :func:`registration`.
     :return: the config.
     """
-    cfg = experiment_config(reg.get('experiment', 'fig10'))
-    cfg.update(reg.get('set') or {})
-    return cfg
+    return experiment_config(reg.get('experiment', 'fig10'), reg.get('set'))
 
 
 def plan(reg: Mapping[str, Any]) -> List[Tuple[str, int]]:

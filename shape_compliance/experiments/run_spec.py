@@ -91,7 +91,7 @@ class RunSpec:
                 'label': self.label}
 
 
-def scenario_specs(name: str, cfg: Mapping[str, Any], seed: int, pose_rate: float = 50.0,
+def scenario_specs(name: str, cfg: Mapping[str, Any], seed: int,
                    trial: Optional[int] = None) -> List[RunSpec]:
     """One run spec per variant of an experiment on a seeded scenario (Figs. 6, 7, 9).
 
@@ -100,10 +100,9 @@ def scenario_specs(name: str, cfg: Mapping[str, Any], seed: int, pose_rate: floa
     parameters of the same run (``scenario``, ``seed``), so nodes mode runs it too.
 
     :param name: experiment name (labels: ``<name>-v<i>``, or ``<name>-t<trial>-v<i>``).
-    :param cfg: the experiment config (controller, scenario, duration, control_rate,
-        pose_rate, variants).
+    :param cfg: the experiment config, complete (controller, scenario, duration,
+        control_rate, pose_rate, variants; :func:`..configs.experiment_config`).
     :param seed: scenario seed.
-    :param pose_rate: body-pose samples per second unless the config gives ``pose_rate``.
     :param trial: trial number, if the experiment has several.
     :return: the specs.
     """
@@ -114,7 +113,7 @@ def scenario_specs(name: str, cfg: Mapping[str, Any], seed: int, pose_rate: floa
                     seed=int(seed),
                     bridge=with_plant({'scenario': cfg['scenario'], 'seed': int(seed)}, cfg),
                     duration=float(cfg['duration']),
-                    control_rate=float(cfg.get('control_rate', 200.0)),
-                    pose_rate=float(cfg.get('pose_rate', pose_rate)),
+                    control_rate=float(cfg['control_rate']),
+                    pose_rate=float(cfg['pose_rate']),
                     open_loop=bool(v.get('open_loop', False)), label=f'{tag}-v{i}', trial=trial)
             for i, v in enumerate(cfg['variants'])]

@@ -65,8 +65,7 @@ def run_experiment(name: str, mode: str = 'fast', trials: Optional[int] = None, 
         raise ValueError(f'unknown experiment {name!r}; known: {", ".join(EXPERIMENTS)}')
     if mode not in ('fast', 'nodes'):
         raise ValueError("mode must be 'fast' or 'nodes'")
-    cfg = experiment_config(name)
-    cfg.update(overrides or {})
+    cfg = experiment_config(name, overrides)
     trials = int(trials if trials is not None else cfg.get('trials', 1))
     if jobs is None:
         jobs = default_jobs() if mode == 'fast' else 1
@@ -120,7 +119,8 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     parser.add_argument('--jobs', type=int, default=None,
                         help='worker processes (default: all cores in fast mode, 1 in nodes)')
     parser.add_argument('--set', action='append', default=[], metavar='KEY=YAML',
-                        help='override a top-level key of the experiment config')
+                        help='set a key of the experiment config (dotted for a nested one: '
+                             'pegs.density=20); checked against its schema')
     parser.add_argument('--composed', action='store_true',
                         help='nodes mode: controller and bridge as nodes of one process '
                              '(node_container), the recorder in its own')

@@ -18,7 +18,6 @@ line plot, two a heat map (``sweep_<experiment>.png``).
 """
 
 import argparse
-import copy
 import csv
 import hashlib
 import importlib
@@ -79,28 +78,6 @@ def points(grid: Mapping[str, Sequence[Any]]) -> List[Dict[str, Any]]:
     """
     keys = list(grid)
     return [dict(zip(keys, combo)) for combo in itertools.product(*(grid[k] for k in keys))]
-
-
-def apply_point(cfg: Mapping[str, Any], point: Mapping[str, Any]) -> Dict[str, Any]:
-    """A copy of the config with a point's values set (dotted keys reach into mappings).
-
-    :param cfg: the experiment config.
-    :param point: dotted key -> value.
-    :return: the new config.
-    """
-    out = copy.deepcopy(dict(cfg))
-    for key, value in point.items():
-        *parents, leaf = key.split('.')
-        node = out
-        for part in parents:
-            child = node.get(part)
-            if child is None:
-                child = node[part] = {}
-            elif not isinstance(child, dict):
-                raise ValueError(f'grid key {key!r}: {part!r} is not a mapping in the config')
-            node = child
-        node[leaf] = copy.deepcopy(value)
-    return out
 
 
 def canonical(value: Mapping[str, Any]) -> str:
@@ -211,7 +188,7 @@ def run_sweep(experiment: str, grid: Mapping[str, Sequence[Any]], trials: Option
     module = importlib.import_module(f'shape_compliance.experiments.{experiment}')
     if not hasattr(module, 'sweep_trials'):
         raise ValueError(f'experiment {experiment!r} has no sweep_trials; sweepable: fig10')
-    base_cfg = apply_point(experiment_config(experiment), overrides or {})
+    base_cfg = experiment_config(experiment, overrides)
     trials = int(trials if trials is not None else base_cfg.get('trials', 1))
     output = Path(output).resolve()
     output.mkdir(parents=True, exist_ok=True)
@@ -233,7 +210,7 @@ def run_sweep(experiment: str, grid: Mapping[str, Sequence[Any]], trials: Option
             mine.extend(r for r in table if (r['point'], r['base'], r['seed'],
                                              r['trials']) == ident)
             continue
-        cfg = apply_point(base_cfg, point)
+        cfg = experiment_config(experiment, {**(overrides or {}), **point})
         digest = hashlib.sha1('|'.join(ident).encode()).hexdigest()[:10]
         run_root = output / 'runs' / f'sweep-{experiment}' / f'point-{digest}'
         execute = make_executor('fast', run_root, f'{experiment} point {n}/{len(grid_points)}')
