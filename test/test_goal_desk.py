@@ -17,7 +17,7 @@ def desk():
     config = {**SCHEMA.defaults(), **read_parameter_file('config/fig5_windows.yaml')}
     controller = build_controller(config)
     family = config['shape_family']
-    keys = GoalKeys.for_shape(family, controller.shape.names, controller.shape.n_windows)
+    keys = GoalKeys.for_shape(family, controller.shape)
     lines = []
     desk = GoalDesk(controller, family, keys,
                     lambda: GoalEnvelope.from_parameters(config, family,

@@ -28,12 +28,12 @@ def _keys_and_envelope(name, overrides=None):
     controller = build_controller(params)
     shape = controller.shape
     family = params['shape_family']
-    keys = GoalKeys.for_shape(family, shape.names, shape.n_windows)
+    keys = GoalKeys.for_shape(family, shape)
     limits = controller.limits
     envelope = GoalEnvelope.from_parameters(
         {'max_amplitude': 1.2, 'max_offset': 0.8, 'max_spatial_frequency': 4.0,
-         'max_temporal_frequency': 3.0}, family, shape.n_windows,
-        float(np.min(limits.position_upper)), float(limits.velocity))
+         'max_temporal_frequency': 3.0}, family, len(keys.amplitude_names),
+        float(np.min(limits.position_upper)), float(limits.velocity), len(keys.twist_names))
     return controller, keys, envelope
 
 
@@ -50,6 +50,28 @@ def test_each_family_takes_the_gait_and_its_shape_state_names(name, extra):
     # Keyed like ShapeState: the shape's own names are among them where they are set.
     if controller.shape.n_windows and name != 'fig2_whole_body':
         assert set(controller.shape.names) <= set(keys.names)
+
+
+def test_the_keys_are_what_the_shape_function_declares():
+    # A new family names its goal keys in its shape function, nowhere else: the envelope and
+    # the keyed goals follow from them.
+    from shape_compliance.shapes.serpenoid import Serpenoid
+
+    class Bands(Serpenoid):
+        family = 'bands'
+
+        def goal_keys(self):
+            return ('B1', 'B2'), ('t1', 't2')
+
+    shape = Bands(np.linspace(0.0, 2.0 * math.pi, 8), 1.5)
+    keys = GoalKeys.for_shape('bands', shape)
+    assert keys.names == GAIT_KEYS + ('B1', 'B2', 't1', 't2')
+    goal = keys.apply(GaitParameters(0.0, 0.5, 1.5, 1.0), ['B2', 't1'], [0.3, 0.2])
+    assert goal.window_amplitudes == (0.5, 0.3) and goal.window_twists == (0.2, 0.0)
+    envelope = GoalEnvelope('bands', 2, 1.2, 0.8, 4.0, 3.0, 1.57, 6.0, n_twists=2)
+    assert envelope.evaluate(goal).accepted
+    assert envelope.evaluate(goal.__class__(0.0, 0.5, 1.5, 1.0, (0.5, 0.3), (0.1,))).code \
+        == GoalCode.WINDOW_COUNT
 
 
 def test_a_keyed_goal_changes_what_it_names_and_keeps_the_rest():

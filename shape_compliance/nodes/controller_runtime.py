@@ -123,7 +123,7 @@ class ControllerRuntime:
         self._loop: Optional[DeadlineLoop] = None
         self.family = self.config['shape_family']
         self.joint_names: List[str] = list(self.config['joint_names'])
-        self._n_windows = self.controller.shape.n_windows
+        self._keys = GoalKeys.for_shape(self.family, self.controller.shape)
         self._rejection_log = LogThrottle(_LOG_THROTTLE_NS)
         self.gate = JointStateGate(self.joint_names, self.config['allow_extra_joints'],
                                    self._log_rejection)
@@ -131,9 +131,7 @@ class ControllerRuntime:
                                          self.config['watchdog_action'])
         self.clock = TickClock(self.period, self.lockstep)
         self.goals = GoalDesk(self.controller, self.family,
-                              GoalKeys.for_shape(self.family, self.controller.shape.names,
-                                                 self._n_windows),
-                              self.envelope, self._lock, self._log)
+                              self._keys, self.envelope, self._lock, self._log)
         self.stats = LoopStats(self.period)
         self.overload = OverloadMonitor(float(self.config['rate']), self.lockstep)
         self._ramp: Optional[TuningRamp] = None
@@ -195,9 +193,11 @@ class ControllerRuntime:
     def envelope(self) -> GoalEnvelope:
         """The goal envelope under the current parameters and limits."""
         limits = self.controller.limits
-        return GoalEnvelope.from_parameters(self.config, self.family, self._n_windows,
+        return GoalEnvelope.from_parameters(self.config, self.family,
+                                            len(self._keys.amplitude_names),
                                             float(np.min(limits.position_upper)),
-                                            float(limits.velocity))
+                                            float(limits.velocity),
+                                            len(self._keys.twist_names))
 
     # -- interfaces ----------------------------------------------------------------------
 

@@ -42,7 +42,8 @@ class ShapeFunction(ABC):
 
     The optional capabilities are declared here with the defaults of a shape function that
     has none of them, so that callers read them instead of probing: `linear`,
-    `nominal_depends_on_phase`, `n_windows`, and recirculation (:meth:`advance`).
+    `nominal_depends_on_phase`, `n_windows`, the keys a planner's goal may set
+    (:meth:`goal_keys`), and recirculation (:meth:`advance`).
     """
 
     family: str = ''
@@ -60,6 +61,20 @@ class ShapeFunction(ABC):
     def n_params(self) -> int:
         """Number of shape parameters."""
         return len(self.names)
+
+    def goal_keys(self) -> Tuple[Tuple[str, ...], Tuple[str, ...]]:
+        """The names under which a keyed goal sets this shape's nominal parameters.
+
+        Beside the gait's four parameters, which every shape takes: the per-window nominal
+        amplitudes and the per-window twists, head first. By default the shape parameters
+        when they are one nominal amplitude per window (`n_windows` of them), else none: a
+        serpenoid's kappa, A1, A2 follow from the gait.
+
+        :return: (amplitude names, twist names).
+        """
+        if self.n_windows and self.n_windows == len(self.names):
+            return self.names, ()
+        return (), ()
 
     def configure(self, gait: GaitParameters) -> None:
         """Rebuild whatever depends on the gait's basis parameters (e.g. eta).

@@ -439,6 +439,13 @@ class TorsionalWindows(ActivationWindows):
         super().__init__(arc_length, centers, width, spatial_frequency, travel, spacing,
                          ghosts, normalize, ghost_coverage)
 
+    def goal_keys(self) -> Tuple[Tuple[str, ...], Tuple[str, ...]]:
+        """The window amplitudes as ``A1..AW`` (the gait's) and the twists as ``phi1..phiW``.
+
+        :return: (amplitude names, twist names).
+        """
+        return tuple(f'A{j + 1}' for j in range(self.n_windows)), self.names
+
     def _reset_frozen(self) -> None:
         amps = self._gait.window_amplitude_array(self.n_windows)
         self._frozen = np.full(self.n_tail, float(self.nominal(self._gait, 0.0)[-1]))

@@ -63,13 +63,14 @@ class GoalEnvelope:
     """The bounds a gait goal must respect.
 
     :param family: the running shape family.
-    :param n_windows: its number of activation windows (0: none).
+    :param n_windows: its number of per-window nominal amplitudes a goal may set (0: none).
     :param max_amplitude: largest amplitude [rad].
     :param max_offset: largest |offset| [rad].
     :param max_spatial_frequency: largest spatial frequency.
     :param max_temporal_frequency: largest |temporal frequency| [rad/s].
     :param position_limit: the commanded |theta| limit [rad].
     :param velocity_limit: the commanded |d theta/dt| limit [rad/s].
+    :param n_twists: its number of per-window twists a goal may set (0: none).
     """
 
     family: str
@@ -80,21 +81,24 @@ class GoalEnvelope:
     max_temporal_frequency: float
     position_limit: float
     velocity_limit: float
+    n_twists: int = 0
 
     @classmethod
     def from_parameters(cls, values: Mapping[str, Any], family: str, n_windows: int,
-                        position_limit: float, velocity_limit: float) -> 'GoalEnvelope':
+                        position_limit: float, velocity_limit: float,
+                        n_twists: int = 0) -> 'GoalEnvelope':
         """Build the envelope from the node's parameter values.
 
         :param values: at least the :data:`PARAMETERS`.
         :param family: the running shape family.
-        :param n_windows: its number of windows.
+        :param n_windows: its number of per-window amplitudes a goal may set.
         :param position_limit: the controller's position limit [rad].
         :param velocity_limit: the controller's velocity limit [rad/s].
+        :param n_twists: its number of per-window twists a goal may set.
         :return: the envelope.
         """
         return cls(family, n_windows, *(float(values[k]) for k in PARAMETERS),
-                   float(position_limit), float(velocity_limit))
+                   float(position_limit), float(velocity_limit), int(n_twists))
 
     def check(self, goal: GaitParameters, family: str = '') -> str:
         """Why `goal` is outside the envelope, or '' when it is acceptable.
@@ -143,10 +147,10 @@ class GoalEnvelope:
             checks.append((all(0.0 <= a <= max_amp for a in windows), GoalCode.AMPLITUDE,
                            f'window amplitudes must be in [0, {max_amp}]'))
         if twists:
-            checks.append((self.family == 'torsional_windows', GoalCode.UNKNOWN_NAME,
+            checks.append((self.n_twists > 0, GoalCode.UNKNOWN_NAME,
                            f"window twists for shape family '{self.family}', which has none"))
-            checks.append((len(twists) == self.n_windows, GoalCode.WINDOW_COUNT,
-                           f'{len(twists)} window twists for {self.n_windows} windows'))
+            checks.append((len(twists) == self.n_twists, GoalCode.WINDOW_COUNT,
+                           f'{len(twists)} window twists for {self.n_twists} windows'))
             checks.append((all(abs(t) <= MAX_TWIST for t in twists), GoalCode.TWIST,
                            'window twists must be in [-pi, pi]'))
         peak = abs(goal.offset) + max(amplitudes)

@@ -2,7 +2,8 @@
 
 A keyed goal (``shape_compliance_msgs/ShapeGoal``) is a list of names and values. The names
 are the four gait parameters, which every family has, and the running shape's nominal
-parameters under their ShapeState names where the planner sets them: the window amplitudes
+parameters where the planner sets them, as the shape function declares them
+(:meth:`shape_compliance.shapes.base.ShapeFunction.goal_keys`): the window amplitudes
 ``A1..AW`` of ``windows`` (and of ``torsional_windows``, whose own parameters are the twists
 ``phi1..phiW``), the leg amplitudes ``leg1..legN`` of ``hexapod_legs`` and the oscillator
 amplitudes ``r1..rN`` of the CPGs. A serpenoid's ``kappa, A1, A2`` and a learned basis's
@@ -18,13 +19,11 @@ from dataclasses import dataclass, replace
 from typing import Dict, Sequence, Tuple, Union
 
 from shape_compliance.gait import GaitParameters
+from shape_compliance.shapes.base import ShapeFunction
 from shape_compliance.supervision.goal_envelope import GoalCode, Verdict
 
 #: The gait parameters every family takes, in GaitParameters' order.
 GAIT_KEYS = ('offset', 'amplitude', 'spatial_frequency', 'temporal_frequency')
-
-#: Families whose ShapeState parameters are their nominal per-window amplitudes.
-_AMPLITUDE_FAMILIES = frozenset(('windows', 'hexapod_legs', 'cpg', 'cpg_force'))
 
 
 @dataclass(frozen=True)
@@ -41,20 +40,15 @@ class GoalKeys:
     twist_names: Tuple[str, ...] = ()
 
     @classmethod
-    def for_shape(cls, family: str, names: Sequence[str], n_windows: int) -> 'GoalKeys':
-        """The keys of a running shape, from what its ShapeState reports.
+    def for_shape(cls, family: str, shape: ShapeFunction) -> 'GoalKeys':
+        """The keys of a running shape, as its shape function declares them.
 
-        :param family: the shape family.
-        :param names: its shape parameters' names (ShapeState.names).
-        :param n_windows: its number of windows (per-window nominal amplitudes).
+        :param family: the controller's shape family (for the messages).
+        :param shape: its shape function.
         :return: the keys.
         """
-        names = tuple(names)
-        if family == 'torsional_windows':
-            return cls(family, tuple(f'A{j + 1}' for j in range(n_windows)), names)
-        if family in _AMPLITUDE_FAMILIES and n_windows == len(names):
-            return cls(family, names)
-        return cls(family)
+        amplitudes, twists = shape.goal_keys()
+        return cls(family, tuple(amplitudes), tuple(twists))
 
     @property
     def names(self) -> Tuple[str, ...]:
