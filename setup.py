@@ -13,8 +13,9 @@ setup(
     version='0.1.0',
     packages=find_packages(include=['shape_compliance', 'shape_compliance.*',
                                     'sim_bridge', 'sim_bridge.*']),
-    # Each node's parameter schema (shape_compliance.parameter_schema reads them).
-    package_data={'shape_compliance': ['schemas/*.yaml', 'schemas/experiments/*.yaml'],
+    # Each node's parameter schema (shape_compliance.params.schema reads them).
+    package_data={'shape_compliance': ['params/schemas/*.yaml',
+                                       'params/schemas/experiments/*.yaml'],
                   'sim_bridge': ['bridge_parameters.yaml']},
     # Every file the executables read at run time from share/ (resources.config_dir,
     # scenarios.resolve_scenario_path, the launch files); test_colcon_build checks them.

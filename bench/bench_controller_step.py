@@ -14,7 +14,7 @@ import time
 
 import numpy as np
 
-from shape_compliance.factory import build_controller
+from shape_compliance.control.factory import build_controller
 
 NINE_WINDOWS = {
     'shape_family': 'windows', 'window_layout': 'joints', 'window_width': 0.3695991,

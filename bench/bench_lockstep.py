@@ -34,11 +34,11 @@ from typing import List
 from shape_compliance.ros_common.resources import config_dir
 from shape_compliance.experiments.launch import (entry_command, private_ros_env,
                                                  process_domain, ProcessGroup)
-from shape_compliance.factory import build_controller, with_defaults
-from shape_compliance.graph import (BRIDGE_COMMANDS_REMAP, compose, NodeEntry,
-                                    simulation_graph)
-from shape_compliance.parameter_files import read_parameter_file
-from sim_bridge.scenarios import load_scenario
+from shape_compliance.control.factory import build_controller, with_defaults
+from shape_compliance.ros_common.graph import (BRIDGE_COMMANDS_REMAP, compose, NodeEntry,
+                                               simulation_graph)
+from shape_compliance.params.files import read_parameter_file
+from sim_bridge.plant.scenarios import load_scenario
 
 CONFIG = Path(__file__).resolve().parents[1] / 'config'
 

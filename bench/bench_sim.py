@@ -20,9 +20,9 @@ from typing import List, Tuple
 
 import numpy as np
 
-from sim_bridge.physics import ENGINES
-from sim_bridge.sea import SEAParams
-from sim_bridge.simulator import Push, SimConfig, SnakeSimulator
+from sim_bridge.plant.physics import ENGINES
+from sim_bridge.plant.sea import SEAParams
+from sim_bridge.plant.simulator import Push, SimConfig, SnakeSimulator
 
 
 def run(cfg: SimConfig, seconds: float, wave: bool) -> float:

@@ -29,7 +29,7 @@ from bench_lockstep import add_run_arguments, lockstep_entries
 
 from shape_compliance.ros_common.resources import config_dir
 from shape_compliance.experiments.launch import private_ros_env, process_domain
-from shape_compliance.graph import COMPONENTS, ros_arguments
+from shape_compliance.ros_common.graph import COMPONENTS, ros_arguments
 from shape_compliance.ros_common.container import load_class
 from shape_compliance.ros_common.spin import run_nodes
 

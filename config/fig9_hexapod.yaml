@@ -23,7 +23,7 @@
     compliance_sign: -1.0
     # F_g = J^T tau_g at the nominal stance (gravity_feedforward_from_stance), per leg: the
     # 9.0 kg Snake Monster on six toes (14.7 N each), femur 0.127 m, the tibia 0.074 m out and
-    # 0.185 m down at amplitude 0.6 rad (sim_bridge/hexapod.py); the simulated flat stance
+    # 0.185 m down at amplitude 0.6 rad (sim_bridge/plant/hexapod.py); the simulated flat stance
     # measures -0.62 (test_shapes_hexapod.py). Recompute from a stance sample on the robot.
     gravity_feedforward: [-0.62, -0.62, -0.62, -0.62, -0.62, -0.62]
     # Nominal leg amplitude 0.6 rad: pitch 1 at -0.6 rad (down), pitch 2 at +0.6 rad.

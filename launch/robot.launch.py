@@ -5,11 +5,11 @@
 
 With ``ros2_control:=true`` it also starts ros2_control_node with the controllers file of
 config/ros2_control/ and spawns joint_state_broadcaster and forward_position_controller (see
-the README's ros2_control recipe). Arguments and nodes come from shape_compliance.graph
+the README's ros2_control recipe). Arguments and nodes come from shape_compliance.ros_common.graph
 (robot_graph): ``ros2 launch --show-args`` lists them.
 """
 
-from shape_compliance.graph import ROBOT_ARGUMENTS, robot_graph
+from shape_compliance.ros_common.graph import ROBOT_ARGUMENTS, robot_graph
 from shape_compliance.ros_common.launch_actions import generate
 
 

@@ -4,8 +4,8 @@ Thin by design: it declares its parameters from ``bridge_parameters.yaml`` (a ba
 the start in one line naming it and its rule, exit code 2), turns them into the plant
 (:func:`sim_bridge.plant_config.plant_from_parameters`) and translates messages to and from
 the run (:class:`sim_bridge.bridge_run.BridgeRun`: pacing, faults, commands, peg metrics);
-the physics is :class:`sim_bridge.simulator.SnakeSimulator` /
-:class:`sim_bridge.hexapod.HexapodSimulator`.
+the physics is :class:`sim_bridge.plant.simulator.SnakeSimulator` /
+:class:`sim_bridge.plant.hexapod.HexapodSimulator`.
 
 Topics (:data:`TOPICS`; relative names resolve in the node's namespace, so a namespaced
 bridge and controller pair up; ``/clock`` stays absolute, where every node's time source
@@ -37,7 +37,7 @@ something subscribes to them (checked at every sample, so a late subscriber gets
 
 ``tf.link_transforms``: robot_state_publisher's job on a Jazzy install (the launch files start
 it); ``auto`` publishes them here only where robot_state_publisher is not installed (the PyPI
-venv), from the joint states, with :class:`sim_bridge.kinematics.TreeKinematics`.
+venv), from the joint states, with :class:`sim_bridge.plant.kinematics.TreeKinematics`.
 
 The command subscription takes QoS overrides
 (``qos_overrides./joint_commands.subscription.reliability`` ...).
@@ -58,12 +58,13 @@ Pacing (``mode``):
   the last command and counts a miss. Until the first command arrives it republishes the tick
   every 50 ms, so the start order of the processes does not matter.
 
-``scenario`` (a YAML file, or a name in ``config/scenarios/``; see :mod:`sim_bridge.scenarios`)
-describes robot, start pose, terrain, pushes and faults in one place. With a scenario the
-parameters ``initial_joint_positions``, ``base_pose``, ``pushes`` and ``pegs`` are not used;
-``sea.*``, ``snake.*``, ``physics_rate``, ``gravity``, ``solver_iterations`` and ``fault.*``
-override the scenario where they differ from their defaults; ``duration`` > 0 overrides its
-duration and ``seed`` >= 0 its seed; ``stop_when_out_of_pegs`` is on if either says so.
+``scenario`` (a YAML file, or a name in ``config/scenarios/``; see
+:mod:`sim_bridge.plant.scenarios`) describes robot, start pose, terrain, pushes and faults in one
+place. With a scenario the parameters ``initial_joint_positions``, ``base_pose``, ``pushes``
+and ``pegs`` are not used; ``sea.*``, ``snake.*``, ``physics_rate``, ``gravity``,
+``solver_iterations`` and ``fault.*`` override the scenario where they differ from their
+defaults; ``duration`` > 0 overrides its duration and ``seed`` >= 0 its seed;
+``stop_when_out_of_pegs`` is on if either says so.
 
 Fault injection (off by default, seeded by ``seed``): ``sea.effort_noise_std`` above the
 sensor's 0.001 N m, ``sea.effort_spike_probability`` / ``sea.effort_spike_magnitude``
@@ -81,7 +82,7 @@ commands) and ``fault.restart_at`` (the simulation restarts once: sim time jumps
 Push ``links`` are body indices: 0 = head module (module 1) ... 17 = module 18, 18 = tail cap.
 Optional push keys: ``ramp`` [s], ``line`` ('head_tail' | 'principal', the 'flatten' target)
 and ``balance`` (bool: cancel the net force and yaw moment of all balanced pushes together);
-see :class:`sim_bridge.simulator.Push`.
+see :class:`sim_bridge.plant.simulator.Push`.
 """
 
 from array import array
@@ -103,12 +104,12 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import Bool, Float64MultiArray, String
 from tf2_msgs.msg import TFMessage
 
-from shape_compliance.parameter_schema import ParameterError
+from shape_compliance.params.schema import ParameterError
 from shape_compliance.ros_common.parameters import declare_parameters
 from shape_compliance.supervision.log_throttle import LogThrottle
 
 from .bridge_run import BridgeRun, TickState
-from .kinematics import RobotFrames, Transform
+from .plant.kinematics import RobotFrames, Transform
 from .pacing import LOCKSTEP_IDLE_PERIOD
 from .plant_config import bridge_schema, plant_description, plant_from_parameters, \
     robot_description_urdf

@@ -2,8 +2,8 @@
 # default_value, description, read_only and validation (bounds<>: [low, high] inclusive,
 # one_of<>: [[choices]]). Nested mappings are the dotted groups (sea.stiffness, ...). The
 # node declares its parameters from this file and checks them before it builds anything; the
-# sea.* and snake.* defaults are those of sim_bridge.sea.SEAParams and
-# sim_bridge.snake.SnakeParams (a test keeps them equal). Everything is read at start only.
+# sea.* and snake.* defaults are those of sim_bridge.plant.sea.SEAParams and
+# sim_bridge.plant.snake.SnakeParams (a test keeps them equal). Everything is read at start only.
 sim_bridge:
   scenario:
     type: string

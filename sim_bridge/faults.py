@@ -2,7 +2,7 @@
 
 Where each fault lives:
 
-* in the sensor model (:class:`sim_bridge.sea.SEAParams`): effort noise
+* in the sensor model (:class:`sim_bridge.plant.sea.SEAParams`): effort noise
   (``effort_noise_std``) and spikes (``effort_spike_probability``, ``effort_spike_magnitude``);
 * in the simulator (:class:`Stall`): a motor that stops following its commands between two
   times, its spring still acting;

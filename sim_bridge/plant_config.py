@@ -2,8 +2,8 @@
 
 One function, :func:`plant_from_parameters`, for the bridge node and for the experiments'
 fast mode, so that a run spec's ``bridge`` parameters give the same robot in both: the
-simulator configuration (:class:`sim_bridge.simulator.SimConfig` for the snake,
-:class:`sim_bridge.hexapod.HexapodConfig` for a hexapod scenario), the bridge's faults, the
+simulator configuration (:class:`sim_bridge.plant.simulator.SimConfig` for the snake,
+:class:`sim_bridge.plant.hexapod.HexapodConfig` for a hexapod scenario), the bridge's faults, the
 duration and the peg stopping rule.
 
 Parameters are the node's (:data:`BRIDGE_SCHEMA`), flat (``sea.stiffness``) or nested
@@ -21,15 +21,16 @@ import math
 from pathlib import Path
 from typing import Any, Dict, List, Mapping, Optional, Tuple, Union
 
-from shape_compliance.parameter_schema import flat_parameters, ParameterSchema
+from shape_compliance.params.schema import flat_parameters, ParameterSchema
 import yaml
 
-from .description import RobotDescription, Ros2Control
+from .plant.description import RobotDescription, Ros2Control
 from .faults import BridgeFaults, Stall
-from .hexapod import HexapodConfig, hexapod_description, joint_names as hexapod_joint_names
-from .scenarios import load_scenario, Scenario
-from .simulator import config_from_dict, SimConfig
-from .snake import joint_names as snake_joint_names, snake_description, SnakeParams
+from .plant.hexapod import (HexapodConfig, hexapod_description,
+                            joint_names as hexapod_joint_names)
+from .plant.scenarios import load_scenario, Scenario
+from .plant.simulator import config_from_dict, SimConfig
+from .plant.snake import joint_names as snake_joint_names, snake_description, SnakeParams
 
 #: The bridge node's parameter schema (generate_parameter_library's YAML form).
 BRIDGE_SCHEMA = Path(__file__).with_name('bridge_parameters.yaml')
@@ -82,13 +83,13 @@ class BridgePlant:
     def make_simulator(self):
         """A simulator of this plant (close it when done).
 
-        :return: a :class:`sim_bridge.simulator.SnakeSimulator` or
-            :class:`sim_bridge.hexapod.HexapodSimulator`.
+        :return: a :class:`sim_bridge.plant.simulator.SnakeSimulator` or
+            :class:`sim_bridge.plant.hexapod.HexapodSimulator`.
         """
         if isinstance(self.config, HexapodConfig):
-            from .hexapod import HexapodSimulator
+            from sim_bridge.plant.hexapod import HexapodSimulator
             return HexapodSimulator(self.config)
-        from .simulator import SnakeSimulator
+        from sim_bridge.plant.simulator import SnakeSimulator
         return SnakeSimulator(self.config)
 
 

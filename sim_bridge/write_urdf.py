@@ -17,8 +17,8 @@ from pathlib import Path
 import sys
 from typing import Any, Dict, List, Optional, Tuple
 
-from shape_compliance.parameter_files import read_parameter_file
-from shape_compliance.parameter_schema import flat_parameters
+from shape_compliance.params.files import read_parameter_file
+from shape_compliance.params.schema import flat_parameters
 import yaml
 
 from .plant_config import robot_description_urdf

@@ -4,14 +4,13 @@ Every module of ``shape_compliance`` and ``sim_bridge`` is parsed with ``ast`` (
 imported); module-level and function-local imports both count, relative imports are
 resolved. The layers, bottom up:
 
-- core: ``shape_compliance`` except ``nodes``, ``ros_common``, ``experiments``, ``recording``,
-  ``live``;
-  imports no ROS and nothing above it;
+- core: the rooms of :data:`CORE` (the control law, parameters, shapes, the rules around
+  the loop, the gait); imports no ROS and nothing above it;
 - ``sim_bridge`` may import the core, never the controller's construction (the factory),
   its nodes or the experiments, not even through another module;
 - ``nodes`` never import the experiments or the simulator;
 - only the experiments see both sides;
-- a physics engine's API is called only by its implementation under ``sim_bridge.physics``.
+- a physics engine's API is called only by its implementation under ``sim_bridge.plant.physics``.
 """
 
 import ast
@@ -22,6 +21,8 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
 PACKAGES = ('shape_compliance', 'sim_bridge')
+#: The core, by room: every module of ``shape_compliance`` is in one of these or above them.
+CORE = ('control', 'params', 'shapes', 'supervision', 'gait')
 ABOVE_CORE = ('nodes', 'ros_common', 'experiments', 'recording', 'live')
 # Top-level names of ROS client libraries and interface packages.
 ROS = {'rclpy', 'rosidl_runtime_py', 'rosbag2_py', 'rclpy_message_converter', 'launch',
@@ -95,9 +96,11 @@ def _layer(name: str) -> str:
     parts = name.split('.')
     if parts[0] == 'sim_bridge':
         return 'sim_bridge'
-    if len(parts) > 1 and parts[1] in ABOVE_CORE:
+    if len(parts) == 1 or parts[1] in CORE:
+        return 'core'
+    if parts[1] in ABOVE_CORE:
         return parts[1]
-    return 'core'
+    return 'no room'
 
 
 def _edge(a: str, b: str) -> str:
@@ -166,11 +169,17 @@ def _path(via: Dict[str, str], end: str) -> str:
 def test_the_graph_sees_every_kind_of_import():
     # Module level, function-local and relative imports: a parser that missed one would
     # pass every rule below without looking.
-    assert 'shape_compliance.cpg' in GRAPH['shape_compliance.factory']
-    assert 'sim_bridge.faults' in GRAPH['sim_bridge.scenarios']          # from .faults import
+    assert 'shape_compliance.control.cpg' in GRAPH['shape_compliance.control.factory']
+    assert 'sim_bridge.faults' in GRAPH['sim_bridge.plant.scenarios']   # from ..faults import
     assert 'ament_index_python' in GRAPH['shape_compliance.ros_common.resources']  # in a function
     assert 'rclpy' in GRAPH['shape_compliance.nodes.controller_node']
     assert len(GRAPH) > 50
+
+
+def test_every_module_is_in_a_room():
+    # A module at the package's top (or in a folder no rule names) has no layer to be held to.
+    lost = sorted(m for m in GRAPH if _layer(m) == 'no room')
+    assert not lost, f'not in {CORE + ABOVE_CORE}: {lost}'
 
 
 def test_no_import_cycle():
@@ -186,8 +195,8 @@ def test_the_core_imports_no_ros_and_nothing_above_it():
     assert not bad, 'the core imports against the arrow:\n  ' + '\n  '.join(bad)
 
 
-@pytest.mark.parametrize('forbidden', ['shape_compliance.factory', 'shape_compliance.nodes',
-                                       'shape_compliance.experiments'])
+@pytest.mark.parametrize('forbidden', ['shape_compliance.control.factory',
+                                       'shape_compliance.nodes', 'shape_compliance.experiments'])
 def test_the_simulator_never_reaches_the_controllers_construction(forbidden):
     graph = _internal()
     bad = []
@@ -206,10 +215,10 @@ def test_nodes_never_import_the_experiments_or_the_simulator():
 
 
 # Each physics engine's Python packages and the only modules that may import them.
-ENGINE_APIS = {'pybullet': ('sim_bridge.physics.pybullet_engine',
-                            'sim_bridge.physics.bullet_urdf'),
-               'pybullet_utils': ('sim_bridge.physics.pybullet_engine',),
-               'mujoco': ('sim_bridge.physics.mujoco_engine',)}
+ENGINE_APIS = {'pybullet': ('sim_bridge.plant.physics.pybullet_engine',
+                            'sim_bridge.plant.physics.bullet_urdf'),
+               'pybullet_utils': ('sim_bridge.plant.physics.pybullet_engine',),
+               'mujoco': ('sim_bridge.plant.physics.mujoco_engine',)}
 
 
 def test_only_the_engine_implementations_import_an_engine():
@@ -220,7 +229,7 @@ def test_only_the_engine_implementations_import_an_engine():
         graph[name] = {target.split('.')[0]: line for target, line in _imported(tree, name, False)}
     bad = [f'{a} -> {b} (line {line})' for a, edges in sorted(graph.items())
            for b, line in sorted(edges.items()) if b in ENGINE_APIS and a not in ENGINE_APIS[b]]
-    assert not bad, 'engine APIs called outside sim_bridge.physics:\n  ' + '\n  '.join(bad)
+    assert not bad, 'engine APIs called outside sim_bridge.plant.physics:\n  ' + '\n  '.join(bad)
     for api, owners in ENGINE_APIS.items():
         assert all(api in GRAPH[owner] for owner in owners), api
 

@@ -46,8 +46,9 @@ def test_colcon_builds_both_packages(tmp_path):
         got = {p.relative_to(share) for p in (share / folder).rglob('*') if p.is_file()}
         assert wanted <= got, f'not installed: {sorted(map(str, wanted - got))}'
     site = next((tmp_path / 'install' / 'shape_compliance').glob('lib/python3*/site-packages'))
-    for schema in ('shape_compliance/schemas/controller.yaml',
-                   'shape_compliance/schemas/recorder.yaml', 'sim_bridge/bridge_parameters.yaml'):
+    for schema in ('shape_compliance/params/schemas/controller.yaml',
+                   'shape_compliance/params/schemas/recorder.yaml',
+                   'sim_bridge/bridge_parameters.yaml'):
         assert (site / schema).is_file(), f'{schema} not installed'
     msgs = tmp_path / 'install' / 'shape_compliance_msgs'
     assert (msgs / 'share' / 'shape_compliance_msgs' / 'msg' / 'GaitGoal.msg').is_file()
@@ -66,7 +67,7 @@ def test_colcon_builds_both_packages(tmp_path):
                      PATH=f'{lib}:{env["PATH"]}')
     shutil.rmtree(tmp_path / 'src')   # what colcon built from is gone
     where = subprocess.run(
-        [sys.executable, '-c', 'import shape_compliance, sim_bridge.scenarios as s; '
+        [sys.executable, '-c', 'import shape_compliance, sim_bridge.plant.scenarios as s; '
          'from shape_compliance.ros_common.resources import config_dir; '
          'print(shape_compliance.__file__); print(config_dir()); '
          "print(s.resolve_scenario_path('fig2_push'))"],

@@ -11,7 +11,7 @@ import signal
 import pytest
 from ros_probe import CONFIG, good_state, Probe
 
-from shape_compliance import graph
+from shape_compliance.ros_common import graph
 from shape_compliance.ros_common.resources import config_dir
 from shape_compliance.experiments.launch import entry_command, executable, ProcessGroup
 from shape_compliance.ros_common.container import load_class, parse_command_line
@@ -34,7 +34,7 @@ def test_the_command_line_is_split_into_each_nodes_arguments():
 def test_only_node_classes_are_loaded():
     assert load_class(CONTROLLER).__name__ == 'ControllerNode'
     with pytest.raises(ValueError, match='no Node class'):
-        load_class('shape_compliance.graph:NodeEntry')
+        load_class('shape_compliance.ros_common.graph:NodeEntry')
     with pytest.raises(ValueError, match='cannot load'):
         load_class('shape_compliance.no_such_module:X')
 

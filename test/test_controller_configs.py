@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 from shape_compliance.experiments.controlled import serpenoid_deviation
-from shape_compliance.factory import build_controller, DEFAULTS
-from shape_compliance.parameter_files import read_parameter_file
+from shape_compliance.control.factory import build_controller, DEFAULTS
+from shape_compliance.params.files import read_parameter_file
 
 CONFIG = pathlib.Path(__file__).resolve().parent.parent / 'config'
 FILES = {

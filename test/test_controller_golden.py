@@ -20,10 +20,10 @@ import numpy as np
 import pytest
 from same_computation import assert_same_computation
 
-from shape_compliance.factory import build_controller
+from shape_compliance.control.factory import build_controller
 from shape_compliance.gait import GaitParameters
-from shape_compliance.parameter_files import read_parameter_file
-from shape_compliance.tuning import TuningRamp
+from shape_compliance.params.files import read_parameter_file
+from shape_compliance.control.tuning import TuningRamp
 
 CONFIG = Path(__file__).resolve().parents[1] / 'config'
 FIXTURE = Path(__file__).resolve().parent / 'data' / 'controller_golden.npz'

@@ -7,14 +7,14 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from shape_compliance.configuration import DEFAULTS
-from shape_compliance.control import Controller
-from shape_compliance.controller import ShapeController
-from shape_compliance.cpg import CPGController, OscillatorAmplitudes
-from shape_compliance.factory import build_controller
-from shape_compliance.families import nominal_joint_positions
-from shape_compliance.limits import CommandLimiter, CommandLimits
-from shape_compliance.parameter_files import read_parameter_file
+from shape_compliance.params.configuration import DEFAULTS
+from shape_compliance.control.interface import Controller
+from shape_compliance.control.controller import ShapeController
+from shape_compliance.control.cpg import CPGController, OscillatorAmplitudes
+from shape_compliance.control.factory import build_controller
+from shape_compliance.control.families import nominal_joint_positions
+from shape_compliance.control.limits import CommandLimiter, CommandLimits
+from shape_compliance.params.files import read_parameter_file
 from shape_compliance.shapes.base import ShapeFunction
 from shape_compliance.shapes.hexapod import HexapodLegs
 from shape_compliance.shapes.serpenoid import Serpenoid

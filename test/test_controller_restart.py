@@ -7,8 +7,8 @@ from ros_probe import NAMES, Probe, stamp_ns
 from sensor_msgs.msg import JointState
 
 from shape_compliance.experiments.launch import executable, ProcessGroup
-from shape_compliance.factory import build_controller
-from shape_compliance.parameter_files import read_parameter_file
+from shape_compliance.control.factory import build_controller
+from shape_compliance.params.files import read_parameter_file
 
 CONFIG = 'config/fig10_nine_windows.yaml'
 RATE = 200.0

@@ -6,8 +6,8 @@ import math
 import numpy as np
 import pytest
 
-from shape_compliance.adaptation import NominalAdaptation
-from shape_compliance.factory import build_controller, ConfigError
+from shape_compliance.control.adaptation import NominalAdaptation
+from shape_compliance.control.factory import build_controller, ConfigError
 from shape_compliance.shapes import body_arc_length
 from shape_compliance.shapes.learned import fit_learned_basis
 
@@ -250,7 +250,7 @@ def test_adaptation_from_parameters():
 
 
 def test_live_stiffness_change_reaches_the_adaptation():
-    from shape_compliance.tuning import TuningRamp
+    from shape_compliance.control.tuning import TuningRamp
     cfg = {'shape_family': 'windows', 'window_centers': [math.pi / 3, math.pi, 5 * math.pi / 3],
            'amplitude': 1.0, 'mass': [1.0], 'damping': [6.3], 'stiffness': [10.0],
            'adaptation_time_constant': 20.0}

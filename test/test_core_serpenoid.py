@@ -3,10 +3,10 @@
 import numpy as np
 import pytest
 
-from shape_compliance.controller import ShapeController
-from shape_compliance.dynamics import ShapeGains, ShapeSpaceAdmittance, ShapeSpaceDMP
-from shape_compliance.factory import build_controller, ConfigError
-from shape_compliance.forcing import ShapeForcing
+from shape_compliance.control.controller import ShapeController
+from shape_compliance.control.dynamics import ShapeGains, ShapeSpaceAdmittance, ShapeSpaceDMP
+from shape_compliance.control.factory import build_controller, ConfigError
+from shape_compliance.control.forcing import ShapeForcing
 from shape_compliance.gait import GaitParameters, NominalGait
 from shape_compliance.shapes import body_arc_length, Serpenoid
 from shape_compliance.shapes.base import finite_difference_jacobian

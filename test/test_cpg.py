@@ -5,9 +5,9 @@ import math
 import numpy as np
 import pytest
 
-from shape_compliance.controller import ControlOutput
-from shape_compliance.cpg import CPGController
-from shape_compliance.factory import build_controller, ConfigError
+from shape_compliance.control.controller import ControlOutput
+from shape_compliance.control.cpg import CPGController
+from shape_compliance.control.factory import build_controller, ConfigError
 from shape_compliance.gait import GaitParameters
 from shape_compliance.shapes import body_arc_length
 

@@ -65,7 +65,7 @@ def _robot_on_tf_where_the_simulator_has_it(bag):
     from std_msgs.msg import String
     from tf2_msgs.msg import TFMessage
 
-    from sim_bridge.kinematics import rotate
+    from sim_bridge.plant.kinematics import rotate
     types = {'/tf': TFMessage, '/tf_static': TFMessage, '/robot_description': String,
              '/sim/body_poses': PoseArray}
     got = {topic: [] for topic in types}

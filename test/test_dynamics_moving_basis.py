@@ -16,8 +16,8 @@ import math
 import numpy as np
 import pytest
 
-from shape_compliance.dynamics import ShapeGains, ShapeSpaceAdmittance
-from shape_compliance.factory import build_controller
+from shape_compliance.control.dynamics import ShapeGains, ShapeSpaceAdmittance
+from shape_compliance.control.factory import build_controller
 from shape_compliance.shapes import body_arc_length
 from shape_compliance.shapes.windows import ActivationWindows, window_layout
 

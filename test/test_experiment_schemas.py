@@ -7,7 +7,7 @@ import pytest
 from shape_compliance.experiments import configs
 from shape_compliance.experiments.configs import experiment_config, experiment_schema
 from shape_compliance.experiments.runner import EXPERIMENTS, main
-from shape_compliance.parameter_schema import ParameterError, ParameterSchema, REQUIRED
+from shape_compliance.params.schema import ParameterError, ParameterSchema, REQUIRED
 from shape_compliance.ros_common.resources import config_dir
 
 

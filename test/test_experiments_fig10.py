@@ -9,9 +9,9 @@ import yaml
 from shape_compliance.experiments import fig10
 from shape_compliance.experiments.configs import experiment_config
 from shape_compliance.experiments.run_spec import HullExit
-from shape_compliance.factory import build_controller
+from shape_compliance.control.factory import build_controller
 from sim_bridge.metrics import convex_hull, front_half_outside
-from sim_bridge.scenarios import random_peg_array
+from sim_bridge.plant.scenarios import random_peg_array
 
 OMEGA = 1.0
 PERIOD = 2 * math.pi / OMEGA
@@ -149,7 +149,7 @@ def test_claims_are_computed_supported_refuted_or_undecided():
 
 
 def test_the_papers_protocol_puts_every_trial_on_one_board_clear_of_its_jittered_start():
-    from sim_bridge.snake import SnakeParams
+    from sim_bridge.plant.snake import SnakeParams
     cfg = dict(experiment_config('fig10'), board={'seed': 5},
                start={'yaw_jitter': 0.05, 'shift': 0.02})
     entry = cfg['controllers'][3]

@@ -4,9 +4,9 @@ import threading
 
 import pytest
 
-from shape_compliance.configuration import SCHEMA
-from shape_compliance.factory import build_controller
-from shape_compliance.parameter_files import read_parameter_file
+from shape_compliance.params.configuration import SCHEMA
+from shape_compliance.control.factory import build_controller
+from shape_compliance.params.files import read_parameter_file
 from shape_compliance.supervision.goal_desk import GoalDesk
 from shape_compliance.supervision.goal_envelope import GoalCode, GoalEnvelope
 from shape_compliance.supervision.keyed_goal import GoalKeys

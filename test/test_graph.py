@@ -1,8 +1,8 @@
 """The one description of the node graph names only things that exist.
 
 ``launch`` is not importable in the venv, so the launch files cannot be loaded here; what they
-start is :mod:`shape_compliance.graph`'s, and that is checked: every executable of ours is a
-console script of setup.py (installed where ``ros2 run`` looks, test_colcon_build), every
+start is :mod:`shape_compliance.ros_common.graph`'s, and that is checked: every executable of
+ours is a console script of setup.py (installed where ``ros2 run`` looks, test_colcon_build), every
 parameter file exists and fits its node's schema, every remapped topic is one the node uses.
 The graph the experiments' nodes mode runs is the same function's (test_experiments_nodes).
 """
@@ -15,13 +15,13 @@ import re
 import pytest
 import yaml
 
-from shape_compliance import graph
-from shape_compliance.configuration import SCHEMA as CONTROLLER_SCHEMA
+from shape_compliance.ros_common import graph
+from shape_compliance.params.configuration import SCHEMA as CONTROLLER_SCHEMA
 from shape_compliance.ros_common.resources import config_dir
 from shape_compliance.experiments.launch import entry_command
 from shape_compliance.nodes import controller_runtime
-from shape_compliance.parameter_files import ALL_NODES, read_parameter_file
-from shape_compliance.parameter_schema import flat_parameters, load_schema
+from shape_compliance.params.files import ALL_NODES, read_parameter_file
+from shape_compliance.params.schema import flat_parameters, load_schema
 from sim_bridge import bridge_node
 from sim_bridge.plant_config import bridge_schema
 

@@ -1,7 +1,7 @@
 """The graph's nodes run as described: in a namespace, remapped, fed by a best-effort driver.
 
-Started with the venv's process launcher from :mod:`shape_compliance.graph` entries, the same
-the launch files turn into launch_ros Nodes.
+Started with the venv's process launcher from :mod:`shape_compliance.ros_common.graph` entries,
+the same the launch files turn into launch_ros Nodes.
 """
 
 import dataclasses
@@ -15,12 +15,12 @@ from sensor_msgs.msg import JointState
 from shape_compliance_msgs.msg import ShapeState
 from std_msgs.msg import Float64MultiArray
 
-from shape_compliance import graph
-from shape_compliance.configuration import SCHEMA
+from shape_compliance.ros_common import graph
+from shape_compliance.params.configuration import SCHEMA
 from shape_compliance.ros_common.resources import config_dir
 from shape_compliance.experiments.launch import ProcessGroup
 from shape_compliance.nodes.controller_node import ControllerNode
-from shape_compliance.parameter_files import read_parameter_file
+from shape_compliance.params.files import read_parameter_file
 
 
 class Listener(SpunNode):

@@ -16,7 +16,7 @@ from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 
 from shape_compliance.experiments.launch import executable, ProcessGroup
-from shape_compliance.factory import build_controller
+from shape_compliance.control.factory import build_controller
 
 LIMIT = 1.57
 VELOCITY_LIMIT = 6.0   # rad/s, joint_velocity_limit of CONFIG

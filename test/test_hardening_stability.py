@@ -11,8 +11,8 @@ from hypothesis import given, HealthCheck, settings, strategies as st
 import numpy as np
 import pytest
 
-from shape_compliance.factory import build_controller
-from shape_compliance.parameter_files import read_parameter_file
+from shape_compliance.control.factory import build_controller
+from shape_compliance.params.files import read_parameter_file
 
 CONFIGS = sorted(Path(__file__).resolve().parents[1].glob('config/fig*.yaml'))
 

@@ -16,7 +16,7 @@ import xml.etree.ElementTree as ElementTree
 from catkin_pkg.packages import find_packages
 import yaml
 
-from shape_compliance.graph import config_path
+from shape_compliance.ros_common.graph import config_path
 from test_architecture import GRAPH, ROS
 
 REPO = Path(__file__).resolve().parents[1]

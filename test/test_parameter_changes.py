@@ -1,7 +1,7 @@
 """The rule for parameter changes while the controller runs, alone."""
 
-from shape_compliance.configuration import SCHEMA
-from shape_compliance.parameter_files import read_parameter_file
+from shape_compliance.params.configuration import SCHEMA
+from shape_compliance.params.files import read_parameter_file
 from shape_compliance.supervision.parameter_changes import ParameterChanges
 
 

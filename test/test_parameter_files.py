@@ -5,8 +5,8 @@ from pathlib import Path
 
 import pytest
 
-from shape_compliance.parameter_files import read_parameter_file, write_parameter_file
-from shape_compliance.parameter_schema import flat_parameters, ParameterError
+from shape_compliance.params.files import read_parameter_file, write_parameter_file
+from shape_compliance.params.schema import flat_parameters, ParameterError
 
 REPO = Path(__file__).resolve().parents[1]
 _spec = importlib.util.spec_from_file_location('parameter_tables',

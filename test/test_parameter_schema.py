@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 import yaml
 
-from shape_compliance.parameter_schema import load_schema, ParameterError, ParameterSchema
+from shape_compliance.params.schema import load_schema, ParameterError, ParameterSchema
 
 SCHEMA = ParameterSchema.from_mapping({'demo_node': {
     'rate': {'type': 'double', 'default_value': 200.0, 'description': 'Control rate [Hz]',
@@ -115,7 +115,7 @@ def test_the_packaged_schemas_load(node):
 @pytest.mark.parametrize('entry', [{'type': 'double'}, {'type': 'yaml', 'default_value': 1}])
 def test_a_node_schema_needs_ros_types_and_defaults(tmp_path, monkeypatch, entry):
     # Experiment files may have keys that must be given and structured values; a node may not.
-    import shape_compliance.parameter_schema as module
+    import shape_compliance.params.schema as module
     (tmp_path / 'probe_node.yaml').write_text(yaml.safe_dump({'probe_node': {'a': entry}}))
     monkeypatch.setattr(module, 'SCHEMA_DIR', tmp_path)
     with pytest.raises(ValueError, match="'a': a node parameter needs a ROS type and a "

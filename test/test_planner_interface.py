@@ -12,10 +12,10 @@ import re
 import numpy as np
 import pytest
 
-from shape_compliance.configuration import SCHEMA
+from shape_compliance.params.configuration import SCHEMA
 from shape_compliance.experiments.configs import controller_dict
-from shape_compliance.factory import build_controller
-from shape_compliance.families import CPG_FAMILIES, SHAPE_FAMILIES
+from shape_compliance.control.factory import build_controller
+from shape_compliance.control.families import CPG_FAMILIES, SHAPE_FAMILIES
 from shape_compliance.gait import GaitParameters
 from shape_compliance.supervision.goal_envelope import GoalCode, GoalEnvelope, Verdict
 from shape_compliance.supervision.keyed_goal import GAIT_KEYS, GoalKeys

@@ -7,7 +7,7 @@ import pytest
 from shape_compliance.ros_common import resources
 from shape_compliance.ros_common.resources import (config_dir, package_share_directory,
                                                    ResourceNotFoundError)
-from sim_bridge.scenarios import resolve_scenario_path
+from sim_bridge.plant.scenarios import resolve_scenario_path
 
 ROOT = Path(__file__).resolve().parents[1]
 

@@ -8,12 +8,12 @@ from mcap.reader import make_reader
 import numpy as np
 import pytest
 
-from sim_bridge.description import Ros2Control
-from sim_bridge.hexapod import HexapodConfig, hexapod_description, HexapodSimulator
-from sim_bridge.kinematics import quaternion_multiply, RobotFrames, rotate, TreeKinematics
+from sim_bridge.plant.description import Ros2Control
+from sim_bridge.plant.hexapod import HexapodConfig, hexapod_description, HexapodSimulator
+from sim_bridge.plant.kinematics import quaternion_multiply, RobotFrames, rotate, TreeKinematics
 from sim_bridge.plant_config import robot_description_urdf
-from sim_bridge.simulator import SimConfig, SnakeSimulator
-from sim_bridge.snake import snake_description
+from sim_bridge.plant.simulator import SimConfig, SnakeSimulator
+from sim_bridge.plant.snake import snake_description
 from sim_bridge.write_urdf import INSTALLED, main as write_urdf
 
 REPO = Path(__file__).resolve().parents[1]

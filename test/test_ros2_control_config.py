@@ -13,13 +13,13 @@ import subprocess
 import pytest
 import yaml
 
-from shape_compliance import graph
-from shape_compliance.configuration import SCHEMA
+from shape_compliance.ros_common import graph
+from shape_compliance.params.configuration import SCHEMA
 from shape_compliance.experiments.configs import controller_parameters
 from shape_compliance.nodes.controller_runtime import TOPICS
-from sim_bridge.description import TOPIC_BASED_MIN_VERSION, TOPIC_BASED_PLUGIN
-from sim_bridge.hexapod import joint_names as hexapod_joints
-from sim_bridge.snake import joint_names as snake_joints
+from sim_bridge.plant.description import TOPIC_BASED_MIN_VERSION, TOPIC_BASED_PLUGIN
+from sim_bridge.plant.hexapod import joint_names as hexapod_joints
+from sim_bridge.plant.snake import joint_names as snake_joints
 
 REPO = Path(__file__).resolve().parents[1]
 #: A ros2_control hardware plugin's name: its package, a slash, a class ending in System.

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from shape_compliance.factory import build_controller, ConfigError
+from shape_compliance.control.factory import build_controller, ConfigError
 from shape_compliance.gait import GaitParameters
 from shape_compliance.shapes.hexapod import gravity_feedforward_from_stance, HexapodLegs, \
     sigmoid_leg_basis
@@ -109,7 +109,7 @@ def test_config_errors():
 
 def test_larger_amplitude_raises_the_body_over_its_toe():
     """Fig. 8 legs in the simulator's geometry: sigma up lowers the toe under the hip."""
-    from sim_bridge.hexapod import HexapodParams, leg_foot_position
+    from sim_bridge.plant.hexapod import HexapodParams, leg_foot_position
     params = HexapodParams()
     heights = [-leg_foot_position(params, 0, (0.0, -s, s))[2] for s in (0.3, 0.6, 0.9)]
     assert heights[0] < heights[1] < heights[2]
@@ -121,9 +121,9 @@ def test_larger_amplitude_raises_the_body_over_its_toe():
 def test_config_gravity_feedforward_is_the_simulated_stance_load():
     """F_g of config/fig9_hexapod.yaml cancels the load of a flat open-loop stance."""
     from pathlib import Path
-    from sim_bridge.scenarios import load_scenario
+    from sim_bridge.plant.scenarios import load_scenario
     from shape_compliance.experiments.lockstep import run_lockstep
-    from shape_compliance.parameter_files import read_parameter_file
+    from shape_compliance.params.files import read_parameter_file
     path = Path(__file__).resolve().parents[1] / 'config' / 'fig9_hexapod.yaml'
     params = read_parameter_file(path)
     ctl = build_controller(dict(params, compliance_enabled=False))

@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from shape_compliance.cpg import OscillatorAmplitudes
+from shape_compliance.control.cpg import OscillatorAmplitudes
 from shape_compliance.gait import GaitParameters
 from shape_compliance.shapes import body_arc_length, Serpenoid
 from shape_compliance.shapes.base import finite_difference_jacobian

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from shape_compliance.factory import build_controller, ConfigError
+from shape_compliance.control.factory import build_controller, ConfigError
 from shape_compliance.shapes import body_arc_length
 from shape_compliance.shapes.learned import fit_learned_basis, LearnedBasis, load_learned_basis
 

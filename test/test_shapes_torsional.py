@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from shape_compliance.factory import build_controller, ConfigError
+from shape_compliance.control.factory import build_controller, ConfigError
 from shape_compliance.gait import GaitParameters
 from shape_compliance.shapes import body_arc_length
 from shape_compliance.shapes.windows import ActivationWindows, TorsionalWindows

@@ -18,7 +18,7 @@ from sim_bridge.faults import BridgeFaults, FAULT_STREAM, FeedbackFaults
 from sim_bridge.metrics import convex_hull, front_half_outside, PegCrossing
 from sim_bridge.pacing import Lockstep, LockstepPacer, RealtimePacer
 from sim_bridge.plant_config import plant_from_parameters
-from sim_bridge.sea import SEAParams
+from sim_bridge.plant.sea import SEAParams
 
 NAMES = [f'joint_{i:02d}' for i in range(1, 19)]
 TICK = 10_000_000  # ns at 100 Hz

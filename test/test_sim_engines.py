@@ -10,13 +10,13 @@ decides, the tests state the difference that was measured (docs/simulator.md, Tw
 import numpy as np
 import pytest
 
-from sim_bridge.hexapod import HexapodConfig, hexapod_description, HexapodSimulator
-from sim_bridge.physics import ENGINES
+from sim_bridge.plant.hexapod import HexapodConfig, hexapod_description, HexapodSimulator
+from sim_bridge.plant.physics import ENGINES
 from sim_bridge.plant_config import plant_from_parameters
-from sim_bridge.sea import SEAParams
-from sim_bridge.simulator import Push, SimConfig, SnakeSimulator
-from sim_bridge.snake import snake_description, SnakeParams
-from sim_bridge.terrain import Peg
+from sim_bridge.plant.sea import SEAParams
+from sim_bridge.plant.simulator import Push, SimConfig, SnakeSimulator
+from sim_bridge.plant.snake import snake_description, SnakeParams
+from sim_bridge.plant.terrain import Peg
 
 G = 9.81
 QUIET = SEAParams(effort_noise_std=0.0)
@@ -134,7 +134,7 @@ def test_free_serpenoid_joint_tracking_agrees():
 
 def test_the_standing_hexapod_holds_the_same_stance_in_both():
     """Static friction holds the feet in both (MuJoCo needs its no-slip solver for it)."""
-    from sim_bridge.scenarios import load_scenario, resolve_scenario_path
+    from sim_bridge.plant.scenarios import load_scenario, resolve_scenario_path
     scenario = load_scenario(resolve_scenario_path('hexapod_stand'))
     stance = {}
     for engine in ENGINES:

@@ -11,8 +11,8 @@ import pytest
 
 from sim_bridge.faults import (BridgeFaults, bridge_faults_from_config, Stall,
                                stalls_from_config, StallSchedule)
-from sim_bridge.sea import SEAParams, SeriesElasticActuators
-from sim_bridge.simulator import SimConfig, SnakeSimulator
+from sim_bridge.plant.sea import SEAParams, SeriesElasticActuators
+from sim_bridge.plant.simulator import SimConfig, SnakeSimulator
 
 
 def test_effort_spikes_are_seeded_with_the_given_rate_and_size():

@@ -9,13 +9,13 @@ import yaml
 
 from shape_compliance.experiments.configs import controller_dict
 from shape_compliance.experiments.lockstep import run_lockstep
-from shape_compliance.factory import build_controller
-from shape_compliance.parameter_files import read_parameter_file
-from sim_bridge.hexapod import (HexapodConfig, HexapodParams, HexapodSimulator, joint_names,
-                                leg_foot_position, Platform)
-from sim_bridge.scenarios import load_scenario, serpenoid_joint_positions
-from sim_bridge.simulator import SimConfig, SnakeSimulator
-from sim_bridge.snake import centred_base_pose, planar_body_positions, SnakeParams
+from shape_compliance.control.factory import build_controller
+from shape_compliance.params.files import read_parameter_file
+from sim_bridge.plant.hexapod import (HexapodConfig, HexapodParams, HexapodSimulator, joint_names,
+                                      leg_foot_position, Platform)
+from sim_bridge.plant.scenarios import load_scenario, serpenoid_joint_positions
+from sim_bridge.plant.simulator import SimConfig, SnakeSimulator
+from sim_bridge.plant.snake import centred_base_pose, planar_body_positions, SnakeParams
 
 CONFIG = Path(__file__).resolve().parents[1] / 'config'
 CYCLE = 2.0 * math.pi  # s: one wave cycle at omega = 1
@@ -74,7 +74,7 @@ def test_isotropic_friction_no_pegs_no_progress_but_a_peg_channel_gives_progress
 
 
 def nominal_fig9() -> np.ndarray:
-    from shape_compliance.factory import build_controller
+    from shape_compliance.control.factory import build_controller
     return build_controller(read_parameter_file(CONFIG / 'fig9_hexapod.yaml')).nominal_command()
 
 

@@ -11,10 +11,10 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from sim_bridge.hexapod import HexapodConfig, HexapodParams
-from sim_bridge.sea import SEAParams
-from sim_bridge.simulator import SimConfig, SnakeSimulator
-from sim_bridge.snake import SnakeParams
+from sim_bridge.plant.hexapod import HexapodConfig, HexapodParams
+from sim_bridge.plant.sea import SEAParams
+from sim_bridge.plant.simulator import SimConfig, SnakeSimulator
+from sim_bridge.plant.snake import SnakeParams
 
 G = 9.81
 HEIGHT = 0.5

@@ -9,11 +9,11 @@ import pytest
 from sim_bridge.faults import BridgeFaults, Stall
 from sim_bridge.plant_config import (bridge_defaults, flat_parameters, plant_from_parameters,
                                      ROBOT_DEFAULT)
-from sim_bridge.scenarios import load_scenario
-from sim_bridge.sea import SEAParams
-from sim_bridge.simulator import config_from_dict, SimConfig
-from sim_bridge.snake import SnakeParams
-from shape_compliance.parameter_files import read_parameter_file
+from sim_bridge.plant.scenarios import load_scenario
+from sim_bridge.plant.sea import SEAParams
+from sim_bridge.plant.simulator import config_from_dict, SimConfig
+from sim_bridge.plant.snake import SnakeParams
+from shape_compliance.params.files import read_parameter_file
 
 CONFIG = Path(__file__).resolve().parents[1] / 'config'
 

@@ -10,13 +10,13 @@ import numpy as np
 import pytest
 
 from sim_bridge.faults import BridgeFaults
-from sim_bridge.hexapod import HexapodSimulator
+from sim_bridge.plant.hexapod import HexapodSimulator
 from sim_bridge.metrics import (arc_length_travelled, convex_hull, cycles_per_metre,
                                 front_half_outside, points_in_hull, wave_cycles)
-from sim_bridge.scenarios import (list_scenarios, load_scenario, peg_grid, random_peg_array,
-                                  resolve_scenario_path, rock_pile)
-from sim_bridge.simulator import SnakeSimulator
-from sim_bridge.terrain import Box, Peg, Sphere
+from sim_bridge.plant.scenarios import (list_scenarios, load_scenario, peg_grid, random_peg_array,
+                                        resolve_scenario_path, rock_pile)
+from sim_bridge.plant.simulator import SnakeSimulator
+from sim_bridge.plant.terrain import Box, Peg, Sphere
 
 SCENARIOS = Path(__file__).resolve().parents[1] / 'config' / 'scenarios'
 FILES = sorted(SCENARIOS.glob('*.yaml'))

@@ -11,8 +11,8 @@ from hypothesis import strategies as st
 import numpy as np
 import pytest
 
-from sim_bridge.sea import (CONTROL_STRATEGIES, FirmwareLoop, LoopGains, SEAParams,
-                            SeriesElasticActuators)
+from sim_bridge.plant.sea import (CONTROL_STRATEGIES, FirmwareLoop, LoopGains, SEAParams,
+                                  SeriesElasticActuators)
 
 DT = 1e-3
 
@@ -322,7 +322,7 @@ def test_strategy3_without_its_stabiliser_rings_on_heavy_links():
 def test_effort_loop_kicks_on_a_position_step_only_with_d_on_error(d_on_error):
     """HEBI's effort loop differentiates the measured torque (torqueDOnError = 0): a position
     step gives no kick. The hexapod's stabiliser (the derivative on the error) does kick."""
-    from sim_bridge.hexapod import HEXAPOD_SEA
+    from sim_bridge.plant.hexapod import HEXAPOD_SEA
     from dataclasses import replace
     p = replace(HEXAPOD_SEA, effort_noise_std=0.0, torque_d_on_error=d_on_error)
     sea = SeriesElasticActuators(1, p, DT)

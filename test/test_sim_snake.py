@@ -3,11 +3,11 @@
 import numpy as np
 import pytest
 
-from sim_bridge.sea import SEAParams
-from sim_bridge.simulator import (config_from_dict, Push, pushes_from_config, SimConfig,
-                                  SnakeSimulator)
-from sim_bridge.snake import joint_names, SnakeParams, straight_body_positions
-from sim_bridge.terrain import Peg
+from sim_bridge.plant.sea import SEAParams
+from sim_bridge.plant.simulator import (config_from_dict, Push, pushes_from_config, SimConfig,
+                                        SnakeSimulator)
+from sim_bridge.plant.snake import joint_names, SnakeParams, straight_body_positions
+from sim_bridge.plant.terrain import Peg
 
 G = 9.81
 K = SEAParams().stiffness

@@ -11,7 +11,7 @@ import math
 import numpy as np
 import pytest
 
-from shape_compliance.factory import build_controller
+from shape_compliance.control.factory import build_controller
 from shape_compliance.gait import GaitParameters
 from shape_compliance.supervision.goal_envelope import GoalEnvelope
 from shape_compliance.supervision.input_gate import JointStateGate

@@ -5,11 +5,11 @@ from dataclasses import dataclass, field
 import numpy as np
 import pytest
 
-from shape_compliance.dynamics import ShapeGains
-from shape_compliance.factory import build_controller
-from shape_compliance.forcing import ShapeForcing
-from shape_compliance.limits import CommandLimits
-from shape_compliance.tuning import blended, TuningRamp
+from shape_compliance.control.dynamics import ShapeGains
+from shape_compliance.control.factory import build_controller
+from shape_compliance.control.forcing import ShapeForcing
+from shape_compliance.control.limits import CommandLimits
+from shape_compliance.control.tuning import blended, TuningRamp
 
 
 @dataclass

@@ -179,7 +179,8 @@ pip_install() {
   "$venv/bin/python" -m pip install --disable-pip-version-check "$@" >"$log_file" 2>&1 &
   local pid=$! rc=0 backtracking=''
   while kill -0 "$pid" 2>/dev/null; do
-    backtracking=$(grep -m1 -o 'pip is looking at multiple versions of [^ ]*' "$log_file") \
+    backtracking=$(grep -m1 -o 'pip is looking at multiple versions of [^ ]*' "$log_file" \
+                   2>/dev/null) \
       && { kill "$pid" 2>/dev/null || true; break; }
     sleep 1
   done

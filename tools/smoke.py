@@ -49,7 +49,7 @@ def check_controller() -> None:
     """Build the Fig. 2 controller with the factory and step it once."""
     import numpy as np
     from shape_compliance.experiments.configs import controller_dict
-    from shape_compliance.factory import build_controller
+    from shape_compliance.control.factory import build_controller
 
     # The factory's keys of the node's parameter file (node-only keys such as rate dropped).
     controller = build_controller(controller_dict(str(REPO / 'config' / 'fig2_whole_body.yaml')))

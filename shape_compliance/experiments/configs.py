@@ -12,8 +12,8 @@ from typing import Any, Dict, Mapping, Optional
 
 import yaml
 
-from shape_compliance.parameter_files import read_parameter_file
-from shape_compliance.parameter_schema import ParameterError, ParameterSchema, SCHEMA_DIR
+from shape_compliance.params.files import read_parameter_file
+from shape_compliance.params.schema import ParameterError, ParameterSchema, SCHEMA_DIR
 from shape_compliance.ros_common.resources import config_dir
 
 #: The experiment files' schemas: ``common.yaml`` and one per experiment.
@@ -34,7 +34,7 @@ def experiment_schema(name: str) -> ParameterSchema:
     """The keys of experiment ``name``: its own schema and the common one.
 
     :param name: experiment name ('fig2', 'fig5', ...).
-    :return: the schema (``shape_compliance/schemas/experiments``).
+    :return: the schema (``shape_compliance/params/schemas/experiments``).
     """
     if name not in _SCHEMAS:
         common, own = (ParameterSchema.from_file(EXPERIMENT_SCHEMAS / f'{stem}.yaml')
@@ -116,7 +116,7 @@ def controller_dict(name: str, overrides: Optional[Mapping[str, Any]] = None
 
     :param name: stem in config/ or a path.
     :param overrides: values to set on top.
-    :return: a dict for :func:`shape_compliance.factory.build_controller`.
+    :return: a dict for :func:`shape_compliance.control.factory.build_controller`.
     """
     params = controller_parameters(controller_config_path(name))
     params.update(overrides or {})

@@ -24,7 +24,7 @@ from typing import Any, Dict, Mapping
 import numpy as np
 
 from shape_compliance.experiments.trace import Trace
-from shape_compliance.factory import build_controller, with_defaults
+from shape_compliance.control.factory import build_controller, with_defaults
 from shape_compliance.shapes.base import body_arc_length
 
 #: Controller ticks per wave period in the nominal-gait and compliance computations.

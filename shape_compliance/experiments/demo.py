@@ -41,7 +41,7 @@ from shape_compliance.experiments.lockstep import run_fast
 from shape_compliance.experiments.node_runs import run_spec
 from shape_compliance.experiments.run_spec import RunSpec
 from shape_compliance.experiments.trace import ShortRecording, Trace
-from shape_compliance.factory import DEFAULTS
+from shape_compliance.control.factory import DEFAULTS
 from shape_compliance.recording.bag_reader import read_bag
 
 CONTROLLER = 'fig10_nine_windows'

@@ -6,13 +6,13 @@ Protocol (every number in config/experiments/fig10.yaml; see docs/results/README
   paper's braided sleeve), so that the pegs are its only propulsion; the pegs have the same
   low friction against the body.
 * **Start pose.** The controller's nominal shape at phase 0, placed with
-  :func:`sim_bridge.snake.centred_base_pose`: the body's principal axis along a heading drawn
+  :func:`sim_bridge.plant.snake.centred_base_pose`: the body's principal axis along a heading drawn
   uniformly within +-``yaw_jitter`` of +x, head in front, the centroid uniformly within
   +-``shift`` of the origin in x and y; from the trial seed.
 * **Peg array.** Vertical cylinders of radius ``radius`` with centres drawn uniformly in
   the rectangle ``x in [-back, front]``, ``y in [-half_width, half_width]`` (centroid at the
   origin, principal axis along +x before the per-trial rotation) by random sequential
-  addition (:func:`sim_bridge.scenarios.random_peg_array`): a candidate is kept when its
+  addition (:func:`sim_bridge.plant.scenarios.random_peg_array`): a candidate is kept when its
   surface is at least ``min_gap`` from every kept peg's and at least ``keep_out_gap`` from
   the body's surface in the start pose; candidates are drawn until ``density`` x area pegs
   are kept or ``max_tries`` candidates in a row were rejected. The layout comes from the
@@ -27,7 +27,7 @@ Protocol (every number in config/experiments/fig10.yaml; see docs/results/README
 * **Controllers.** config/fig10_*.yaml, constants fixed across trials. F_offset is
   calibrated once per controller, not per trial: a free-locomotion run (same floor, no pegs,
   the nominal gait played open loop) records J^T tau_ext, whose mean over whole wave periods
-  after the first (:class:`shape_compliance.forcing.OffsetEstimator`) becomes
+  after the first (:class:`shape_compliance.control.forcing.OffsetEstimator`) becomes
   ``friction_offset``. The plain CPG has no force input and needs none.
 * **Metric.** cycles per metre = N / D. N = omega T / (2 pi), the number of periods of the
   nominal wave in the trial's duration T: each period one nominal wavelength passes every
@@ -63,10 +63,10 @@ from shape_compliance.experiments.controlled import flattening_compliance, match
 from shape_compliance.experiments.plotting import pyplot, save_figure
 from shape_compliance.experiments.run_spec import HullExit, RunSpec
 from shape_compliance.experiments.trace import ShortRecording, Trace
-from shape_compliance.factory import build_controller
+from shape_compliance.control.factory import build_controller
 from sim_bridge.metrics import (arc_length_travelled, convex_hull, cycles_per_metre,
                                 FRONT_BODIES, wave_cycles)
-from sim_bridge.scenarios import random_peg_array
+from sim_bridge.plant.scenarios import random_peg_array
 
 
 # ------------------------------------------------------------------------------ geometry
@@ -215,7 +215,7 @@ def start_pose(params: Mapping[str, Any], rng: np.random.Generator,
     :return: (initial joint positions, base_pose [x, y, yaw] of the head module, planar body
         positions (bodies, 2), centroid (2,), heading of the principal axis).
     """
-    from sim_bridge.snake import centred_base_pose, planar_body_positions, SnakeParams
+    from sim_bridge.plant.snake import centred_base_pose, planar_body_positions, SnakeParams
     q0 = [float(v) for v in build_controller(dict(params)).nominal_command()]
     start = cfg.get('start', {})
     heading = rng.uniform(-1, 1) * float(start.get('yaw_jitter', 0.0))
@@ -255,7 +255,7 @@ def trial_spec(entry: Mapping[str, Any], params: Mapping[str, Any], cfg: Mapping
         controller's shape makes one seed give every controller the same array.
     :return: the run spec.
     """
-    from sim_bridge.snake import centred_base_pose, planar_body_positions, SnakeParams
+    from sim_bridge.plant.snake import centred_base_pose, planar_body_positions, SnakeParams
     rng = np.random.default_rng(seed)
     q0, base, body, centre, heading = start_pose(params, rng, cfg)
     snake = SnakeParams()
@@ -334,7 +334,7 @@ def offset_from_trace(trace: Trace, params: Mapping[str, Any],
     :param cfg: the experiment config (calibration: skip_periods).
     :return: one value per shape parameter.
     """
-    from shape_compliance.forcing import OffsetEstimator
+    from shape_compliance.control.forcing import OffsetEstimator
     period = 2.0 * math.pi / float(params.get('temporal_frequency', 1.0))
     start = int(cfg.get('calibration', {}).get('skip_periods', 1)) * period
     whole = math.floor((trace.t[-1] + 1e-9 - start) / period)

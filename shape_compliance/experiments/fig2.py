@@ -17,7 +17,7 @@ from shape_compliance.experiments.configs import controller_dict, with_plant
 from shape_compliance.experiments.figure import run_then_report
 from shape_compliance.experiments.run_spec import RunSpec
 from shape_compliance.experiments.trace import ShortRecording
-from shape_compliance.factory import build_controller
+from shape_compliance.control.factory import build_controller
 from shape_compliance.recording.bag_reader import read_bag
 
 SHAPE_STATE = '/shape_controller/shape_state'

@@ -20,7 +20,7 @@ from shape_compliance.experiments.plotting import pyplot, save_figure
 from shape_compliance.experiments.lockstep import quiet_stdout
 from shape_compliance.experiments.run_spec import RunSpec
 from shape_compliance.experiments.trace import Trace
-from shape_compliance.factory import build_controller
+from shape_compliance.control.factory import build_controller
 
 
 @dataclass
@@ -58,7 +58,7 @@ def bridge_params(cfg: Mapping[str, Any], initial: Sequence[float], seed: int) -
     :param seed: run seed.
     :return: /sim_bridge parameters.
     """
-    from sim_bridge.simulator import SimConfig, SnakeSimulator
+    from sim_bridge.plant.simulator import SimConfig, SnakeSimulator
     with quiet_stdout(), SnakeSimulator(SimConfig(initial_joint_positions=tuple(initial))) as sim:
         xy = sim.link_positions()[:, :2]
         masses = sim.masses

@@ -33,7 +33,7 @@ from shape_compliance.experiments.plotting import pyplot, save_figure
 from shape_compliance.experiments.lockstep import quiet_stdout
 from shape_compliance.experiments.run_spec import RunSpec, scenario_specs
 from shape_compliance.experiments.trace import Trace
-from shape_compliance.factory import build_controller
+from shape_compliance.control.factory import build_controller
 
 
 def specs(cfg: Mapping[str, Any], seed: int, trials: int) -> List[RunSpec]:
@@ -58,7 +58,7 @@ def clearance(positions: np.ndarray, obstacles: Sequence[Any], radius: float) ->
     :param radius: module radius [m].
     :return: (bodies,) gaps [m] (about 0 for a module resting on something).
     """
-    from sim_bridge.terrain import support_height
+    from sim_bridge.plant.terrain import support_height
     support = np.array([support_height(obstacles, float(x), float(y))
                         for x, y in positions[:, :2]])
     return positions[:, 2] - support - radius
@@ -76,7 +76,7 @@ def commanded_arch(controller: Mapping[str, Any], twists: Sequence[float]) -> fl
     :param twists: phi_1..phi_W [rad].
     :return: the arch [m].
     """
-    from sim_bridge.simulator import SimConfig, SnakeSimulator
+    from sim_bridge.plant.simulator import SimConfig, SnakeSimulator
     params = dict(controller, window_twists=[float(v) for v in twists])
     q = build_controller(params).nominal_command()
     with quiet_stdout(), SnakeSimulator(SimConfig(initial_joint_positions=tuple(q))) as sim:
@@ -120,7 +120,7 @@ def analyse(trace: Trace, spec: RunSpec, cfg: Mapping[str, Any]) -> Conformity:
     :return: the result.
     :raises ShortRecording: with fewer than two controller or pose samples.
     """
-    from sim_bridge.scenarios import load_scenario
+    from sim_bridge.plant.scenarios import load_scenario
     trace.require('fig6 analysis', control=2, poses=2)
     scenario = load_scenario(spec.scenario, spec.seed)
     obstacles = scenario.config.obstacles
@@ -192,8 +192,8 @@ def plot(by: Mapping[str, Trace], stats: Mapping[str, Conformity], spec: RunSpec
     :param path: PNG to write.
     :return: `path`.
     """
-    from sim_bridge.scenarios import load_scenario
-    from sim_bridge.terrain import Box
+    from sim_bridge.plant.scenarios import load_scenario
+    from sim_bridge.plant.terrain import Box
     plt = pyplot()
     fig, (ax_p, ax_z) = plt.subplots(2, 1, figsize=(7, 6.5))
     names = list(by)

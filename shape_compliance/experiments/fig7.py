@@ -83,7 +83,7 @@ def report(cfg: Mapping[str, Any], runs: list, out: Path, mode: str) -> list:
     :param mode: 'fast' or 'nodes'.
     :return: results rows (value: mean COM progress over the trials).
     """
-    from sim_bridge.scenarios import load_scenario
+    from sim_bridge.plant.scenarios import load_scenario
     order = [v['label'] for v in cfg['variants']]
     table: Dict[str, Dict[int, Dict[str, Any]]] = {name: {} for name in order}
     traces: Dict[str, Dict[int, Trace]] = {name: {} for name in order}

@@ -4,7 +4,7 @@ There is no ros2 launch on PyPI; this is the small part of it the experiments ne
 console scripts started with an isolated environment (own ROS_DOMAIN_ID, localhost-only
 discovery), logs to files, and a stop that sends SIGINT, then SIGTERM, then SIGKILL to the
 whole process group, so nothing is left behind. The nodes and their command lines come from
-:mod:`shape_compliance.graph`, the description the launch files use too.
+:mod:`shape_compliance.ros_common.graph`, the description the launch files use too.
 
 Run a graph of the launch files without ROS's launch (the venv)::
 
@@ -24,9 +24,10 @@ import time
 from typing import Dict, Iterator, List, Optional, Sequence
 
 from shape_compliance.ros_common.resources import config_dir
-from shape_compliance.graph import (container_arguments, LaunchArgument, NodeEntry,
-                                    parse_arguments, robot_graph, ROBOT_ARGUMENTS,
-                                    ros_arguments, SIMULATION_ARGUMENTS, simulation_graph)
+from shape_compliance.ros_common.graph import (container_arguments, LaunchArgument, NodeEntry,
+                                               parse_arguments, robot_graph, ROBOT_ARGUMENTS,
+                                               ros_arguments, SIMULATION_ARGUMENTS,
+                                               simulation_graph)
 
 #: The graphs of the launch files, by the launch file's stem.
 GRAPHS = {'simulation': (SIMULATION_ARGUMENTS, simulation_graph),
@@ -110,7 +111,7 @@ def executable(name: str) -> str:
 def entry_command(entry: NodeEntry, config: Path) -> List[str]:
     """The command line of a graph entry: the executable and its arguments.
 
-    :param entry: a node of :mod:`shape_compliance.graph` (of this package).
+    :param entry: a node of :mod:`shape_compliance.ros_common.graph` (of this package).
     :param config: the package's config directory.
     :return: the command.
     :raises FileNotFoundError: when the executable is not installed.
@@ -147,7 +148,7 @@ class ProcessGroup:
     def start_entry(self, entry: NodeEntry, config: Optional[Path] = None) -> subprocess.Popen:
         """Start one node of a graph as process ``entry.key``.
 
-        :param entry: the node (see :mod:`shape_compliance.graph`).
+        :param entry: the node (see :mod:`shape_compliance.ros_common.graph`).
         :param config: the package's config directory (default :func:`config_dir`).
         :return: the process.
         """

@@ -18,8 +18,8 @@ from typing import Any, Callable, Optional
 from shape_compliance.experiments.progress import Progress
 from shape_compliance.experiments.run_spec import RunSpec
 from shape_compliance.experiments.trace import Trace, TraceRecorder
-from shape_compliance.factory import build_controller
-from shape_compliance.parameter_files import write_parameter_file
+from shape_compliance.control.factory import build_controller
+from shape_compliance.params.files import write_parameter_file
 
 
 def physics_steps_per_tick(physics_rate: float, control_rate: float) -> int:

@@ -21,8 +21,8 @@ from shape_compliance.experiments.launch import (lease_domain, private_ros_env, 
                                                  wait_for)
 from shape_compliance.experiments.run_spec import RunSpec
 from shape_compliance.experiments.trace import ShortRecording, Trace, truncate
-from shape_compliance.graph import COMPOSED, simulation_graph
-from shape_compliance.parameter_files import write_parameter_file
+from shape_compliance.ros_common.graph import COMPOSED, simulation_graph
+from shape_compliance.params.files import write_parameter_file
 
 SHAPE_STATE = '/shape_controller/shape_state'
 BODY_POSES = '/sim/body_poses'

@@ -39,7 +39,7 @@ class RunSpec:
     """One run of an experiment: controller, plant, duration, rates and stop rule.
 
     ``sim`` says where the plant comes from: 'snake' (the SEA snake built from the bridge
-    parameters ``bridge``) or 'scenario' (``sim_bridge.scenarios.load_scenario(scenario,
+    parameters ``bridge``) or 'scenario' (``sim_bridge.plant.scenarios.load_scenario(scenario,
     seed)``; ``bridge`` then names the scenario for the bridge node and may add ``sea``
     overrides). ``open_loop`` plays the nominal gait with F_sigma = 0 while J^T tau_ext is
     still measured (a rigid baseline; F_offset and F_g calibration).

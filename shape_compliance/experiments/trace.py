@@ -7,7 +7,7 @@ from typing import Any, Dict, List, Optional, Sequence
 import numpy as np
 import yaml
 
-from shape_compliance.parameter_files import plain
+from shape_compliance.params.files import plain
 
 
 class ShortRecording(ValueError):

@@ -1,7 +1,7 @@
 """The controller node: joint efforts in, shape-compliant joint commands out.
 
 Plumbing only (see :mod:`shape_compliance.nodes.controller_runtime` for the topics); the rule
-lives in :class:`shape_compliance.controller.ShapeController`.
+lives in :class:`shape_compliance.control.controller.ShapeController`.
 """
 
 import sys
@@ -10,7 +10,7 @@ from typing import List, Optional
 
 from rclpy.node import Node
 
-from shape_compliance.configuration import SCHEMA
+from shape_compliance.params.configuration import SCHEMA
 from shape_compliance.nodes.controller_runtime import ControllerRuntime, topics_help
 from shape_compliance.ros_common.spin import run, StopFlag
 from shape_compliance.ros_common.startup import process_started, StartupTimeline

@@ -1,9 +1,9 @@
 """The controller node's plumbing, shared by the plain and the managed (lifecycle) node.
 
 Translates messages and parameters only: the shape rule lives in
-:class:`shape_compliance.controller.ShapeController`, the rules around the loop (input gate,
-watchdog, goal envelope, tick clock, loop health) in :mod:`shape_compliance.supervision`, the
-parameters in ``schemas/controller.yaml``.
+:class:`shape_compliance.control.controller.ShapeController`, the rules around the loop (input
+gate, watchdog, goal envelope, tick clock, loop health) in :mod:`shape_compliance.supervision`,
+the parameters in ``params/schemas/controller.yaml``.
 
 Topics (:data:`TOPICS`; all remappable, relative names resolve in the node's namespace,
 ``~/`` ones under its name; the subscriptions take QoS overrides, e.g.
@@ -32,10 +32,10 @@ from shape_compliance_msgs.msg import GaitGoal, GaitGoalStatus, ShapeGoal, Shape
 from shape_compliance_msgs.srv import SetGait
 from std_msgs.msg import Float64MultiArray
 
-from shape_compliance.configuration import SCHEMA
-from shape_compliance.factory import build_controller
+from shape_compliance.params.configuration import SCHEMA
+from shape_compliance.control.factory import build_controller
 from shape_compliance.gait import GaitParameters
-from shape_compliance.loop_stats import LoopStats
+from shape_compliance.supervision.loop_stats import LoopStats
 from shape_compliance.ros_common.parameters import (declare_parameters, parameter_values,
                                                     plain_value)
 from shape_compliance.ros_common.spin import set_realtime_priority
@@ -51,7 +51,7 @@ from shape_compliance.supervision.overload import OverloadMonitor
 from shape_compliance.supervision.parameter_changes import ParameterChanges
 from shape_compliance.supervision.tick_clock import TickClock
 from shape_compliance.supervision.watchdog import FeedbackWatchdog
-from shape_compliance.tuning import TuningRamp
+from shape_compliance.control.tuning import TuningRamp
 
 #: (direction, name as the node uses it, type, what): the node's topics.
 TOPICS = (

@@ -12,7 +12,8 @@ wire as raw CDR bytes and passed on unchanged with their ros2msg schemas, as the
 stores them; a topic costs nothing while no client is subscribed to it.
 
 It listens on 127.0.0.1 unless ``address`` names another. There is no authentication:
-anyone who can reach the port sees every served topic. Parameters: ``schemas/foxglove_view.yaml``.
+anyone who can reach the port sees every served topic. Parameters:
+``params/schemas/foxglove_view.yaml``.
 """
 
 import sys
@@ -22,7 +23,7 @@ from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 
 from shape_compliance.live.foxglove_server import is_loopback, LiveServer
-from shape_compliance.parameter_schema import load_schema
+from shape_compliance.params.schema import load_schema
 from shape_compliance.recording.bag_reader import get_message_type
 from shape_compliance.recording.schema import DefinitionNotFoundError
 from shape_compliance.ros_common.parameters import declare_parameters
@@ -32,7 +33,7 @@ from shape_compliance.ros_common.usage import answer_command_line
 
 __all__ = ['FoxgloveView', 'main']
 
-#: The node's parameters (schemas/foxglove_view.yaml).
+#: The node's parameters (params/schemas/foxglove_view.yaml).
 SCHEMA = load_schema('foxglove_view')
 HELP_SUMMARY = ('Serve the running topics to Foxglove over its WebSocket protocol (raw CDR '
                 'with ros2msg schemas), on 127.0.0.1 unless address names another interface: '

@@ -27,7 +27,7 @@ from shape_compliance_msgs.msg import GaitGoal, GaitGoalStatus, ShapeGoal
 from shape_compliance_msgs.srv import SetGait
 import yaml
 
-from shape_compliance.parameter_schema import load_schema
+from shape_compliance.params.schema import load_schema
 from shape_compliance.ros_common.parameters import declare_parameters
 from shape_compliance.ros_common.spin import run, StopFlag
 from shape_compliance.ros_common.usage import parameter_lines

@@ -16,7 +16,7 @@ from typing import Optional
 
 from rclpy.lifecycle import LifecycleNode, LifecycleState, TransitionCallbackReturn
 
-from shape_compliance.configuration import SCHEMA
+from shape_compliance.params.configuration import SCHEMA
 from shape_compliance.nodes.controller_runtime import ControllerRuntime, topics_help
 from shape_compliance.ros_common.parameters import declare_parameters
 from shape_compliance.ros_common.spin import run, StopFlag

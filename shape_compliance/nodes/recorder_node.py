@@ -33,7 +33,7 @@ from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 
-from shape_compliance.parameter_schema import load_schema
+from shape_compliance.params.schema import load_schema
 from shape_compliance.recording.bag_reader import get_message_type
 from shape_compliance.recording.bag_writer import BagWriter
 from shape_compliance.recording.schema import DefinitionNotFoundError
@@ -52,7 +52,7 @@ SIM_TIME_CHECK_PERIOD = 0.25
 WRITE_PERIOD = 0.05
 SPIN_SLICE = 0.05
 DIAGNOSTICS_PERIOD = 1.0  # s; a handful of integers, read without a lock
-#: The recorder's parameters (schemas/recorder.yaml).
+#: The recorder's parameters (params/schemas/recorder.yaml).
 SCHEMA = load_schema('recorder')
 HELP_SUMMARY = ('Record ROS 2 topics into a rosbag2 MCAP bag (metadata.yaml and one .mcap) '
                 'until Ctrl-C,\nSIGTERM or the duration; the bag is closed complete and the '

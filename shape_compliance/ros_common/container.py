@@ -13,7 +13,7 @@ A class can be held when it is built as ``Class(stop, cli_args=[...])`` (``stop`
 is called, if it has one, and the first non-zero number one returns is the exit code.
 
 This module imports no node: the classes are loaded by name, so the container has no layer
-above it (the graph, :mod:`shape_compliance.graph`, names the classes of this package's
+above it (the graph, :mod:`shape_compliance.ros_common.graph`, names the classes of this package's
 executables).
 """
 

@@ -1,4 +1,4 @@
-"""The launch files' side of :mod:`shape_compliance.graph`: entries become launch_ros Nodes.
+"""The launch files' side of :mod:`.graph`: its entries become launch_ros Nodes.
 
 ``launch/simulation.launch.py`` and ``launch/robot.launch.py`` are one call each to
 :func:`generate` with the graph's arguments and builder. ``launch`` and ``launch_ros`` exist
@@ -9,8 +9,8 @@ module imports anywhere, and only using it needs them.
 from pathlib import Path
 from typing import Any, Callable, Dict, List, Sequence
 
-from shape_compliance.graph import (container_arguments, LaunchArgument, NodeEntry,
-                                    parse_arguments)
+from shape_compliance.ros_common.graph import (container_arguments, LaunchArgument, NodeEntry,
+                                               parse_arguments)
 from shape_compliance.ros_common.resources import config_dir
 
 

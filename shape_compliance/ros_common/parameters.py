@@ -1,8 +1,8 @@
-"""Declare a node's parameters from its schema (:mod:`shape_compliance.parameter_schema`).
+"""Declare a node's parameters from its schema (:mod:`shape_compliance.params.schema`).
 
 Every entry becomes a ROS parameter with a descriptor (description, range, read-only); the
 values in force are checked against the schema's rules, so a bad value stops the node at start
-with one :class:`~shape_compliance.parameter_schema.ParameterError` line, and a set at run time
+with one :class:`~shape_compliance.params.schema.ParameterError` line, and a set at run time
 is refused with the same words.
 """
 
@@ -15,7 +15,7 @@ from rclpy.exceptions import (InvalidParameterTypeException, InvalidParameterVal
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 
-from shape_compliance.parameter_schema import ParameterError, ParameterSchema, ParameterSpec
+from shape_compliance.params.schema import ParameterError, ParameterSchema, ParameterSpec
 
 #: Schema type -> ROS parameter type.
 ROS_TYPES: Dict[str, Parameter.Type] = {

@@ -9,7 +9,7 @@ arguments (``--ros-args ... [--]``) are left to ROS.
 import sys
 from typing import List, Optional, Sequence, TextIO
 
-from shape_compliance.parameter_schema import ParameterSchema
+from shape_compliance.params.schema import ParameterSchema
 
 HELP = ('-h', '--help')
 

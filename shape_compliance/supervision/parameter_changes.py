@@ -3,15 +3,15 @@
 A change of the loop around the controller (watchdog, envelope, queues, decimation) applies at
 once. A change of what builds the controller (gains, forcing terms, limits, the shape) is
 checked by building a controller from it, then reached over ``tuning_ramp_time`` through a
-:class:`~shape_compliance.tuning.TuningRamp`, so the command does not jump. The rate is fixed
-while a timer or deadline loop runs.
+:class:`~shape_compliance.control.tuning.TuningRamp`, so the command does not jump. The rate is
+fixed while a timer or deadline loop runs.
 """
 
 from typing import Any, Dict, Mapping, Optional
 
-from shape_compliance.configuration import SCHEMA
-from shape_compliance.factory import build_controller
-from shape_compliance.parameter_schema import ParameterError
+from shape_compliance.params.configuration import SCHEMA
+from shape_compliance.control.factory import build_controller
+from shape_compliance.params.schema import ParameterError
 
 #: The node's parameters about the loop around the controller; the others build it.
 LOOP_PARAMETERS = frozenset((

@@ -11,7 +11,7 @@ from typing import Any, TypeVar
 
 import numpy as np
 
-from shape_compliance.control import Controller
+from shape_compliance.control.interface import Controller
 
 T = TypeVar('T')
 

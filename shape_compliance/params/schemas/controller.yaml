@@ -1,5 +1,5 @@
 # The controller node's parameters (shape_controller, controller_lifecycle), in
-# generate_parameter_library's form. shape_compliance.factory takes its defaults and
+# generate_parameter_library's form. shape_compliance.control.factory takes its defaults and
 # single-field checks from here; docs/parameters.md's tables are generated from it
 # (tools/parameter_tables.py).
 shape_controller:

@@ -1,4 +1,4 @@
-"""Load a :class:`sim_bridge.description.RobotDescription` into PyBullet with ``loadURDF``.
+"""Load a :class:`sim_bridge.plant.description.RobotDescription` into PyBullet with ``loadURDF``.
 
 The URDF is the description's ``bullet`` spelling, written once per text into a temporary
 directory of this process (``loadURDF`` reads files only). Bullet reads the inertias from the

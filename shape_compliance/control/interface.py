@@ -1,8 +1,8 @@
 """What a controller is to its callers: one tick's output and the interface every one offers.
 
 The controller node, the experiment runner and the live tuning ramp drive a controller only
-through :class:`Controller`; :class:`shape_compliance.controller.ShapeController` and
-:class:`shape_compliance.cpg.CPGController` implement it, so either can stand behind the
+through :class:`Controller`; :class:`shape_compliance.control.controller.ShapeController` and
+:class:`shape_compliance.control.cpg.CPGController` implement it, so either can stand behind the
 node. Tunables are whole objects (dynamics, forcing, limits) that a caller swaps, never edits
 in place: the controllers prepare their hot path again when one changes identity.
 """
@@ -12,11 +12,11 @@ from typing import Optional, Protocol, runtime_checkable, Union
 
 import numpy as np
 
-from shape_compliance.adaptation import NominalAdaptation
-from shape_compliance.dynamics import ShapeSpaceAdmittance, ShapeSpaceDMP
-from shape_compliance.forcing import ShapeForcing
+from shape_compliance.control.adaptation import NominalAdaptation
+from shape_compliance.control.dynamics import ShapeSpaceAdmittance, ShapeSpaceDMP
+from shape_compliance.control.forcing import ShapeForcing
 from shape_compliance.gait import GaitParameters, NominalGait
-from shape_compliance.limits import CommandLimits
+from shape_compliance.control.limits import CommandLimits
 from shape_compliance.shapes.base import ShapeFunction
 
 

@@ -15,7 +15,7 @@ Schema (all keys optional except ``robot``; lengths in m, angles in rad, times i
   duration: 120.0                    # simulated seconds (0: forever)
   stop_when_out_of_pegs: false       # Fig. 10 rule, used by the bridge
   physics_rate: 1000.0               # and gravity, solver_iterations, peg_friction
-  engine: pybullet                   # pybullet | mujoco (sim_bridge.physics)
+  engine: pybullet                   # pybullet | mujoco (sim_bridge.plant.physics)
   sea: {stiffness: 8.0, ...}         # SEAParams fields
   snake: {friction: 0.2, ...}        # SnakeParams fields (robot: snake)
   hexapod: {body_mass: 2.4, ...}     # HexapodParams fields (robot: hexapod)
@@ -54,20 +54,20 @@ from pathlib import Path
 from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple, Union
 
 import numpy as np
-from shape_compliance.configuration import DEFAULTS
-from shape_compliance.families import nominal_joint_positions
-from shape_compliance.parameter_files import read_parameter_file
+from shape_compliance.params.configuration import DEFAULTS
+from shape_compliance.control.families import nominal_joint_positions
+from shape_compliance.params.files import read_parameter_file
 from shape_compliance.ros_common.resources import config_dir, ResourceNotFoundError
 import yaml
 
-from .faults import BridgeFaults, bridge_faults_from_config, stalls_from_config
+from ..faults import BridgeFaults, bridge_faults_from_config, stalls_from_config
 from .hexapod import (HEXAPOD_SEA, HexapodConfig, HexapodParams, HexapodSimulator,
                       joint_names as hex_names, Platform)
-from .metrics import convex_hull
+from ..metrics import convex_hull
 from .sea import SEAParams
 from .simulator import pushes_from_config, SimConfig, SnakeSimulator
-from .snake import centred_base_pose, joint_names as snake_names, planar_body_positions, \
-    SnakeParams
+from .snake import (centred_base_pose, joint_names as snake_names, planar_body_positions,
+                    SnakeParams)
 from .terrain import Box, Obstacle, Peg, pegs_from_config, Sphere, support_height
 
 ROBOTS = ('snake', 'hexapod')
@@ -303,7 +303,7 @@ def serpenoid_joint_positions(n_joints: int, amplitude: float, spatial_frequency
 def controller_nominal(path: Union[str, Path]) -> np.ndarray:
     """theta_0 = h(sigma_0) of a controller configuration file.
 
-    Read from the shape function the file describes (:mod:`shape_compliance.families`), the
+    Read from the shape function the file describes (:mod:`shape_compliance.control.families`), the
     controller's own nominal command before its first tick; keys that are not the
     controller's (``rate``) are ignored.
     """

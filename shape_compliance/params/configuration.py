@@ -1,7 +1,7 @@
 """The controller's configuration: its keys, their defaults, and the error that names one.
 
 The keys are the controller node's parameter names
-(``shape_compliance/schemas/controller.yaml``). Every builder of the
+(``shape_compliance/params/schemas/controller.yaml``). Every builder of the
 core reads a configuration completed here (:func:`with_defaults`) and reports what is wrong
 with :class:`ConfigError`, naming the parameter.
 """
@@ -9,7 +9,7 @@ with :class:`ConfigError`, naming the parameter.
 from typing import Any, Dict, Mapping
 
 from shape_compliance.gait import GaitParameters
-from shape_compliance.parameter_schema import load_schema, ParameterError, ParameterSchema
+from shape_compliance.params.schema import load_schema, ParameterError, ParameterSchema
 
 
 class ConfigError(ValueError):

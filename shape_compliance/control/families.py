@@ -10,8 +10,8 @@ from typing import Any, Callable, Dict, Mapping, Tuple
 
 import numpy as np
 
-from shape_compliance.configuration import ConfigError, gait_from_config, with_defaults
-from shape_compliance.cpg import OscillatorAmplitudes, wave_phases
+from shape_compliance.params.configuration import ConfigError, gait_from_config, with_defaults
+from shape_compliance.control.cpg import OscillatorAmplitudes, wave_phases
 from shape_compliance.shapes.base import body_arc_length, ShapeFunction
 from shape_compliance.shapes.hexapod import HexapodLegs
 from shape_compliance.shapes.learned import load_learned_basis

@@ -1,7 +1,7 @@
 """Simulation of the series-elastic snake: physics, SEA modules and scripted pushes.
 
 No ROS here; :mod:`sim_bridge.bridge_node` only translates messages to and from this class.
-The physics is an engine of :mod:`sim_bridge.physics` (PyBullet by default, or MuJoCo: the
+The physics is an engine of :mod:`sim_bridge.plant.physics` (PyBullet by default, or MuJoCo: the
 configuration's ``engine``). Determinism: :meth:`SnakeSimulator.reset` rebuilds the whole
 world, and every step issues the same engine calls in the same order, so equal
 configurations give identical trajectories.
@@ -14,7 +14,7 @@ from typing import Any, Iterable, List, Mapping, Optional, Sequence, Tuple
 import numpy as np
 
 from .description import quaternion_from_rpy
-from .faults import Stall, stalls_from_config, StallSchedule
+from ..faults import Stall, stalls_from_config, StallSchedule
 from .physics import check_engine, DEFAULT_ENGINE, make_engine, PhysicsEngine
 from .sea import SEAParams, SeriesElasticActuators
 from .snake import build_snake, joint_axes, joint_names, SnakeParams
@@ -149,7 +149,7 @@ class SimConfig:
     :param gui: open the PyBullet GUI instead of DIRECT mode.
     :param seed: seed of the sensor-noise generator (negative: 0, like the bridge's -1).
     :param solver_iterations: the physics engine's constraint solver iterations.
-    :param engine: the physics engine, 'pybullet' or 'mujoco' (:mod:`sim_bridge.physics`).
+    :param engine: the physics engine, 'pybullet' or 'mujoco' (:mod:`sim_bridge.plant.physics`).
     """
 
     physics_rate: float = 1000.0
@@ -197,12 +197,12 @@ class SimConfig:
 class SEARobotSimulator:
     """What the robots made of SEA modules share: commands, time, joint state, poses.
 
-    Subclasses (:class:`SnakeSimulator`, :class:`sim_bridge.hexapod.HexapodSimulator`) call
+    Subclasses (:class:`SnakeSimulator`, :class:`sim_bridge.plant.hexapod.HexapodSimulator`) call
     :meth:`__init__` with their robot's sizes, build the robot in :meth:`reset` (starting with
     :meth:`_reset_world`) and step it.
 
     :param config: the run's configuration (a :class:`SimConfig` or
-        :class:`sim_bridge.hexapod.HexapodConfig`).
+        :class:`sim_bridge.plant.hexapod.HexapodConfig`).
     :param n_joints: joints of the robot.
     :param n_bodies: bodies of the robot (base first).
     :param names: joint names, in joint order.

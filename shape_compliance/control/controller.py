@@ -15,11 +15,11 @@ from typing import Optional, Sequence, Union
 
 import numpy as np
 
-from shape_compliance.control import ControlOutput
-from shape_compliance.dynamics import ShapeSpaceAdmittance, ShapeSpaceDMP
-from shape_compliance.forcing import ShapeForcing
+from shape_compliance.control.interface import ControlOutput
+from shape_compliance.control.dynamics import ShapeSpaceAdmittance, ShapeSpaceDMP
+from shape_compliance.control.forcing import ShapeForcing
 from shape_compliance.gait import GaitParameters, NominalGait
-from shape_compliance.limits import CommandLimiter, CommandLimits, LimitedCommands
+from shape_compliance.control.limits import CommandLimiter, CommandLimits, LimitedCommands
 from shape_compliance.shapes.base import ShapeFunction
 
 __all__ = ['CommandLimits', 'ControlOutput', 'ShapeController']
@@ -28,7 +28,7 @@ __all__ = ['CommandLimits', 'ControlOutput', 'ShapeController']
 class ShapeController(LimitedCommands):
     """Shape-based compliant controller over a chain of `n_joints` joints.
 
-    Implements :class:`shape_compliance.control.Controller`.
+    Implements :class:`shape_compliance.control.interface.Controller`.
     """
 
     def __init__(self, shape: ShapeFunction, dynamics: Union[ShapeSpaceDMP, ShapeSpaceAdmittance],
@@ -66,7 +66,7 @@ class ShapeController(LimitedCommands):
             np.asarray(hold_positions, dtype=float)
         self._limiter = CommandLimiter(limits)
         self.effort_sign = float(effort_sign)
-        #: Optional slow adaptation of sigma_0 (shape_compliance.adaptation); None: off.
+        #: Optional slow adaptation of sigma_0 (shape_compliance.control.adaptation); None: off.
         self.adaptation = None
         # Hot-path preparations: a slice indexes faster than an index array and shapes that
         # do not recirculate need no advance() call. What depends on the dynamics and the

@@ -1,7 +1,7 @@
 """The MuJoCo engine: the same description, terrain and SEA torques on MuJoCo's contacts.
 
 The model is written as MJCF from the world that was added and the robot's
-:class:`sim_bridge.description.RobotDescription` (the same links, masses, centres of mass,
+:class:`sim_bridge.plant.description.RobotDescription` (the same links, masses, centres of mass,
 inertias, shapes and joints that the URDF gives PyBullet; capsules are MuJoCo's own) and
 compiled when the robot is loaded. The base is a free joint (or welded), every other joint
 a hinge without limit, damping or armature, driven through ``qfrc_applied``; pushes go to

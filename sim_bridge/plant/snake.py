@@ -42,7 +42,7 @@ FRICTION_MODES = ('isotropic', 'anisotropic')
 class SnakeParams:
     """Geometry, mass and contact parameters of the snake.
 
-    Friction is the product of the two bodies' coefficients (:mod:`sim_bridge.physics`); the
+    Friction is the product of the two bodies' coefficients (:mod:`sim_bridge.plant.physics`); the
     ground and pegs are given 1.0 so that the values below are the effective link-ground
     coefficients.
 
@@ -148,14 +148,14 @@ def snake_link_names(n_joints: int = 18) -> List[str]:
     """``base_link`` (module 1 with the head cap), ``module_02`` ... , ``tail_cap``.
 
     :param n_joints: number of joints (= modules).
-    :return: the names, head first: entry ``b`` is body ``b`` of :mod:`sim_bridge.snake`.
+    :return: the names, head first: entry ``b`` is body ``b`` of :mod:`sim_bridge.plant.snake`.
     """
     return ['base_link'] + [f'module_{i:02d}' for i in range(2, n_joints + 1)] + ['tail_cap']
 
 
 def snake_description(params: SnakeParams = SnakeParams(),
                       sea: SEAParams = SEAParams()) -> RobotDescription:
-    """The SEA snake of :mod:`sim_bridge.snake`: its bodies, frames and joints.
+    """The SEA snake of :mod:`sim_bridge.plant.snake`: its bodies, frames and joints.
 
     ``base_link`` is module 1 with the head cap, one capsule, its frame at module 1's centre;
     ``module_k`` and ``tail_cap`` have their frames at their (front) joint, ``joint_k``. Odd

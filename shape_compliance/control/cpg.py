@@ -25,12 +25,12 @@ from typing import Optional, Sequence
 
 import numpy as np
 
-from shape_compliance.adaptation import NominalAdaptation
-from shape_compliance.control import ControlOutput
-from shape_compliance.dynamics import ShapeGains, ShapeSpaceDMP
-from shape_compliance.forcing import ShapeForcing
+from shape_compliance.control.adaptation import NominalAdaptation
+from shape_compliance.control.interface import ControlOutput
+from shape_compliance.control.dynamics import ShapeGains, ShapeSpaceDMP
+from shape_compliance.control.forcing import ShapeForcing
 from shape_compliance.gait import GaitParameters, NominalGait
-from shape_compliance.limits import CommandLimiter, CommandLimits, LimitedCommands
+from shape_compliance.control.limits import CommandLimiter, CommandLimits, LimitedCommands
 from shape_compliance.shapes.base import ShapeFunction
 
 
@@ -92,7 +92,7 @@ class OscillatorAmplitudes(ShapeFunction):
 
 
 class CPGController(LimitedCommands):
-    """Phase-oscillator controller; implements :class:`shape_compliance.control.Controller`."""
+    """Phase-oscillator controller; a :class:`shape_compliance.control.interface.Controller`."""
 
     #: The CPG has no slow adaptation of its nominal amplitudes.
     adaptation: Optional[NominalAdaptation] = None

@@ -27,7 +27,7 @@ chassis 2.37 kg with the six hip modules on it, hips 0.093 m to the side and 0.0
 fore and aft, 0.064 m from the hip joint to pitch joint 1 and 0.127 m to pitch joint 2, the
 tibia 0.074 m out and 0.185 m down; per leg 0.205 kg (hip module), 0.205 (coxa: the second
 module), 0.09 + 0.205 (femur link and knee module), 0.20 + 0.20 (tibia and foot), 9.0 kg in
-all. The SEA modules are the snake's (:class:`sim_bridge.sea.SeriesElasticActuators`), with
+all. The SEA modules are the snake's (:class:`sim_bridge.plant.sea.SeriesElasticActuators`), with
 the Snake Monster's firmware loop, ``strategy4``, by default. The platform of Fig. 9 is a box
 under the left feet whose top rises on a kinematic schedule (:class:`Platform`).
 """
@@ -40,11 +40,12 @@ import numpy as np
 
 from .description import (ALONG_X, Joint, Link, quaternion_from_rpy, RobotDescription,
                           rpy_from_quaternion, Shape)
-from .faults import Stall, stalls_from_config
+from ..faults import Stall, stalls_from_config
 from .physics import DEFAULT_ENGINE, check_engine, PhysicsEngine, RobotContact
 from .sea import HEBI_GAIN_RATE, lowpass_time_constant, SEAParams
 from .simulator import _rotate, Push, pushes_from_config, SEARobotSimulator
-from .terrain import Obstacle, obstacles_from_config, Peg, pegs_from_config, support_height
+from .terrain import (Obstacle, obstacles_from_config, Peg, pegs_from_config,
+                      support_height)
 
 N_LEGS = 6
 LEFT_LEGS = (0, 2, 4)  # 0-based: legs 1, 3, 5
@@ -202,7 +203,7 @@ def hexapod_link_names() -> List[str]:
 
 def hexapod_description(params: HexapodParams = HexapodParams(),
                         sea: SEAParams = SEAParams()) -> RobotDescription:
-    """The hexapod of :mod:`sim_bridge.hexapod`: chassis, three links per leg, feet.
+    """The hexapod of :mod:`sim_bridge.plant.hexapod`: chassis, three links per leg, feet.
 
     Each leg's coxa frame is at its hip, x out of the body; femur and tibia frames at pitch
     joints 1 and 2. The tibia carries the shin capsules and the spherical foot; ``legN_foot``
@@ -358,7 +359,7 @@ class HexapodConfig:
     :param gui: open the PyBullet GUI.
     :param seed: seed of the sensor-noise generator (negative: 0, like the bridge's -1).
     :param solver_iterations: the physics engine's solver iterations.
-    :param engine: the physics engine, 'pybullet' or 'mujoco' (:mod:`sim_bridge.physics`).
+    :param engine: the physics engine, 'pybullet' or 'mujoco' (:mod:`sim_bridge.plant.physics`).
     """
 
     physics_rate: float = 1000.0
@@ -414,7 +415,7 @@ class HexapodConfig:
 
 
 class HexapodSimulator(SEARobotSimulator):
-    """The SEA hexapod; the API of :class:`sim_bridge.simulator.SnakeSimulator`.
+    """The SEA hexapod; the API of :class:`sim_bridge.plant.simulator.SnakeSimulator`.
 
     :param config: the run's configuration.
     """

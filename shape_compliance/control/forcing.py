@@ -23,7 +23,7 @@ class ShapeForcing:
     """Composes the shape force from the measured one."""
 
     n_params: int
-    # +1 or -1 only: a live change swaps it at once (see shape_compliance.tuning).
+    # +1 or -1 only: a live change swaps it at once (see shape_compliance.control.tuning).
     compliance_sign: float = field(default=1.0, metadata={'tuning': 'switch'})
     friction_offset: Optional[np.ndarray] = None
     gravity_feedforward: Optional[np.ndarray] = None

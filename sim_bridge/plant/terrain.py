@@ -3,7 +3,7 @@
 Pegs are the peg boards of Figs. 3 and 10; boxes and spheres make rocks (Fig. 6) and rock piles
 (Fig. 7). Everything here is static (mass 0): Bullet does not collide static bodies with each
 other, so rocks may overlap one another and the ground freely. The engines of
-:mod:`sim_bridge.physics` build them.
+:mod:`sim_bridge.plant.physics` build them.
 """
 
 from dataclasses import dataclass
@@ -73,7 +73,7 @@ class Box:
     def covers(self, x: float, y: float) -> bool:
         """Whether (x, y) lies inside the box's footprint (its rotated corners' hull in xy)."""
         corners = _corners(self.size, self.rpy)[:, :2] + np.asarray(self.position[:2])
-        from .metrics import convex_hull, points_in_hull
+        from sim_bridge.metrics import convex_hull, points_in_hull
         return bool(points_in_hull(np.array([[x, y]]), convex_hull(corners))[0])
 
 

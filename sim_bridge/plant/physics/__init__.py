@@ -1,10 +1,11 @@
 """The physics engines behind the simulators: one interface, PyBullet (the default) and MuJoCo.
 
-:class:`sim_bridge.simulator.SEARobotSimulator` and its robots talk to an engine only through
-:class:`PhysicsEngine`; the SEA modules (:mod:`sim_bridge.sea`), the robots' descriptions
-(:mod:`sim_bridge.description`), the terrain (:mod:`sim_bridge.terrain`) and the scenarios are
-shared by both. Only :mod:`.pybullet_engine` (with :mod:`.bullet_urdf`) imports PyBullet and
-only :mod:`.mujoco_engine` imports MuJoCo (test/test_architecture.py checks it).
+:class:`sim_bridge.plant.simulator.SEARobotSimulator` and its robots talk to an engine only
+through :class:`PhysicsEngine`; the SEA modules (:mod:`sim_bridge.plant.sea`), the robots'
+descriptions (:mod:`sim_bridge.plant.description`), the terrain (:mod:`sim_bridge.plant.terrain`)
+and the scenarios are shared by both. Only :mod:`.pybullet_engine` (with :mod:`.bullet_urdf`)
+imports PyBullet and only :mod:`.mujoco_engine` imports MuJoCo (test/test_architecture.py
+checks it).
 
 Indices: a robot's bodies are numbered base first (body 0, then the description's links in
 order); the engine's *links* are the bodies after the base, link ``b - 1`` being body ``b``
@@ -97,13 +98,13 @@ class PhysicsEngine(ABC):
     def add_pegs(self, pegs: Sequence[Any], friction: float = 1.0) -> None:
         """Add static vertical cylinders standing on the ground.
 
-        :param pegs: :class:`sim_bridge.terrain.Peg` items.
+        :param pegs: :class:`sim_bridge.plant.terrain.Peg` items.
         :param friction: their coefficient (multiplied with the robot's).
         """
 
     @abstractmethod
     def add_obstacles(self, obstacles: Sequence[Any]) -> None:
-        """Add static boxes and spheres (:class:`sim_bridge.terrain.Box`, ``Sphere``).
+        """Add static boxes and spheres (:class:`sim_bridge.plant.terrain.Box`, ``Sphere``).
 
         :param obstacles: the obstacles, each with its own friction.
         """
@@ -114,7 +115,7 @@ class PhysicsEngine(ABC):
 
         It does not collide with the ground.
 
-        :param platform: a :class:`sim_bridge.hexapod.Platform`.
+        :param platform: a :class:`sim_bridge.plant.hexapod.Platform`.
         """
 
     @abstractmethod
@@ -124,7 +125,7 @@ class PhysicsEngine(ABC):
                    visual: bool = False) -> None:
         """Add the robot; its joints are free (no motors, no limits), ready for torques.
 
-        :param description: a :class:`sim_bridge.description.RobotDescription`.
+        :param description: a :class:`sim_bridge.plant.description.RobotDescription`.
         :param base_position: world position of its base link's frame [m].
         :param base_orientation: its orientation (x, y, z, w).
         :param contact: the bodies' friction.
@@ -244,9 +245,9 @@ def make_engine(name: str = DEFAULT_ENGINE, gui: bool = False) -> PhysicsEngine:
     if name == 'mujoco':
         if gui:
             raise ValueError('the mujoco engine has no GUI here; use engine pybullet for gui')
-        from .mujoco_engine import MujocoEngine
+        from sim_bridge.plant.physics.mujoco_engine import MujocoEngine
         return MujocoEngine()
-    from .pybullet_engine import PybulletEngine
+    from sim_bridge.plant.physics.pybullet_engine import PybulletEngine
     return PybulletEngine(gui)
 
 

@@ -1,5 +1,5 @@
 # The keys every experiment file takes (config/experiments/*.yaml, and `experiment --set`), in
-# generate_parameter_library's form (shape_compliance.parameter_schema). Each experiment's own
+# generate_parameter_library's form (shape_compliance.params.schema). Each experiment's own
 # keys are in the file of its name beside this one; a key in neither is an error.
 experiment:
   trials:

@@ -1,26 +1,26 @@
 """Build a controller (:class:`ShapeController` or a CPG) from a plain configuration dict.
 
 The keys are the controller node's parameter names (see config/*.yaml and
-:mod:`shape_compliance.configuration`), so the node only copies parameters into a dict and
+:mod:`shape_compliance.params.configuration`), so the node only copies parameters into a dict and
 every misconfiguration is reported here, with the name of the offending parameter, before
-anything runs. The shape function comes from :mod:`shape_compliance.families`.
+anything runs. The shape function comes from :mod:`shape_compliance.control.families`.
 """
 
 from typing import Any, Mapping, Optional, Sequence, Union
 
 import numpy as np
 
-from shape_compliance.adaptation import MIN_TIME_CONSTANT, NominalAdaptation
-from shape_compliance.configuration import ConfigError, DEFAULTS, gait_from_config, \
+from shape_compliance.control.adaptation import MIN_TIME_CONSTANT, NominalAdaptation
+from shape_compliance.params.configuration import ConfigError, DEFAULTS, gait_from_config, \
     with_defaults
-from shape_compliance.controller import ShapeController
-from shape_compliance.cpg import CPGController
-from shape_compliance.dynamics import ShapeGains, ShapeSpaceAdmittance, ShapeSpaceDMP
-from shape_compliance.families import active_joint_indices, build_shape, CPG_FAMILIES, \
+from shape_compliance.control.controller import ShapeController
+from shape_compliance.control.cpg import CPGController
+from shape_compliance.control.dynamics import ShapeGains, ShapeSpaceAdmittance, ShapeSpaceDMP
+from shape_compliance.control.families import active_joint_indices, build_shape, CPG_FAMILIES, \
     SHAPE_FAMILIES
-from shape_compliance.forcing import ShapeForcing
+from shape_compliance.control.forcing import ShapeForcing
 from shape_compliance.gait import GaitRates, NominalGait
-from shape_compliance.limits import CommandLimits
+from shape_compliance.control.limits import CommandLimits
 from shape_compliance.shapes.base import body_arc_length
 
 # The configuration's vocabulary is re-exported: callers build controllers and read it here.
