@@ -6,7 +6,7 @@
 # forward_position_controller/commands (relative: a namespace moves it, and the '/**/'
 # sections follow the nodes into it). The joints are the controller's joint_names in
 # config/fig2_whole_body.yaml, in that order, and the simulator's
-# (test/test_ros2_control_config.py).
+# (test/system/test_ros2_control_config.py).
 #
 #   ros2 launch shape_compliance robot.launch.py controller_config:=fig2_whole_body \
 #       description:=my_snake.urdf ros2_control:=true robot:=snake

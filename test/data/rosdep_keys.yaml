@@ -2,7 +2,7 @@
 # resolves them for ROS 2 Jazzy: a snapshot of github.com/ros/rosdistro at commit
 # 8468e88ccd523427f9131e39d2af0938f1c298b2 (2026-08-22). ROS packages are keys through
 # jazzy/distribution.yaml (the repository that releases each, its version there); the others
-# are entries of rosdep/python.yaml (what each installs on Ubuntu). test/test_packaging.py
+# are entries of rosdep/python.yaml (what each installs on Ubuntu). test/system/test_packaging.py
 # checks every <depend> of both packages against this file.
 rosdistro: ros/rosdistro@8468e88ccd523427f9131e39d2af0938f1c298b2
 ros_packages:    # jazzy/distribution.yaml: package -> release repository and version

@@ -4,7 +4,7 @@
 through :class:`PhysicsEngine`; the SEA modules (:mod:`sim_bridge.plant.sea`), the robots'
 descriptions (:mod:`sim_bridge.plant.description`), the terrain (:mod:`sim_bridge.plant.terrain`)
 and the scenarios are shared by both. Only :mod:`.pybullet_engine` (with :mod:`.bullet_urdf`)
-imports PyBullet and only :mod:`.mujoco_engine` imports MuJoCo (test/test_architecture.py
+imports PyBullet and only :mod:`.mujoco_engine` imports MuJoCo (test/system/test_architecture.py
 checks it).
 
 Indices: a robot's bodies are numbered base first (body 0, then the description's links in

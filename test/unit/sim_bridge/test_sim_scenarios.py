@@ -18,7 +18,7 @@ from sim_bridge.plant.scenarios import (list_scenarios, load_scenario, peg_grid,
 from sim_bridge.plant.simulator import SnakeSimulator
 from sim_bridge.plant.terrain import Box, Peg, Sphere
 
-SCENARIOS = Path(__file__).resolve().parents[1] / 'config' / 'scenarios'
+SCENARIOS = Path(__file__).resolve().parents[3] / 'config' / 'scenarios'
 FILES = sorted(SCENARIOS.glob('*.yaml'))
 
 

@@ -1,8 +1,8 @@
 """The house's arrows point one way: no import cycle, and no import against the layers.
 
 Every module of ``shape_compliance`` and ``sim_bridge`` is parsed with ``ast`` (nothing is
-imported); module-level and function-local imports both count, relative imports are
-resolved. The layers, bottom up:
+imported; ``house.py``); module-level and function-local imports both count, relative imports
+are resolved. The layers, bottom up:
 
 - core: the rooms of :data:`CORE` (the control law, parameters, shapes, the rules around
   the loop, the gait); imports no ROS and nothing above it;
@@ -14,82 +14,15 @@ resolved. The layers, bottom up:
 """
 
 import ast
-from pathlib import Path
-from typing import Dict, Iterator, List, Set, Tuple
+from typing import Dict, List, Set
 
 import pytest
 
-ROOT = Path(__file__).resolve().parents[1]
-PACKAGES = ('shape_compliance', 'sim_bridge')
+from house import GRAPH, imported, modules, ROOT, ROS
+
 #: The core, by room: every module of ``shape_compliance`` is in one of these or above them.
 CORE = ('control', 'params', 'shapes', 'supervision', 'gait')
 ABOVE_CORE = ('nodes', 'ros_common', 'experiments', 'recording', 'live')
-# Top-level names of ROS client libraries and interface packages.
-ROS = {'rclpy', 'rosidl_runtime_py', 'rosbag2_py', 'rclpy_message_converter', 'launch',
-       'launch_ros', 'ament_index_python', 'builtin_interfaces', 'std_msgs', 'sensor_msgs',
-       'geometry_msgs', 'diagnostic_msgs', 'rosgraph_msgs', 'rcl_interfaces',
-       'lifecycle_msgs', 'shape_compliance_msgs', 'tf2_ros', 'tf2_msgs', 'visualization_msgs'}
-
-
-def _module_name(path: Path) -> str:
-    parts = list(path.relative_to(ROOT).with_suffix('').parts)
-    if parts[-1] == '__init__':
-        parts.pop()
-    return '.'.join(parts)
-
-
-def modules() -> Dict[str, Path]:
-    """Every module of the two packages by dotted name."""
-    found = {}
-    for package in PACKAGES:
-        for path in sorted((ROOT / package).rglob('*.py')):
-            found[_module_name(path)] = path
-    return found
-
-
-def _imported(tree: ast.AST, name: str, is_package: bool) -> Iterator[Tuple[str, int]]:
-    """(absolute dotted target, line) of every import in `tree`, at any depth."""
-    package = name if is_package else name.rpartition('.')[0]
-    for node in ast.walk(tree):
-        if isinstance(node, ast.Import):
-            for alias in node.names:
-                yield alias.name, node.lineno
-        elif isinstance(node, ast.ImportFrom):
-            if node.level:
-                base = package.split('.')
-                base = base[:len(base) - node.level + 1]
-                prefix = '.'.join(base + ([node.module] if node.module else []))
-            else:
-                prefix = node.module
-            for alias in node.names:
-                # `from pkg import mod` imports the submodule when there is one.
-                yield f'{prefix}.{alias.name}', node.lineno
-                yield prefix, node.lineno
-
-
-def import_graph() -> Dict[str, Dict[str, int]]:
-    """module -> {imported target (module of ours, or an external top-level name): line}."""
-    mods = modules()
-    graph: Dict[str, Dict[str, int]] = {}
-    for name, path in mods.items():
-        tree = ast.parse(path.read_text(encoding='utf-8'), str(path))
-        edges: Dict[str, int] = {}
-        for target, line in _imported(tree, name, path.name == '__init__.py'):
-            if target.split('.')[0] in PACKAGES:
-                # The longest prefix that is a module of ours (names inside it drop off).
-                while target and target not in mods:
-                    target = target.rpartition('.')[0]
-                if not target or target == name or name.startswith(target + '.') and \
-                        mods[target].name == '__init__.py':
-                    continue   # a package's own __init__ seen from inside is not an arrow
-            else:
-                target = target.split('.')[0]
-            edges.setdefault(target, line)
-        graph[name] = edges
-    return graph
-
-
-GRAPH = import_graph()
 
 
 def _layer(name: str) -> str:
@@ -226,7 +159,7 @@ def test_only_the_engine_implementations_import_an_engine():
     graph = dict(GRAPH)
     for name, path in bench.items():
         tree = ast.parse(path.read_text(encoding='utf-8'), str(path))
-        graph[name] = {target.split('.')[0]: line for target, line in _imported(tree, name, False)}
+        graph[name] = {target.split('.')[0]: line for target, line in imported(tree, name, False)}
     bad = [f'{a} -> {b} (line {line})' for a, edges in sorted(graph.items())
            for b, line in sorted(edges.items()) if b in ENGINE_APIS and a not in ENGINE_APIS[b]]
     assert not bad, 'engine APIs called outside sim_bridge.plant.physics:\n  ' + '\n  '.join(bad)

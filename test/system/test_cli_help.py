@@ -7,7 +7,7 @@ would leave something behind (the recorder a ``runs/`` bag) or outlive the timeo
 import subprocess
 
 import pytest
-from test_graph import console_scripts, SCHEMAS
+from repo_facts import console_scripts, SCHEMAS
 
 from shape_compliance.experiments.launch import executable
 

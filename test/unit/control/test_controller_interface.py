@@ -20,7 +20,7 @@ from shape_compliance.shapes.hexapod import HexapodLegs
 from shape_compliance.shapes.serpenoid import Serpenoid
 from shape_compliance.shapes.windows import ActivationWindows
 
-CONFIG = Path(__file__).resolve().parents[1] / 'config'
+CONFIG = Path(__file__).resolve().parents[3] / 'config'
 CONFIG_FILES = sorted(CONFIG.glob('fig*.yaml'))
 
 

@@ -15,37 +15,21 @@ import re
 import pytest
 import yaml
 
+from repo_facts import console_scripts, SCHEMAS
 from shape_compliance.ros_common import graph
-from shape_compliance.params.configuration import SCHEMA as CONTROLLER_SCHEMA
 from shape_compliance.ros_common.resources import config_dir
 from shape_compliance.experiments.launch import entry_command
 from shape_compliance.nodes import controller_runtime
 from shape_compliance.params.files import ALL_NODES, read_parameter_file
-from shape_compliance.params.schema import flat_parameters, load_schema
+from shape_compliance.params.schema import flat_parameters
 from sim_bridge import bridge_node
-from sim_bridge.plant_config import bridge_schema
 
-REPO = Path(__file__).resolve().parents[1]
+REPO = Path(__file__).resolve().parents[3]
 CONFIG = REPO / 'config'
-SCHEMAS = {'controller': CONTROLLER_SCHEMA, 'controller_lifecycle': CONTROLLER_SCHEMA,
-           'sim_bridge': bridge_schema(), 'recorder': load_schema('recorder'),
-           'gait_planner': load_schema('gait_planner')}
 #: The names each executable's node uses for its topics (what a remapping may name).
 TOPICS = {'controller': {name for _, name, _, _ in controller_runtime.TOPICS},
           'sim_bridge': {name for _, name, _, _ in bridge_node.TOPICS}}
 TOPICS['controller_lifecycle'] = TOPICS['controller']
-
-
-def console_scripts():
-    """The console scripts setup.py declares, by name."""
-    tree = ast.parse((REPO / 'setup.py').read_text(encoding='utf-8'))
-    for node in ast.walk(tree):
-        if isinstance(node, ast.Dict):
-            for key, value in zip(node.keys, node.values):
-                if isinstance(key, ast.Constant) and key.value == 'console_scripts':
-                    return {s.split('=')[0].strip(): s.split('=')[1].strip()
-                            for s in ast.literal_eval(value)}
-    raise AssertionError('setup.py declares no console_scripts')
 
 
 def every_graph():

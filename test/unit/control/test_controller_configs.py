@@ -9,7 +9,7 @@ from shape_compliance.experiments.controlled import serpenoid_deviation
 from shape_compliance.control.factory import build_controller, DEFAULTS
 from shape_compliance.params.files import read_parameter_file
 
-CONFIG = pathlib.Path(__file__).resolve().parent.parent / 'config'
+CONFIG = pathlib.Path(__file__).resolve().parent.parent.parent.parent / 'config'
 FILES = {
     'fig5_windows.yaml': ('windows', 3),
     'fig6_torsional.yaml': ('torsional_windows', 3),

@@ -17,7 +17,7 @@ from shape_compliance.experiments.launch import executable, ProcessGroup  # noqa
 
 pytestmark = pytest.mark.ros
 
-CONFIG = Path(__file__).resolve().parents[1] / 'config'
+CONFIG = Path(__file__).resolve().parents[2] / 'config'
 
 
 def record_run(env, log_dir: Path, bridge_params, controller_config: Path,

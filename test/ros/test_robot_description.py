@@ -16,7 +16,7 @@ from sim_bridge.plant.simulator import SimConfig, SnakeSimulator
 from sim_bridge.plant.snake import snake_description
 from sim_bridge.write_urdf import INSTALLED, main as write_urdf
 
-REPO = Path(__file__).resolve().parents[1]
+REPO = Path(__file__).resolve().parents[2]
 
 
 def _compose(a, b):

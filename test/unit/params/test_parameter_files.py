@@ -8,7 +8,7 @@ import pytest
 from shape_compliance.params.files import read_parameter_file, write_parameter_file
 from shape_compliance.params.schema import flat_parameters, ParameterError
 
-REPO = Path(__file__).resolve().parents[1]
+REPO = Path(__file__).resolve().parents[3]
 _spec = importlib.util.spec_from_file_location('parameter_tables',
                                                REPO / 'tools' / 'parameter_tables.py')
 parameter_tables = importlib.util.module_from_spec(_spec)

@@ -17,9 +17,9 @@ from catkin_pkg.packages import find_packages
 import yaml
 
 from shape_compliance.ros_common.graph import config_path
-from test_architecture import GRAPH, ROS
+from house import GRAPH, ROS
 
-REPO = Path(__file__).resolve().parents[1]
+REPO = Path(__file__).resolve().parents[2]
 #: Where the README's recipe clones the repository, relative to the workspace.
 CLONE = Path('src/shape_compliance')
 ROSDEP = yaml.safe_load((REPO / 'test' / 'data' / 'rosdep_keys.yaml').read_text())
@@ -131,7 +131,7 @@ def installed(path):
 
 def test_the_docs_ros2_lines_name_only_what_the_install_tree_has():
     from shape_compliance.experiments.launch import GRAPHS
-    from test_graph import console_scripts, SCHEMAS
+    from repo_facts import console_scripts, SCHEMAS
     lines = [line for path in [REPO / 'README.md', *sorted((REPO / 'docs').glob('*.md'))]
              for line in ros2_lines(path.read_text(encoding='utf-8'))]
     assert {verb for verb, _, _ in lines} == {'run', 'launch'}

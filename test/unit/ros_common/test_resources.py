@@ -9,7 +9,7 @@ from shape_compliance.ros_common.resources import (config_dir, package_share_dir
                                                    ResourceNotFoundError)
 from sim_bridge.plant.scenarios import resolve_scenario_path
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[3]
 
 
 def test_a_checkout_reads_its_own_config():

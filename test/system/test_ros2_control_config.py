@@ -21,7 +21,7 @@ from sim_bridge.plant.description import TOPIC_BASED_MIN_VERSION, TOPIC_BASED_PL
 from sim_bridge.plant.hexapod import joint_names as hexapod_joints
 from sim_bridge.plant.snake import joint_names as snake_joints
 
-REPO = Path(__file__).resolve().parents[1]
+REPO = Path(__file__).resolve().parents[2]
 #: A ros2_control hardware plugin's name: its package, a slash, a class ending in System.
 PLUGIN_NAME = re.compile(r'\b[a-z][a-z0-9_]*/[A-Z]\w*System\b')
 TEXT_SUFFIXES = ('.py', '.md', '.rst', '.yaml', '.xml', '.urdf', '.txt')

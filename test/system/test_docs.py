@@ -11,7 +11,7 @@ import re
 
 import pytest
 
-REPO = Path(__file__).resolve().parents[1]
+REPO = Path(__file__).resolve().parents[2]
 README = REPO / 'README.md'
 #: The user documentation: docs/*.md and the README of each folder (docs/results/); the other
 #: Markdown files under docs/ are generated results, reached from those pages.

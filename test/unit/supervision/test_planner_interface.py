@@ -20,7 +20,7 @@ from shape_compliance.gait import GaitParameters
 from shape_compliance.supervision.goal_envelope import GoalCode, GoalEnvelope, Verdict
 from shape_compliance.supervision.keyed_goal import GAIT_KEYS, GoalKeys
 
-MSG_DEFS = Path(__file__).resolve().parent.parent / 'msg_defs'
+MSG_DEFS = Path(__file__).resolve().parent.parent.parent.parent / 'msg_defs'
 
 
 def _keys_and_envelope(name, overrides=None):

@@ -113,7 +113,7 @@ def test_the_shipped_layout_is_generated_and_shows_the_house_topics():
     import importlib.util
     import sys
     from pathlib import Path
-    tools = Path(__file__).resolve().parent.parent / 'tools'
+    tools = Path(__file__).resolve().parent.parent.parent / 'tools'
     spec = importlib.util.spec_from_file_location('foxglove_layout', tools / 'foxglove_layout.py')
     module = importlib.util.module_from_spec(spec)
     sys.modules['foxglove_layout'] = module

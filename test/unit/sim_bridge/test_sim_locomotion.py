@@ -17,7 +17,7 @@ from sim_bridge.plant.scenarios import load_scenario, serpenoid_joint_positions
 from sim_bridge.plant.simulator import SimConfig, SnakeSimulator
 from sim_bridge.plant.snake import centred_base_pose, planar_body_positions, SnakeParams
 
-CONFIG = Path(__file__).resolve().parents[1] / 'config'
+CONFIG = Path(__file__).resolve().parents[3] / 'config'
 CYCLE = 2.0 * math.pi  # s: one wave cycle at omega = 1
 
 

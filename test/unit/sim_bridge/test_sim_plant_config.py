@@ -15,7 +15,7 @@ from sim_bridge.plant.simulator import config_from_dict, SimConfig
 from sim_bridge.plant.snake import SnakeParams
 from shape_compliance.params.files import read_parameter_file
 
-CONFIG = Path(__file__).resolve().parents[1] / 'config'
+CONFIG = Path(__file__).resolve().parents[3] / 'config'
 
 
 def test_schema_defaults_are_the_dataclasses_and_the_config_file():

@@ -8,7 +8,8 @@ their interface. The test asks for the same computation (:mod:`same_computation`
 within a few units in the last place, since another CPU's numpy rounds differently, and
 everything discrete exact: the guards' counts, which ticks held their command, the shapes.
 
-    python test/test_controller_golden.py --write     # only when a change of results is meant
+    # only when a change of results is meant:
+    PYTHONPATH=test python test/unit/control/test_controller_golden.py --write
 """
 
 import os
@@ -25,8 +26,8 @@ from shape_compliance.gait import GaitParameters
 from shape_compliance.params.files import read_parameter_file
 from shape_compliance.control.tuning import TuningRamp
 
-CONFIG = Path(__file__).resolve().parents[1] / 'config'
-FIXTURE = Path(__file__).resolve().parent / 'data' / 'controller_golden.npz'
+CONFIG = Path(__file__).resolve().parents[3] / 'config'
+FIXTURE = Path(__file__).resolve().parents[2] / 'data' / 'controller_golden.npz'
 STEPS = 400
 DT = 0.005
 RETUNED_VELOCITY_LIMIT = 4.0

@@ -12,7 +12,7 @@ import sys
 
 import pytest
 
-REPO = Path(__file__).resolve().parents[1]
+REPO = Path(__file__).resolve().parents[2]
 SETUP = REPO / 'tools' / 'setup_env.sh'
 RUN = REPO / 'tools' / 'run.sh'
 
