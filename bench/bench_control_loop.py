@@ -52,7 +52,8 @@ def main() -> int:
     parser = argparse.ArgumentParser()
     parser.add_argument('--seconds', type=float, default=20.0)
     parser.add_argument('--rate', type=float, default=1000.0)
-    parser.add_argument('--config', default=str(REPO / 'config' / 'fig10_nine_windows.yaml'))
+    parser.add_argument('--config',
+                        default=str(REPO / 'config' / 'controllers' / 'fig10_nine_windows.yaml'))
     parser.add_argument('--priority', type=int, default=0,
                         help="the controller's thread_priority (SCHED_FIFO, 0: normal)")
     parser.add_argument('--trigger', default='timer', choices=('timer', 'deadline', 'feedback'))

@@ -1,8 +1,8 @@
 """Real-time factor of a lockstep run over ROS against the bare simulator loop.
 
 The same peg scenario (default ``fig3b_random_pegs``) and controller (default
-``config/fig10_three_windows.yaml``) four ways, each for ``--seconds`` of simulated time at
-1 kHz physics and a ``--rate`` Hz control tick:
+``config/controllers/fig10_three_windows.yaml``) four ways, each for ``--seconds`` of simulated
+time at 1 kHz physics and a ``--rate`` Hz control tick:
 
 * bare: the simulator alone, its joints commanded with the controller's nominal wave
   (computed beforehand), reading the joint state every tick;
@@ -143,7 +143,7 @@ def add_run_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument('--pose-rate', type=float, default=50.0, help='/sim/body_poses [Hz]')
     parser.add_argument('--scenario', default='fig3b_random_pegs')
     parser.add_argument('--controller', type=Path,
-                        default=CONFIG / 'fig10_three_windows.yaml')
+                        default=CONFIG / 'controllers/fig10_three_windows.yaml')
 
 
 def main() -> None:

@@ -2,7 +2,7 @@
 
 The controller (``--controller-config``, default the nine-window Fig. 10 controller, on sim
 time) runs throughout. Each run SIGKILLs the realtime bridge (``--bridge-config``, default
-config/sim_snake.yaml), waits ``--gap`` and starts a new one, whose sim time starts at 0
+config/bridge/sim_snake.yaml), waits ``--gap`` and starts a new one, whose sim time starts at 0
 again. Reported per run and as p50/p95 [s]: the new bridge's start (spawn to its first joint
 state, as this process sees it), and the figure of the goal (p95 <= 0.5 s): the wall time
 from the bridge's first joint state to the first command it receives, as the bridge logs it.
@@ -39,9 +39,9 @@ def main() -> int:
     parser.add_argument('--gap', type=float, default=1.0,
                         help='seconds between a kill and the next start')
     parser.add_argument('--timeout', type=float, default=60.0)
-    parser.add_argument('--bridge-config', default=str(REPO / 'config' / 'sim_snake.yaml'))
+    parser.add_argument('--bridge-config', default=str(REPO / 'config' / 'bridge/sim_snake.yaml'))
     parser.add_argument('--controller-config',
-                        default=str(REPO / 'config' / 'fig10_nine_windows.yaml'))
+                        default=str(REPO / 'config' / 'controllers/fig10_nine_windows.yaml'))
     args = parser.parse_args()
 
     from shape_compliance.experiments.launch import (executable, private_ros_env,

@@ -1,6 +1,6 @@
 """Start to first command: the controller started N times beside a running bridge.
 
-A realtime bridge (``--bridge-config``, default config/sim_snake.yaml: 1 kHz physics, joint
+A realtime bridge (``--bridge-config``, default config/bridge/sim_snake.yaml: 1 kHz physics, joint
 states and /clock at 200 Hz) runs throughout. Each run starts the controller
 (``--controller-config``, default the nine-window Fig. 10 controller, on sim time), waits for
 its first command on /shape_controller/joint_commands as this process (an independent
@@ -91,9 +91,9 @@ def main() -> int:
                         help='seconds between a kill and the next start')
     parser.add_argument('--timeout', type=float, default=30.0,
                         help='longest wait for one first command [s]')
-    parser.add_argument('--bridge-config', default=str(REPO / 'config' / 'sim_snake.yaml'))
+    parser.add_argument('--bridge-config', default=str(REPO / 'config' / 'bridge/sim_snake.yaml'))
     parser.add_argument('--controller-config',
-                        default=str(REPO / 'config' / 'fig10_nine_windows.yaml'))
+                        default=str(REPO / 'config' / 'controllers/fig10_nine_windows.yaml'))
     parser.add_argument('--baseline', metavar='DIR',
                         help='also start the controller from another tree (e.g. git archive '
                              'of an earlier commit), interleaved: its total only')

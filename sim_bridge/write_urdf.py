@@ -27,8 +27,8 @@ from .plant_config import robot_description_urdf
 #: With the ``<ros2_control>`` block: robot.launch.py's ``ros2_control:=true`` needs it, and
 #: the other readers (robot_state_publisher, RViz) pass it by.
 INSTALLED: Dict[str, Tuple[str, Dict[str, Any]]] = {
-    'snake.urdf': ('sim_snake.yaml', {'description.ros2_control': True}),
-    'hexapod.urdf': ('sim_hexapod.yaml', {'description.ros2_control': True}),
+    'snake.urdf': ('bridge/sim_snake.yaml', {'description.ros2_control': True}),
+    'hexapod.urdf': ('bridge/sim_hexapod.yaml', {'description.ros2_control': True}),
 }
 
 

@@ -11,7 +11,7 @@ from shape_compliance_msgs.msg import GaitGoal, GaitGoalStatus, ShapeState
 from std_msgs.msg import Float64MultiArray
 
 NAMES = [f'joint_{i:02d}' for i in range(1, 19)]
-CONFIG = 'config/fig2_whole_body.yaml'
+CONFIG = 'config/controllers/fig2_whole_body.yaml'
 PUBLISH_PERIOD = 0.005   # s between calls of a wait's publish: a 200 Hz driver
 RESEND_AFTER = 5.0   # s without an answer before a repeatable request is sent again
 

@@ -52,7 +52,8 @@ def check_controller() -> None:
     from shape_compliance.control.factory import build_controller
 
     # The factory's keys of the node's parameter file (node-only keys such as rate dropped).
-    controller = build_controller(controller_dict(str(REPO / 'config' / 'fig2_whole_body.yaml')))
+    controller = build_controller(controller_dict(
+        str(REPO / 'config' / 'controllers' / 'fig2_whole_body.yaml')))
     effort = np.zeros(len(controller.nominal_command()))
     out = controller.step(0.005, effort)
     if not np.all(np.isfinite(out.command)):

@@ -2,7 +2,7 @@
 # (W = 3, psi = pi/6, eta = 1.5, omega = 0, mu = pi/3, pi, 5 pi/3, A_k = 1, phi_k(0) = 0).
 # Scenario config/scenarios/fig6_rock.yaml: the planar wave laid on a 10 cm box rock that
 # carries its middle, head and tail (~0.3 m each) cantilevered out. Controller
-# config/fig6_torsional.yaml (DMP, K = 10 per twist).
+# config/controllers/fig6_torsional.yaml (DMP, K = 10 per twist).
 controller: fig6_torsional
 scenario: fig6_rock
 duration: 5.0          # s simulated (the paper's picture of the conformed body is at 3 s)

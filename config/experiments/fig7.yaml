@@ -2,7 +2,7 @@
 # over a seeded rock pile, compliant vs the same gait held open loop (rigid), on the same
 # pile per trial. Scenario config/scenarios/fig7_rock_pile.yaml (60 boxes and spheres under a
 # 12 cm mound, 0.7 m in radius, ahead of the snake); controller
-# config/fig7_torsional_rocks.yaml. Trial i uses pile seed (base seed + i) for both variants.
+# config/controllers/fig7_torsional_rocks.yaml. Trial i uses pile seed (base seed + i) for both variants.
 controller: fig7_torsional_rocks
 scenario: fig7_rock_pile
 trials: 3

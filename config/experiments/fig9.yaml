@@ -1,6 +1,6 @@
 # Fig. 9 (Section V): the anti-compliant hexapod (F = F_g - J^T tau_ext, joint torques only)
 # on a platform that rises under its left feet. Scenario config/scenarios/fig9_platform.yaml
-# (platform 5 cm up from 2.0 s to 2.3 s), controller config/fig9_hexapod.yaml.
+# (platform 5 cm up from 2.0 s to 2.3 s), controller config/controllers/fig9_hexapod.yaml.
 controller: fig9_hexapod
 scenario: fig9_platform
 duration: 8.0          # s simulated

@@ -5,7 +5,7 @@
 # (std_msgs/Float64MultiArray, one position per joint in joint_names order) on
 # forward_position_controller/commands (relative: a namespace moves it, and the '/**/'
 # sections follow the nodes into it). The joints are the controller's joint_names in
-# config/fig9_hexapod.yaml, in that order, and the simulator's (test/system/test_ros2_control_config.py).
+# config/controllers/fig9_hexapod.yaml, in that order, and the simulator's (test/system/test_ros2_control_config.py).
 #
 #   ros2 launch shape_compliance robot.launch.py controller_config:=fig9_hexapod \
 #       description:=my_hexapod.urdf ros2_control:=true robot:=hexapod

@@ -1,5 +1,5 @@
 # Fig. 2: whole-body amplitude compliance of a static serpenoid (omega = 0, A = 0.8,
-# eta = 1.5, config/fig2_whole_body.yaml). From 1 s to 3.5 s hands press the three crests
+# eta = 1.5, config/controllers/fig2_whole_body.yaml). From 1 s to 3.5 s hands press the three crests
 # toward the body's axis (balanced: no net force or yaw moment, so the snake is bent, not
 # shoved); on a smooth floor (friction 0.05).
 name: fig2_push
@@ -9,7 +9,7 @@ seed: 0
 duration: 7.0
 snake: {friction_mode: isotropic, friction: 0.05}
 start:
-  controller_config: ../fig2_whole_body.yaml
+  controller_config: ../controllers/fig2_whole_body.yaml
   position: [0.0, 0.0]
   heading: 0.0
 pushes:

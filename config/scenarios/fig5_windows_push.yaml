@@ -1,4 +1,4 @@
-# Fig. 5: independent amplitude compliance in three static windows (config/fig5_windows.yaml).
+# Fig. 5: independent amplitude compliance in three static windows (config/controllers/fig5_windows.yaml).
 # From 2 s to 5 s forces near the head and the middle (the crests under windows 1 and 2),
 # from 6 s to 8 s near the middle and the tail (windows 2 and 3). Each pair is balanced, as
 # two hands pressing toward the body's axis.
@@ -9,7 +9,7 @@ seed: 0
 duration: 10.0
 snake: {friction_mode: isotropic, friction: 0.05}
 start:
-  controller_config: ../fig5_windows.yaml
+  controller_config: ../controllers/fig5_windows.yaml
   position: [0.0, 0.0]
   heading: 0.0
 pushes:

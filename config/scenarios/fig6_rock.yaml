@@ -1,4 +1,4 @@
-# Fig. 6: the snake in its static planar wave (config/fig6_torsional.yaml, phi = 0) laid on a
+# Fig. 6: the snake in its static planar wave (config/controllers/fig6_torsional.yaml, phi = 0) laid on a
 # 10 cm rock that carries its middle; head and tail, ~0.3 m each, are cantilevered out.
 # Torsional compliance then twists the windows so the body conforms to the rock.
 name: fig6_rock
@@ -8,7 +8,7 @@ seed: 0
 duration: 5.0
 snake: {friction_mode: isotropic, friction: 0.3}
 start:
-  controller_config: ../fig6_torsional.yaml
+  controller_config: ../controllers/fig6_torsional.yaml
   position: [0.0, 0.0]
   heading: 0.0
   # z: on top of the rock (found from the terrain)

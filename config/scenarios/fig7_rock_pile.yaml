@@ -1,5 +1,5 @@
 # Fig. 7: locomotion over an unknown rock pile with torsional compliance and a travelling wave
-# (config/fig7_torsional_rocks.yaml, omega = 1). A seeded heap of 60 boxes and spheres, 5 to
+# (config/controllers/fig7_torsional_rocks.yaml, omega = 1). A seeded heap of 60 boxes and spheres, 5 to
 # 15 cm, under a mound 12 cm high and 0.7 m in radius, centred 0.5 m ahead of the snake.
 name: fig7_rock_pile
 description: seeded rock pile of boxes and spheres ahead of the snake (Fig. 7)
@@ -11,7 +11,7 @@ duration: 60.0
 # drifts backward and both variants slide off the pile's edge (docs/results/README.md).
 snake: {friction_mode: anisotropic}
 start:
-  controller_config: ../fig7_torsional_rocks.yaml
+  controller_config: ../controllers/fig7_torsional_rocks.yaml
   position: [-0.4, 0.0]
   heading: 0.0
 terrain:

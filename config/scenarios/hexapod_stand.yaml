@@ -1,4 +1,4 @@
-# The SEA hexapod standing on flat ground in the nominal stance of config/fig9_hexapod.yaml,
+# The SEA hexapod standing on flat ground in the nominal stance of config/controllers/fig9_hexapod.yaml,
 # for an hour (the simulation launch's robot:=hexapod).
 name: hexapod_stand
 description: hexapod in its nominal stance on flat ground, no terrain
@@ -6,6 +6,6 @@ robot: hexapod
 seed: 0
 duration: 3600.0   # an hour; the bridge's duration parameter overrides it
 start:
-  controller_config: ../fig9_hexapod.yaml
+  controller_config: ../controllers/fig9_hexapod.yaml
   position: [0.0, 0.0]
   heading: 0.0

@@ -103,7 +103,7 @@ def controller_config_path(name: str) -> Path:
     path = Path(name)
     if path.suffix in ('.yaml', '.yml') and path.exists():
         return path
-    return config_dir() / f'{name}.yaml'
+    return config_dir() / 'controllers' / f'{name}.yaml'
 
 
 def controller_dict(name: str, overrides: Optional[Mapping[str, Any]] = None

@@ -4,7 +4,7 @@
   A0 sin(eta s - omega t) on its driven joints. :func:`serpenoid_deviation` measures how far
   a controller's open-loop joint trajectories are from it over one wave period (the rule for
   the windows: psi = half the window spacing, travelling lattices normalized by their sum at
-  a centre, static ones joint by joint; see config/fig10_*.yaml).
+  a centre, static ones joint by joint; see config/controllers/fig10_*.yaml).
 * **Compliance to a uniform flattening torque.** At steady state the DMP gives
   K (sigma_d - sigma_0) = F_sigma = J^T tau_ext on the compliant parameters, so a joint
   torque tau moves the joints by J K^-1 J^T tau. The torque of 1 N m on every driven joint

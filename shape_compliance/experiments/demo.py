@@ -3,10 +3,10 @@
 One layout of the Fig. 10 protocol (config/experiments/fig10.yaml): the SEA snake on an
 isotropic low-friction floor, so that the pegs are its only propulsion. The same seeded
 layout and start pose are crossed twice: under windowed shape compliance (default: nine
-travelling activation windows, ``config/fig10_nine_windows.yaml``) and under the same gait
-held rigid (compliance off: F_sigma = 0, the nominal shape commanded). First the compliant
-controller's friction offset F_offset is measured in a short free run without pegs (in this
-process, as the protocol does once per controller); then each crossing runs recorder,
+travelling activation windows, ``config/controllers/fig10_nine_windows.yaml``) and under the
+same gait held rigid (compliance off: F_sigma = 0, the nominal shape commanded). First the
+compliant controller's friction offset F_offset is measured in a short free run without pegs
+(in this process, as the protocol does once per controller); then each crossing runs recorder,
 controller and PyBullet bridge as separate processes on a private ROS domain in lockstep
 (``--composed``: controller and bridge as nodes of one process, ``node_container``), and the
 bags are read back for the plot: the peg array from above with both head paths and

@@ -24,7 +24,7 @@ Protocol (every number in config/experiments/fig10.yaml; see docs/results/README
   hull of the peg centres.
 * **Trials.** ``trials`` per controller; trial i of every controller uses seed
   ``seed + i`` for layout and start pose, so the controllers meet the same five arrays.
-* **Controllers.** config/fig10_*.yaml, constants fixed across trials. F_offset is
+* **Controllers.** config/controllers/fig10_*.yaml, constants fixed across trials. F_offset is
   calibrated once per controller, not per trial: a free-locomotion run (same floor, no pegs,
   the nominal gait played open loop) records J^T tau_ext, whose mean over whole wave periods
   after the first (:class:`shape_compliance.control.forcing.OffsetEstimator`) becomes

@@ -3,7 +3,7 @@
 Shape function eqs. (17)-(18) (:class:`shape_compliance.shapes.windows.TorsionalWindows`):
 three static windows (omega = 0) whose twists sigma = (phi_1, phi_2, phi_3) rotate the planar
 wave of the odd joints into the plane of the even (out-of-plane) joints; phi = 0 is the
-planar wave. Controller ``config/fig6_torsional.yaml`` (DMP, eq. 10), scenario
+planar wave. Controller ``config/controllers/fig6_torsional.yaml`` (DMP, eq. 10), scenario
 ``config/scenarios/fig6_rock.yaml``: the planar wave laid on a 10 cm box rock that carries
 the middle of the body, head and tail cantilevered out, as in the paper's pictures at t = 0.
 Gravity on the cantilevered ends loads the out-of-plane joints; the compliant controller

@@ -3,7 +3,7 @@
 The controller of Fig. 6 (eqs. 17-18, three torsional windows, DMP) with omega = 1: the wave
 sin(eta s - omega t) and the windows travel from head to tail and hand their twists on
 (eqs. 15-16), so a twist taken where the body meets a rock moves down the body with the
-wave. Controller ``config/fig7_torsional_rocks.yaml``, scenario
+wave. Controller ``config/controllers/fig7_torsional_rocks.yaml``, scenario
 ``config/scenarios/fig7_rock_pile.yaml`` (a seeded heap of boxes and spheres ahead of the
 snake, unknown to the controller: it senses joint torques only).
 

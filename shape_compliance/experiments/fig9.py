@@ -2,8 +2,8 @@
 
 Scenario ``config/scenarios/fig9_platform.yaml``: the SEA hexapod stands in its nominal
 stance; at ~2 s the platform under its left feet (legs 1, 3, 5) rises. Controller
-``config/fig9_hexapod.yaml``: one shape parameter per leg (eq. 19), anti-compliance with a
-gravity feed-forward, F_sigma = F_g - J^T tau_ext. It senses only joint torques: the body's
+``config/controllers/fig9_hexapod.yaml``: one shape parameter per leg (eq. 19), anti-compliance
+with a gravity feed-forward, F_sigma = F_g - J^T tau_ext. It senses only joint torques: the body's
 orientation is never fed to it (no inertial sensing), it is read from the simulator's ground
 truth for the plot alone.
 

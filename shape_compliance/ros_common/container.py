@@ -39,10 +39,10 @@ stop, 2 on bad use or when a node cannot start, else a node's own.
 example (the lockstep simulation, composed):
   node_container \\
     {NODE_FLAG} shape_compliance.nodes.controller_node:ControllerNode \\
-      --ros-args --params-file config/fig2_whole_body.yaml -p trigger:=feedback \\
+      --ros-args --params-file config/controllers/fig2_whole_body.yaml -p trigger:=feedback \\
       -p use_sim_time:=true \\
     {NODE_FLAG} sim_bridge.bridge_node:SimBridgeNode \\
-      --ros-args --params-file config/sim_snake.yaml -p mode:=lockstep \\
+      --ros-args --params-file config/bridge/sim_snake.yaml -p mode:=lockstep \\
       -r joint_commands:=shape_controller/joint_commands"""
 
 

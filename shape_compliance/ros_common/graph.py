@@ -23,10 +23,10 @@ from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple, Union
 import yaml
 
 PACKAGE = 'shape_compliance'
-#: Robot -> (bridge parameter file, default controller config), names in config/.
+#: Robot -> (bridge parameter file, default controller config), paths in config/.
 ROBOTS: Dict[str, Tuple[str, str]] = {
-    'snake': ('sim_snake.yaml', 'fig2_whole_body.yaml'),
-    'hexapod': ('sim_hexapod.yaml', 'fig9_hexapod.yaml'),
+    'snake': ('bridge/sim_snake.yaml', 'controllers/fig2_whole_body.yaml'),
+    'hexapod': ('bridge/sim_hexapod.yaml', 'controllers/fig9_hexapod.yaml'),
 }
 #: ros2_control controllers file of each robot, in config/.
 CONTROLLERS_FILES: Dict[str, str] = {
@@ -111,8 +111,8 @@ SIMULATION_ARGUMENTS: Tuple[LaunchArgument, ...] = (
                    "Controller parameter file: a path or a name in config/ (default: the "
                    "robot's, fig2_whole_body or fig9_hexapod)"),
     LaunchArgument('bridge_config', '',
-                   "sim_bridge parameter file (default: the robot's, config/sim_snake.yaml or "
-                   'config/sim_hexapod.yaml)'),
+                   "sim_bridge parameter file (default: the robot's, "
+                   'config/bridge/sim_snake.yaml or config/bridge/sim_hexapod.yaml)'),
     LaunchArgument('use_sim_time', 'true', 'Controller, recorder and planner on /clock',
                    _BOOLS),
     LaunchArgument('record', 'false', 'Also run the recorder', _BOOLS),
@@ -180,19 +180,26 @@ def parse_arguments(specs: Sequence[LaunchArgument],
     return typed
 
 
+#: The folders of config/ that hold node parameter files, looked in for a bare name.
+PARAMETER_FOLDERS = ('controllers', 'bridge')
+
+
 def config_path(name: str, config_dir: Union[str, Path]) -> Path:
     """A parameter file: a path as given when it exists or is absolute, else in `config_dir`.
 
-    :param name: a path, a file name in config/ or its stem (``fig2_whole_body``).
+    :param name: a path, a path in config/ (``controllers/fig2_whole_body.yaml``), or a file
+        name or stem in one of its :data:`PARAMETER_FOLDERS` (``fig2_whole_body``).
     :param config_dir: the package's config directory.
-    :return: the path (not checked to exist when it is in `config_dir`).
+    :return: the path (not checked to exist when none of the candidates does).
     """
     path = Path(name).expanduser()
     if path.is_absolute() or path.is_file():
         return path
     if path.suffix not in ('.yaml', '.yml'):
         path = path.with_name(path.name + '.yaml')
-    return Path(config_dir) / path
+    candidates = [Path(config_dir) / path] + [Path(config_dir) / folder / path
+                                              for folder in PARAMETER_FOLDERS]
+    return next((c for c in candidates if c.is_file()), candidates[0])
 
 
 def simulation_graph(robot: str = 'snake', controller_config: str = '',

@@ -1,6 +1,6 @@
 """The SEA hexapod (Section V, Figs. 8-9): a box body and six legs of three SEA modules each.
 
-Joint order is leg-major, as in ``config/fig9_hexapod.yaml``: ``leg1_yaw, leg1_pitch1,
+Joint order is leg-major, as in ``config/controllers/fig9_hexapod.yaml``: ``leg1_yaw, leg1_pitch1,
 leg1_pitch2, leg2_yaw, ...``. Legs 1, 3, 5 are on the left (+y), 2, 4, 6 on the right; 1-2
 front, 3-4 middle, 5-6 rear::
 

@@ -24,7 +24,7 @@ Schema (all keys optional except ``robot``; lengths in m, angles in rad, times i
     joint_positions: [...]           # head first / leg-major
     serpenoid: {amplitude: 1.0, spatial_frequency: 1.5, phase: 0.0, offset: 0.0,
                 joints: odd}         # theta = offset + A sin(eta s - phase), s of those joints
-    controller_config: ../fig9_hexapod.yaml   # its nominal shape (path relative to this file)
+    controller_config: ../controllers/fig9_hexapod.yaml   # its nominal shape (relative path)
     position: [0.0, 0.0]             # snake: mass-weighted centroid; hexapod: body centre
     heading: 0.0                     # snake: principal axis, head-ward; hexapod: body yaw
     z: 0.1                           # optional; default: resting on whatever is underneath

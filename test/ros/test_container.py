@@ -52,8 +52,8 @@ def test_a_container_entry_runs_each_node_with_its_own_arguments():
     assert '__node:=sim_bridge' in bridge and 'mode:=lockstep' in bridge
     # Each node's own shipped file, as it is (keyed /**, it reaches a namespaced node).
     files = [command[i + 1] for i, arg in enumerate(command) if arg == '--params-file']
-    assert files == [str(config_dir() / 'fig2_whole_body.yaml'),
-                     str(config_dir() / 'sim_snake.yaml')]
+    assert files == [str(config_dir() / 'controllers/fig2_whole_body.yaml'),
+                     str(config_dir() / 'bridge/sim_snake.yaml')]
     assert files[0] in controller and files[1] in bridge
     with pytest.raises(ValueError, match='a container holds only'):
         graph.compose(graph.simulation_graph(record=True)[:1])

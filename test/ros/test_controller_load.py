@@ -11,8 +11,8 @@ from sensor_msgs.msg import JointState
 
 from shape_compliance.experiments.launch import executable, ProcessGroup
 
-CONTROLLER = 'config/fig10_nine_windows.yaml'
-BRIDGE = 'config/sim_snake.yaml'
+CONTROLLER = 'config/controllers/fig10_nine_windows.yaml'
+BRIDGE = 'config/bridge/sim_snake.yaml'
 COMMANDS = '/shape_controller/joint_commands'
 
 

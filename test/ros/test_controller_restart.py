@@ -10,7 +10,7 @@ from shape_compliance.experiments.launch import executable, ProcessGroup
 from shape_compliance.control.factory import build_controller
 from shape_compliance.params.files import read_parameter_file
 
-CONFIG = 'config/fig10_nine_windows.yaml'
+CONFIG = 'config/controllers/fig10_nine_windows.yaml'
 RATE = 200.0
 VELOCITY_LIMIT = 6.0   # rad/s, joint_velocity_limit of CONFIG
 

@@ -51,7 +51,7 @@ def test_set_gait_service_and_keyed_goals_end_to_end(ros_env, tmp_path):
 
     with ProcessGroup(ros_env, tmp_path) as group:
         group.start('controller', [executable('controller'), '--ros-args',
-                                   '--params-file', 'config/fig5_windows.yaml'])
+                                   '--params-file', 'config/controllers/fig5_windows.yaml'])
         probe = Probe()
         try:
             client = probe.node.create_client(SetGait, '/shape_controller/set_gait')

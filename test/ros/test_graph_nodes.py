@@ -72,7 +72,7 @@ def test_a_shipped_file_reaches_the_controller_under_a_pushed_namespace(ros_env,
     # A parent launch file's PushRosNamespace gives the node a namespace that this package's
     # arguments know nothing of; the shipped file is passed as it is, and must still count.
     entry = dataclasses.replace(graph.robot_graph('fig9_hexapod')[0], namespace='fleet/robot7')
-    shipped = read_parameter_file(config_dir() / 'fig9_hexapod.yaml')
+    shipped = read_parameter_file(config_dir() / 'controllers/fig9_hexapod.yaml')
     names = ['shape_family', 'joint_names']
     for name in names:
         assert shipped[name] != SCHEMA.spec(name).default, name
@@ -96,7 +96,8 @@ def _controller_qos(*ros_args):
     rclpy.init()    # the node's default context; the test's domain is in the environment
     try:
         node = ControllerNode(cli_args=['--ros-args', '--params-file',
-                                        str(config_dir() / 'fig2_whole_body.yaml'), *ros_args])
+                                        str(config_dir() / 'controllers' /
+                                            'fig2_whole_body.yaml'), *ros_args])
         try:
             return {e.topic_name: e.qos_profile for e in [*node.publishers, *node.subscriptions]}
         finally:

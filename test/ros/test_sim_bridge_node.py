@@ -28,7 +28,7 @@ pytestmark = pytest.mark.ros
 
 NAMES = [f'joint_{i:02d}' for i in range(1, 19)]
 CMD_TOPIC = '/joint_commands'
-CONFIG = Path(__file__).resolve().parents[2] / 'config' / 'sim_snake.yaml'
+CONFIG = Path(__file__).resolve().parents[2] / 'config' / 'bridge/sim_snake.yaml'
 
 
 @pytest.mark.parametrize('param, line', [

@@ -81,7 +81,7 @@ def record_run(env, log_dir: Path, bridge_params, controller_config: Path,
 def test_two_lockstep_runs_of_a_seeded_scenario_are_identical(ros_env, tmp_path):
     params = ['scenario:=fig3b_random_pegs', 'seed:=3', 'duration:=0.6',
               'publish_rate:=100.0', 'sea.effort_noise_std:=0.02']
-    ctl = CONFIG / 'fig10_three_windows.yaml'
+    ctl = CONFIG / 'controllers/fig10_three_windows.yaml'
     a = record_run(ros_env, tmp_path / 'a', params, ctl)
     b = record_run(ros_env, tmp_path / 'b', params, ctl)
     for run in (a, b):

@@ -9,7 +9,7 @@ from shape_compliance.experiments.controlled import serpenoid_deviation
 from shape_compliance.control.factory import build_controller, DEFAULTS
 from shape_compliance.params.files import read_parameter_file
 
-CONFIG = pathlib.Path(__file__).resolve().parent.parent.parent.parent / 'config'
+CONFIG = pathlib.Path(__file__).resolve().parents[3] / 'config' / 'controllers'
 FILES = {
     'fig5_windows.yaml': ('windows', 3),
     'fig6_torsional.yaml': ('torsional_windows', 3),
@@ -100,7 +100,8 @@ def test_fig10_dmp_gains_match_the_cpg_amplitude_dynamics():
     assert nine['stiffness'][0] == pytest.approx(a * a / 4, rel=0.01)
 
 
-@pytest.mark.parametrize('name', ['fig9_hexapod.yaml', 'fig10_nine_windows.yaml',
+@pytest.mark.parametrize('name', ['fig9_hexapod.yaml',
+                                  'fig10_nine_windows.yaml',
                                   'fig10_cpg_force.yaml'])
 def test_compliance_disabled_holds_the_nominal_shape_and_still_measures(name):
     params = dict(_parameters(name), compliance_enabled=False)

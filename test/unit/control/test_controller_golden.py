@@ -26,7 +26,7 @@ from shape_compliance.gait import GaitParameters
 from shape_compliance.params.files import read_parameter_file
 from shape_compliance.control.tuning import TuningRamp
 
-CONFIG = Path(__file__).resolve().parents[3] / 'config'
+CONFIG = Path(__file__).resolve().parents[3] / 'config' / 'controllers'
 FIXTURE = Path(__file__).resolve().parents[2] / 'data' / 'controller_golden.npz'
 STEPS = 400
 DT = 0.005

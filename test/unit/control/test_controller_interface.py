@@ -21,7 +21,7 @@ from shape_compliance.shapes.serpenoid import Serpenoid
 from shape_compliance.shapes.windows import ActivationWindows
 
 CONFIG = Path(__file__).resolve().parents[3] / 'config'
-CONFIG_FILES = sorted(CONFIG.glob('fig*.yaml'))
+CONFIG_FILES = sorted(CONFIG.glob('controllers/fig*.yaml'))
 
 
 def _params(path: Path) -> dict:

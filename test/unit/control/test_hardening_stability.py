@@ -14,7 +14,7 @@ import pytest
 from shape_compliance.control.factory import build_controller
 from shape_compliance.params.files import read_parameter_file
 
-CONFIGS = sorted(Path(__file__).resolve().parents[3].glob('config/fig*.yaml'))
+CONFIGS = sorted(Path(__file__).resolve().parents[3].glob('config/controllers/fig*.yaml'))
 
 
 def _config(path):

@@ -14,7 +14,8 @@ _spec = importlib.util.spec_from_file_location('parameter_tables',
 parameter_tables = importlib.util.module_from_spec(_spec)
 _spec.loader.exec_module(parameter_tables)
 SCHEMAS = {schema.namespace: schema for _, schema in parameter_tables.schema_files()}
-FILES = sorted(p for p in (REPO / 'config').glob('*.yaml'))
+FILES = sorted(p for folder in ('controllers', 'bridge')
+               for p in (REPO / 'config' / folder).glob('*.yaml'))
 
 
 def _node(path):

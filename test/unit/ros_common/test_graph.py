@@ -154,7 +154,7 @@ def test_the_command_line_says_what_the_entry_says(tmp_path):
     assert yaml.safe_load(values['use_sim_time']) is True
     controller = commands['controller']
     assert controller[controller.index('--params-file') + 1] == \
-        str(config_dir() / 'fig2_whole_body.yaml')
+        str(config_dir() / 'controllers/fig2_whole_body.yaml')
     assert 'trigger:=feedback' in controller and 'rate:=500.0' in controller
     bridge = commands['sim_bridge']
     assert 'mode:=lockstep' in bridge and 'wait_for_subscribers:=2' in bridge
@@ -167,8 +167,9 @@ def test_a_namespaced_node_gets_the_shipped_file_itself():
     command = entry_command(entry, config_dir())
     assert '__ns:=/robot1' in command
     assert command[command.index('--params-file') + 1] == \
-        str(config_dir() / 'fig2_whole_body.yaml')
-    assert list(yaml.safe_load((CONFIG / 'fig2_whole_body.yaml').read_text())) == [ALL_NODES]
+        str(config_dir() / 'controllers/fig2_whole_body.yaml')
+    shipped = CONFIG / 'controllers' / 'fig2_whole_body.yaml'
+    assert list(yaml.safe_load(shipped.read_text())) == [ALL_NODES]
 
 
 def test_composed_puts_controller_and_bridge_in_one_container_entry():

@@ -119,12 +119,12 @@ def test_larger_amplitude_raises_the_body_over_its_toe():
 
 
 def test_config_gravity_feedforward_is_the_simulated_stance_load():
-    """F_g of config/fig9_hexapod.yaml cancels the load of a flat open-loop stance."""
+    """F_g of config/controllers/fig9_hexapod.yaml cancels the load of a flat open-loop stance."""
     from pathlib import Path
     from sim_bridge.plant.scenarios import load_scenario
     from shape_compliance.experiments.lockstep import run_lockstep
     from shape_compliance.params.files import read_parameter_file
-    path = Path(__file__).resolve().parents[3] / 'config' / 'fig9_hexapod.yaml'
+    path = Path(__file__).resolve().parents[3] / 'config' / 'controllers/fig9_hexapod.yaml'
     params = read_parameter_file(path)
     ctl = build_controller(dict(params, compliance_enabled=False))
     # The Fig. 9 scenario is flat ground until the platform starts rising at 2 s.

@@ -75,7 +75,8 @@ def test_isotropic_friction_no_pegs_no_progress_but_a_peg_channel_gives_progress
 
 def nominal_fig9() -> np.ndarray:
     from shape_compliance.control.factory import build_controller
-    return build_controller(read_parameter_file(CONFIG / 'fig9_hexapod.yaml')).nominal_command()
+    params = read_parameter_file(CONFIG / 'controllers' / 'fig9_hexapod.yaml')
+    return build_controller(params).nominal_command()
 
 
 def test_hexapod_layout_and_names():

@@ -29,7 +29,7 @@ def test_schema_defaults_are_the_dataclasses_and_the_config_file():
     for key, value in defaults.items():
         if key.startswith('snake.'):
             assert value == getattr(SnakeParams(), key.split('.', 1)[1]), key
-    assert flat_parameters(read_parameter_file(CONFIG / 'sim_snake.yaml')) == defaults
+    assert flat_parameters(read_parameter_file(CONFIG / 'bridge/sim_snake.yaml')) == defaults
 
 
 def test_defaults_give_the_default_snake_resting_on_the_ground():

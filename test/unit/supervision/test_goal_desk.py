@@ -14,7 +14,7 @@ from shape_compliance.supervision.keyed_goal import GoalKeys
 
 @pytest.fixture
 def desk():
-    config = {**SCHEMA.defaults(), **read_parameter_file('config/fig5_windows.yaml')}
+    config = {**SCHEMA.defaults(), **read_parameter_file('config/controllers/fig5_windows.yaml')}
     controller = build_controller(config)
     family = config['shape_family']
     keys = GoalKeys.for_shape(family, controller.shape)

@@ -6,8 +6,8 @@ from shape_compliance.supervision.parameter_changes import ParameterChanges
 
 
 def _changes(trigger='timer'):
-    return ParameterChanges({**SCHEMA.defaults(),
-                             **read_parameter_file('config/fig2_whole_body.yaml')}, trigger)
+    shipped = read_parameter_file('config/controllers/fig2_whole_body.yaml')
+    return ParameterChanges({**SCHEMA.defaults(), **shipped}, trigger)
 
 
 def test_bad_values_and_controllers_that_cannot_be_built_are_refused_naming_them():

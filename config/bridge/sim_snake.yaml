@@ -1,6 +1,6 @@
 # PyBullet bridge for the 18-module series-elastic snake: every parameter at its default.
 # ros2 run shape_compliance sim_bridge --ros-args --params-file \
-#     $(ros2 pkg prefix --share shape_compliance)/config/sim_snake.yaml
+#     $(ros2 pkg prefix --share shape_compliance)/config/bridge/sim_snake.yaml
 /**:
   ros__parameters:
     scenario: ''                # config/scenarios/<name>.yaml or a path; '' = the values below

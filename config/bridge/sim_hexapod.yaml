@@ -1,7 +1,7 @@
 # PyBullet bridge for the SEA hexapod (Snake Monster) standing on flat ground; the robot, its
 # start pose and its terrain are the scenario's (config/scenarios/hexapod_stand.yaml).
 # ros2 run shape_compliance sim_bridge --ros-args --params-file \
-#     $(ros2 pkg prefix --share shape_compliance)/config/sim_hexapod.yaml
+#     $(ros2 pkg prefix --share shape_compliance)/config/bridge/sim_hexapod.yaml
 /**:
   ros__parameters:
     scenario: hexapod_stand

@@ -1,5 +1,5 @@
 # Fig. 10 "Single Amplitude (A only)", a named variant: compliant in A alone, with its own
-# M, B, K; config/fig10_single_amplitude.yaml is the paper's (A1, A2) of Section IV-A. One static
+# M, B, K; config/controllers/fig10_single_amplitude.yaml is the paper's (A1, A2) of Section IV-A. One static
 # activation window wide enough (psi = 1000) to be flat over the body, so
 # theta = A sin(eta s - omega t) with sigma = (A): the serpenoid's amplitude as the single
 # shape parameter (the serpenoid's (A1, A2) would also let the wave's phase comply).

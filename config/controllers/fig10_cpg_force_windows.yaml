@@ -1,10 +1,10 @@
 # Fig. 10 "CPG with force" as the paper describes it (Section VI): "the only practical
 # difference between the forced CPG control and the nine window shape-based compliance was that
 # the shape-based controller used traveling spatial windows where the CPG approach had windows
-# fixed at the joint positions". So: config/fig10_nine_windows.yaml with window_travel false; a
+# fixed at the joint positions". So: config/controllers/fig10_nine_windows.yaml with window_travel false; a
 # static lattice has no ghosts beyond the body ends, so each joint's weights are divided by
 # their sum (window_normalize_static) and equal amplitudes give A0 at every joint.
-# config/fig10_cpg_force.yaml is the phase-oscillator variant (a named baseline).
+# config/controllers/fig10_cpg_force.yaml is the phase-oscillator variant (a named baseline).
 /**:
   ros__parameters:
     shape_family: windows

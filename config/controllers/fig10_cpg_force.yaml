@@ -1,18 +1,17 @@
-# Fig. 10 "Single Amplitude": centralized amplitude compliance over the whole body, in
-# (A1, A2) as in Section IV-A: the serpenoid theta = kappa + A1 sin(eta s) + A2 cos(eta s) with the
-# nominal A1 = A0 cos(omega t), A2 = -A0 sin(omega t), i.e. exactly A0 sin(eta s - omega t); kappa
-# held. M, B, K are those of the windows (the paper: "controller constants held fixed").
-# config/fig10_single_amplitude_a.yaml is the earlier variant compliant in A alone.
+# Fig. 10 "CPG with force (oscillator)", a named baseline; the paper's CPG with force is
+# config/controllers/fig10_cpg_force_windows.yaml (nine windows fixed at the joints). Here: the CPG's
+# amplitude dynamics driven by the nine-window controller's amplitude force,
+# F_i = sin(phi_i) tau_ext_i - F_offset (windows fixed at the joints), with the nine-window
+# M, B, K.
 /**:
   ros__parameters:
-    shape_family: serpenoid
+    shape_family: cpg_force
     shape_joints: odd
     dynamics: dmp
     mass: [1.0]
     damping: [6.3]
     stiffness: [10.0]
-    compliant_parameters: [A1, A2]
-    offset: 0.0
+    cpg_coupling: 4.0
     amplitude: 1.0           # the paper's A0 = 1; joint limits are +-1.57 rad on this snake
     spatial_frequency: 1.5
     temporal_frequency: 1.0

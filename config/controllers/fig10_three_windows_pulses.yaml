@@ -1,8 +1,8 @@
-# Fig. 10 "Three Windows": three travelling windows at the highest-curvature points of
-# sin(eta s - omega t) (eq. 15), spacing pi / eta, passing amplitudes down the body (eq. 16).
-# The nominal gait's rule for every windowed controller of Fig. 10: psi = half the spacing and
-# the lattice normalized, so equal amplitudes A0 reproduce the serpenoid within 3 %
-# (test_controller_configs.py). Today's psi = pi / 6 is config/fig10_three_windows_pulses.yaml.
+# Fig. 10 "Three Windows (pulses)", a named variant: three travelling windows at the
+# highest-curvature points of sin(eta s - omega t) (eq. 15), spacing pi / eta, with psi = pi / 6
+# (Fig. 5's width, a quarter of the spacing). Not the nominal gait: the envelope dips to 0.27
+# between peaks and the joint trajectories are pulses; config/controllers/fig10_three_windows.yaml is the
+# three-window controller on the serpenoid (psi = half the spacing, as six and nine windows).
 /**:
   ros__parameters:
     shape_family: windows
@@ -13,7 +13,7 @@
     stiffness: [10.0]
     window_layout: peaks
     window_count: 3
-    window_width: 1.0471975511965976   # pi / 3 = half of pi / eta
+    window_width: 0.5235987755982988   # pi / 6
     window_travel: true
     window_ghosts: true
     window_normalize: true
