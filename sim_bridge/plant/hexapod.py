@@ -40,12 +40,11 @@ import numpy as np
 
 from .description import (ALONG_X, Joint, Link, quaternion_from_rpy, RobotDescription,
                           rpy_from_quaternion, Shape)
-from ..faults import Stall, stalls_from_config
-from .physics import DEFAULT_ENGINE, check_engine, PhysicsEngine, RobotContact
+from ..faults import stalls_from_config
+from .physics import PhysicsEngine, RobotContact
 from .sea import HEBI_GAIN_RATE, lowpass_time_constant, SEAParams
-from .simulator import _rotate, Push, pushes_from_config, SEARobotSimulator
-from .terrain import (Obstacle, obstacles_from_config, Peg, pegs_from_config,
-                      support_height)
+from .simulator import _rotate, pushes_from_config, SEARobotSimulator, WorldConfig
+from .terrain import obstacles_from_config, pegs_from_config, support_height
 
 N_LEGS = 6
 LEFT_LEGS = (0, 2, 4)  # 0-based: legs 1, 3, 5
@@ -338,75 +337,42 @@ class Platform:
 
 
 @dataclass(frozen=True)
-class HexapodConfig:
-    """Everything that defines a hexapod run (the hexapod's :class:`SimConfig`).
+class HexapodConfig(WorldConfig):
+    """The hexapod's run (:class:`sim_bridge.plant.simulator.WorldConfig` and its description).
 
-    :param physics_rate: physics steps per simulated second [Hz] (>= 500).
-    :param gravity: [m/s²], toward −z.
-    :param sea: SEA module parameters (the snake's modules, firmware ``strategy4``).
+    Its modules are the snake's under firmware ``strategy4`` (``sea``); only 'world' pushes,
+    whose ``links`` are body indices (0 the body, 1 + 3 (leg − 1) + j the links of leg
+    ``leg``); ``base_position`` is the body centre (x, y) at reset, or (x, y, z): without z
+    the body is lowered until the lowest foot is 1 mm above its support.
+
     :param hexapod: geometry and masses.
     :param platform: the rising platform of Fig. 9, or ``None``.
-    :param pushes: scripted forces; only mode 'world' (``links`` are body indices: 0 the
-        body, 1 + 3 (leg − 1) + j the links of leg ``leg``).
-    :param pegs: static cylinders.
-    :param peg_friction: their friction.
-    :param obstacles: static boxes and spheres.
-    :param stalls: fault injection: motors that stop following commands for a while.
-    :param initial_joint_positions: joint angles at reset [rad]; zeros when ``None``.
-    :param base_position: body centre (x, y) at reset, or (x, y, z); without z the body is
-        lowered until the lowest foot is 1 mm above its support.
-    :param base_yaw: body heading at reset [rad].
-    :param gui: open the PyBullet GUI.
-    :param seed: seed of the sensor-noise generator (negative: 0, like the bridge's -1).
-    :param solver_iterations: the physics engine's solver iterations.
-    :param engine: the physics engine, 'pybullet' or 'mujoco' (:mod:`sim_bridge.plant.physics`).
     """
 
-    physics_rate: float = 1000.0
-    gravity: float = 9.81
     sea: SEAParams = field(default_factory=lambda: HEXAPOD_SEA)
     hexapod: HexapodParams = field(default_factory=HexapodParams)
     platform: Optional[Platform] = None
-    pushes: Tuple[Push, ...] = ()
-    pegs: Tuple[Peg, ...] = ()
-    peg_friction: float = 1.0
-    obstacles: Tuple[Obstacle, ...] = ()
-    stalls: Tuple[Stall, ...] = ()
-    initial_joint_positions: Optional[Tuple[float, ...]] = None
-    base_position: Optional[Tuple[float, ...]] = None
-    base_yaw: float = 0.0
-    gui: bool = False
-    seed: int = 0
-    solver_iterations: int = 50
-    engine: str = DEFAULT_ENGINE
+
+    @property
+    def n_joints(self) -> int:
+        """The hexapod's joints."""
+        return self.hexapod.n_joints
+
+    @property
+    def n_bodies(self) -> int:
+        """The hexapod's bodies, the body first."""
+        return self.hexapod.n_bodies
 
     def __post_init__(self) -> None:
-        """Normalise sequences and check the values."""
-        if not (math.isfinite(self.physics_rate) and self.physics_rate > 0.0):
-            raise ValueError('physics_rate must be finite and > 0')
-        check_engine(self.engine)
-        object.__setattr__(self, 'seed', max(0, int(self.seed)))
-        for name in ('pushes', 'pegs', 'obstacles', 'stalls'):
-            object.__setattr__(self, name, tuple(getattr(self, name)))
-        n = self.hexapod.n_joints
-        if self.initial_joint_positions is not None:
-            q = tuple(float(v) for v in self.initial_joint_positions)
-            if len(q) != n or not all(math.isfinite(v) for v in q):
-                raise ValueError(f'initial_joint_positions needs {n} finite values')
-            object.__setattr__(self, 'initial_joint_positions', q)
+        """The checks of every robot's run, and the hexapod's own."""
+        super().__post_init__()
         if self.base_position is not None:
             pos = tuple(float(v) for v in self.base_position)
             if len(pos) not in (2, 3) or not all(math.isfinite(v) for v in pos):
                 raise ValueError('base_position needs (x, y) or (x, y, z)')
             object.__setattr__(self, 'base_position', pos)
-        for push in self.pushes:
-            if push.mode != 'world':
-                raise ValueError("the hexapod takes only 'world' pushes")
-            if any(not 0 <= i < self.hexapod.n_bodies for i in push.links):
-                raise ValueError(f'push links must be body indices in '
-                                 f'[0, {self.hexapod.n_bodies - 1}]')
-        if any(s.joint >= n for s in self.stalls):
-            raise ValueError(f'stall joints must be in [0, {n - 1}]')
+        if any(push.mode != 'world' for push in self.pushes):
+            raise ValueError("the hexapod takes only 'world' pushes")
 
     @property
     def robot(self) -> str:

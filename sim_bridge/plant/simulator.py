@@ -127,25 +127,26 @@ def pushes_from_config(items: Iterable[Any]) -> List[Push]:
 
 
 @dataclass(frozen=True)
-class SimConfig:
-    """Everything that defines a simulation run.
+class WorldConfig:
+    """What every robot's run configuration has: the physics, the world and the start.
+
+    A robot's configuration (:class:`SimConfig`, :class:`sim_bridge.plant.hexapod.HexapodConfig`)
+    adds its own description and says how many joints and bodies it has.
 
     :param physics_rate: physics steps per simulated second [Hz] (the SEA spring and damper
         are integrated explicitly: keep it >= 500 Hz; the module firmware sub-steps each step
         at ``sea.firmware_rate``, which the rate must divide unless it is faster).
     :param gravity: gravitational acceleration [m/s²], pointing to −z.
     :param sea: SEA module parameters.
-    :param snake: geometry, mass and friction of the snake.
-    :param pushes: scripted external forces.
+    :param pushes: scripted external forces (``links`` are body indices, base first).
     :param pegs: static cylinders on the ground.
-    :param peg_friction: lateral friction of the pegs (multiplied with the snake's).
+    :param peg_friction: lateral friction of the pegs (multiplied with the robot's).
     :param obstacles: static boxes and spheres (rocks, rock piles).
     :param stalls: fault injection: motors that stop following commands for a while.
     :param initial_joint_positions: joint angles at reset [rad]; zeros when ``None``.
-    :param base_position: head module centre at reset [m]; on the ground at the origin when
+    :param base_position: the base body's position at reset [m]; the robot's own rule when
         ``None``.
-    :param base_yaw: heading of the head module at reset [rad].
-    :param fixed_base: weld the head module to the world.
+    :param base_yaw: heading of the base body at reset [rad].
     :param gui: open the PyBullet GUI instead of DIRECT mode.
     :param seed: seed of the sensor-noise generator (negative: 0, like the bridge's -1).
     :param solver_iterations: the physics engine's constraint solver iterations.
@@ -155,43 +156,73 @@ class SimConfig:
     physics_rate: float = 1000.0
     gravity: float = 9.81
     sea: SEAParams = field(default_factory=SEAParams)
-    snake: SnakeParams = field(default_factory=SnakeParams)
     pushes: Tuple[Push, ...] = ()
     pegs: Tuple[Peg, ...] = ()
     peg_friction: float = 1.0
     obstacles: Tuple[Obstacle, ...] = ()
     stalls: Tuple[Stall, ...] = ()
     initial_joint_positions: Optional[Tuple[float, ...]] = None
-    base_position: Optional[Tuple[float, float, float]] = None
+    base_position: Optional[Tuple[float, ...]] = None
     base_yaw: float = 0.0
-    fixed_base: bool = False
     gui: bool = False
     seed: int = 0
     solver_iterations: int = 50
     engine: str = DEFAULT_ENGINE
 
+    @property
+    def n_joints(self) -> int:
+        """Joints of the robot (its description's)."""
+        raise NotImplementedError
+
+    @property
+    def n_bodies(self) -> int:
+        """Bodies of the robot, base first (its description's)."""
+        raise NotImplementedError
+
     def __post_init__(self) -> None:
-        """Normalise sequences to tuples and check the rates."""
+        """Normalise sequences to tuples and check what every robot's run must satisfy."""
         if not (math.isfinite(self.physics_rate) and self.physics_rate > 0.0):
             raise ValueError('physics_rate must be finite and > 0')
         check_engine(self.engine)
         object.__setattr__(self, 'seed', max(0, int(self.seed)))
-        object.__setattr__(self, 'pushes', tuple(self.pushes))
-        object.__setattr__(self, 'pegs', tuple(self.pegs))
-        object.__setattr__(self, 'obstacles', tuple(self.obstacles))
-        object.__setattr__(self, 'stalls', tuple(self.stalls))
-        if any(s.joint >= self.snake.n_joints for s in self.stalls):
-            raise ValueError(f'stall joints must be in [0, {self.snake.n_joints - 1}]')
+        for name in ('pushes', 'pegs', 'obstacles', 'stalls'):
+            object.__setattr__(self, name, tuple(getattr(self, name)))
+        n = self.n_joints
+        if any(s.joint >= n for s in self.stalls):
+            raise ValueError(f'stall joints must be in [0, {n - 1}]')
         if self.initial_joint_positions is not None:
             q = tuple(float(v) for v in self.initial_joint_positions)
-            if len(q) != self.snake.n_joints or not all(math.isfinite(v) for v in q):
-                raise ValueError(f'initial_joint_positions needs {self.snake.n_joints} '
-                                 'finite values')
+            if len(q) != n or not all(math.isfinite(v) for v in q):
+                raise ValueError(f'initial_joint_positions needs {n} finite values')
             object.__setattr__(self, 'initial_joint_positions', q)
-        n_bodies = self.snake.n_bodies
         for push in self.pushes:
-            if any(not 0 <= i < n_bodies for i in push.links):
-                raise ValueError(f'push links must be body indices in [0, {n_bodies - 1}]')
+            if any(not 0 <= i < self.n_bodies for i in push.links):
+                raise ValueError(f'push links must be body indices in [0, {self.n_bodies - 1}]')
+
+
+@dataclass(frozen=True)
+class SimConfig(WorldConfig):
+    """The snake's run (:class:`WorldConfig` and its description).
+
+    ``base_position`` is the head module's centre (x, y, z) at reset, on the ground at the
+    origin when ``None``.
+
+    :param snake: geometry, mass and friction of the snake.
+    :param fixed_base: weld the head module to the world.
+    """
+
+    snake: SnakeParams = field(default_factory=SnakeParams)
+    fixed_base: bool = False
+
+    @property
+    def n_joints(self) -> int:
+        """The snake's joints."""
+        return self.snake.n_joints
+
+    @property
+    def n_bodies(self) -> int:
+        """The snake's bodies, head module first."""
+        return self.snake.n_bodies
 
 
 class SEARobotSimulator:
