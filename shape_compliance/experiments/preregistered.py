@@ -143,7 +143,7 @@ def run(reg: Mapping[str, Any], out: Path, jobs: int = 2,
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     cfg = experiment(reg)
-    entries = {fig10.entry_name(e): e for e in fig10._controllers(cfg)}
+    entries = {fig10.entry_name(e): e for e in fig10.controller_entries(cfg)}
     todo_plan = plan(reg)
     unknown = sorted({name for name, _ in todo_plan} - set(entries))
     if unknown:
@@ -151,7 +151,7 @@ def run(reg: Mapping[str, Any], out: Path, jobs: int = 2,
     execute = Executor('fast', jobs, Path(reg.get('run_root', 'runs/preregistered')),
                        'fig10 preregistered')
     found = offsets(cfg, out, execute)
-    base = fig10._base_controllers(cfg, list(entries.values()))
+    base = fig10.base_controllers(cfg, list(entries.values()))
     shapes = fig10.layout_shapes(base)
     done = {(r['controller'], int(r['seed'])) for r in read_rows(out / TRIALS)}
     todo = [t for t in todo_plan if t not in done]
@@ -300,7 +300,7 @@ def report(reg: Mapping[str, Any], out: Path) -> str:
     lines = ['| controller | trials done (of 30) | median cycles per metre [95 % CI] | '
              'geometric mean | left the hull | trials with a sign flip |',
              '|---|---:|---|---:|---:|---:|']
-    for e in fig10._controllers(cfg):
+    for e in fig10.controller_entries(cfg):
         name = fig10.entry_name(e)
         values = list(per.get(name, {}).values())
         if not values:
@@ -341,8 +341,8 @@ def classes(reg: Mapping[str, Any], out: Path) -> Dict[str, Dict[str, int]]:
     from shape_compliance.experiments.trace import Trace
     out = Path(out)
     cfg = experiment(reg)
-    entries = {fig10.entry_name(e): e for e in fig10._controllers(cfg)}
-    base = fig10._base_controllers(cfg, list(entries.values()))
+    entries = {fig10.entry_name(e): e for e in fig10.controller_entries(cfg)}
+    base = fig10.base_controllers(cfg, list(entries.values()))
     shapes = fig10.layout_shapes(base)
     root = Path(reg.get('run_root', 'runs/preregistered'))
     found: Dict[Tuple[str, int], str] = {}

@@ -105,13 +105,13 @@ def test_sign_flips_count_the_turns_against_the_nominal():
 
 def test_the_experiment_runs_each_controller_matched_and_beside_its_rigid_twin():
     cfg = dict(experiment_config('fig10'), amplitude_floor=0.0)
-    entries = fig10._controllers(cfg)
+    entries = fig10.controller_entries(cfg)
     names = [fig10.entry_name(e) for e in entries]
     assert names == ['fig10_single_amplitude', 'fig10_single_amplitude_rigid',
                      'fig10_three_windows', 'fig10_three_windows_rigid', 'fig10_six_windows',
                      'fig10_six_windows_rigid', 'fig10_nine_windows', 'fig10_nine_windows_rigid',
                      'fig10_cpg', 'fig10_cpg_force_windows', 'fig10_cpg_force_windows_rigid']
-    base = fig10._base_controllers(cfg, entries)
+    base = fig10.base_controllers(cfg, entries)
     target = controlled.flattening_compliance(_params('fig10_nine_windows'))
     for e in entries:
         params = base[fig10.entry_name(e)]
@@ -126,7 +126,7 @@ def test_the_experiment_runs_each_controller_matched_and_beside_its_rigid_twin()
     assert fig10.with_offset(twin, base['fig10_six_windows_rigid'],
                              {'fig10_six_windows': [0.2] * 6})['friction_offset'] == [0.2] * 6
     assert not fig10.needs_offset(base['fig10_six_windows_rigid'], cfg)
-    literal = fig10._base_controllers(dict(cfg, compliance_rule='literal'), entries[:1])
+    literal = fig10.base_controllers(dict(cfg, compliance_rule='literal'), entries[:1])
     assert literal['fig10_single_amplitude']['stiffness'] == [10.0]
     assert base['fig10_single_amplitude']['stiffness'][0] == pytest.approx(
         10.0 * controlled.flattening_compliance(_params('fig10_single_amplitude')) / target)

@@ -7,7 +7,7 @@ import pytest
 import yaml
 
 from shape_compliance.experiments import fig10
-from shape_compliance.experiments.configs import experiment_config
+from shape_compliance.experiments.configs import controller_dict, experiment_config
 from shape_compliance.experiments.run_spec import HullExit
 from shape_compliance.control.factory import build_controller
 from sim_bridge.metrics import convex_hull, front_half_outside
@@ -93,7 +93,7 @@ def test_peg_array_of_the_protocol_keeps_its_spacing_rules_and_density():
 def test_trial_specs_share_layouts_across_controllers_and_start_on_the_nominal_shape():
     cfg = experiment_config('fig10')
     entries = cfg['controllers'][:3]
-    params = [fig10.controller_dict(e['config']) for e in entries]
+    params = [controller_dict(e['config']) for e in entries]
     shapes = [build_controller(p).nominal_command().tolist() for p in params]
     a, b, c = [fig10.trial_spec(e, p, cfg, 7, 0, shapes) for e, p in zip(entries, params)]
     assert a.bridge['pegs'] != '[]'
@@ -153,7 +153,7 @@ def test_the_papers_protocol_puts_every_trial_on_one_board_clear_of_its_jittered
     cfg = dict(experiment_config('fig10'), board={'seed': 5},
                start={'yaw_jitter': 0.05, 'shift': 0.02})
     entry = cfg['controllers'][3]
-    params = fig10.controller_dict(entry['config'])
+    params = controller_dict(entry['config'])
     specs = [fig10.trial_spec(entry, params, cfg, s, 0) for s in (11, 12, 13)]
     assert specs[0].bridge['pegs'] == specs[1].bridge['pegs'] == specs[2].bridge['pegs']
     assert specs[0].bridge['base_pose'] != specs[1].bridge['base_pose']

@@ -7,7 +7,7 @@ from shape_compliance.experiments import fig10, preregistered as pr
 
 def test_the_registration_names_only_controllers_the_experiment_runs():
     reg = pr.registration()
-    names = {fig10.entry_name(e) for e in fig10._controllers(pr.experiment(reg))}
+    names = {fig10.entry_name(e) for e in fig10.controller_entries(pr.experiment(reg))}
     ordered = [n for stage in reg['order'] for n in stage['controllers']]
     assert set(ordered) <= names and len(ordered) == len(set(ordered))
     for family in reg['hypotheses']:
