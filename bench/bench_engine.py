@@ -17,7 +17,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from shape_compliance.experiments import fig10
+from shape_compliance.experiments.figures import fig10
 from shape_compliance.experiments.configs import experiment_config
 from shape_compliance.experiments.executor import Executor
 

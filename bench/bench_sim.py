@@ -45,7 +45,7 @@ def run(cfg: SimConfig, seconds: float, wave: bool) -> float:
 
 def peg_field() -> SimConfig:
     """The snake among the pegs of the Fig. 10 protocol's first trial (no controller)."""
-    from shape_compliance.experiments import fig10
+    from shape_compliance.experiments.figures import fig10
     from shape_compliance.experiments.configs import experiment_config
     from sim_bridge.plant_config import plant_from_parameters
     cfg = dict(experiment_config('fig10'), calibrate_offset=False, only='fig10_nine_windows')

@@ -66,7 +66,7 @@ def check_fig2(output: Path) -> str:
     :param output: results directory (PNG, table).
     :return: what it measured, for the summary line.
     """
-    from shape_compliance.experiments.fig2 import analyse_trace
+    from shape_compliance.experiments.figures.fig2 import analyse_trace
     from shape_compliance.experiments.runner import run_experiment
     from shape_compliance.experiments.trace import Trace
 

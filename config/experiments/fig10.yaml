@@ -1,5 +1,5 @@
 # Fig. 10 (Section VI): six controllers through a randomised peg array, cycles per metre.
-# The protocol is described in shape_compliance/experiments/fig10/__init__.py and
+# The protocol is described in shape_compliance/experiments/figures/fig10/__init__.py and
 # docs/results/README.md, Fig. 10. Controller constants: config/controllers/fig10_*.yaml, fixed for all trials.
 controllers:                       # left to right as in the paper's chart
   # Every windowed controller plays the serpenoid within 3 % (one nominal gait); the named

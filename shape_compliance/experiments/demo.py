@@ -32,7 +32,7 @@ from typing import Any, Mapping, Optional, Sequence, Tuple
 import numpy as np
 import yaml
 
-from shape_compliance.experiments import fig10
+from shape_compliance.experiments.figures import fig10
 from shape_compliance.experiments.configs import controller_dict, experiment_config
 from shape_compliance.experiments.launch import executable, lease_domain, private_ros_env, \
     ProcessGroup, wait_for

@@ -28,7 +28,7 @@ from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple
 
 import yaml
 
-from shape_compliance.experiments import fig10
+from shape_compliance.experiments.figures import fig10
 from shape_compliance.experiments import statistics as st
 from shape_compliance.experiments.configs import config_dir, experiment_config
 from shape_compliance.experiments.executor import Executor

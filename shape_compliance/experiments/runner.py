@@ -33,7 +33,7 @@ EXPERIMENTS = ('fig2', 'fig5', 'fig6', 'fig7', 'fig9', 'fig10')
 
 
 def _module(name: str) -> FigureModule:
-    module = importlib.import_module(f'shape_compliance.experiments.{name}')
+    module = importlib.import_module(f'shape_compliance.experiments.figures.{name}')
     if not isinstance(module, FigureModule):
         raise TypeError(f'{module.__name__} is not a figure module (specs, report, run)')
     return module

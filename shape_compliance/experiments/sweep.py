@@ -185,7 +185,7 @@ def run_sweep(experiment: str, grid: Mapping[str, Sequence[Any]], trials: Option
     :param log: where progress lines go.
     :return: the rows of this sweep's points (run now or found in the file).
     """
-    module = importlib.import_module(f'shape_compliance.experiments.{experiment}')
+    module = importlib.import_module(f'shape_compliance.experiments.figures.{experiment}')
     if not hasattr(module, 'sweep_trials'):
         raise ValueError(f'experiment {experiment!r} has no sweep_trials; sweepable: fig10')
     base_cfg = experiment_config(experiment, overrides)

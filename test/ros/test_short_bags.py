@@ -13,7 +13,8 @@ from mcap.exceptions import McapError
 import numpy as np
 import pytest
 
-from shape_compliance.experiments import demo, fig10, fig2, fig5, fig6, fig7, fig9
+from shape_compliance.experiments import demo
+from shape_compliance.experiments.figures import fig10, fig2, fig5, fig6, fig7, fig9
 from shape_compliance.experiments.configs import experiment_config
 from shape_compliance.experiments.executor import Executor
 from shape_compliance.experiments.lockstep import run_fast

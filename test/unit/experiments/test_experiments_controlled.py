@@ -3,7 +3,8 @@
 import numpy as np
 import pytest
 
-from shape_compliance.experiments import controlled, fig10
+from shape_compliance.experiments import controlled
+from shape_compliance.experiments.figures import fig10
 from shape_compliance.experiments.configs import controller_dict, experiment_config
 from shape_compliance.experiments.trace import Trace
 from shape_compliance.shapes import body_arc_length

@@ -5,7 +5,7 @@ import csv
 import numpy as np
 import pytest
 
-from shape_compliance.experiments import fig5
+from shape_compliance.experiments.figures import fig5
 from shape_compliance.experiments.configs import experiment_config
 from shape_compliance.experiments.lockstep import physics_steps_per_tick
 from shape_compliance.experiments.trace import Trace
@@ -105,7 +105,7 @@ def test_fig9_fast_anti_compliance_lowers_the_raised_side(tmp_path):
 
 def test_an_experiment_reruns_on_another_plant():
     """The experiment key 'sea' reaches the simulator of every run, fast and nodes mode."""
-    from shape_compliance.experiments import fig10
+    from shape_compliance.experiments.figures import fig10
     from shape_compliance.experiments.configs import controller_dict
     from shape_compliance.experiments.lockstep import make_simulator
     from shape_compliance.experiments.run_spec import scenario_specs
@@ -142,7 +142,7 @@ def test_every_experiment_is_a_figure_module_and_specs_are_checked():
     from shape_compliance.experiments.run_spec import RunSpec
     from shape_compliance.experiments.runner import EXPERIMENTS
     for name in EXPERIMENTS:
-        module = importlib.import_module(f'shape_compliance.experiments.{name}')
+        module = importlib.import_module(f'shape_compliance.experiments.figures.{name}')
         assert isinstance(module, FigureModule), name
         specs = module.specs(experiment_config(name), 0, 1)
         assert specs and all(isinstance(s, RunSpec) for s in specs), name

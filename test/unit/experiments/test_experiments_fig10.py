@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 import yaml
 
-from shape_compliance.experiments import fig10
+from shape_compliance.experiments.figures import fig10
 from shape_compliance.experiments.configs import controller_dict, experiment_config
 from shape_compliance.experiments.run_spec import HullExit
 from shape_compliance.control.factory import build_controller

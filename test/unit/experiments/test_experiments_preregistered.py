@@ -2,7 +2,8 @@
 
 import pytest
 
-from shape_compliance.experiments import fig10, preregistered as pr
+from shape_compliance.experiments import preregistered as pr
+from shape_compliance.experiments.figures import fig10
 
 
 def test_the_registration_names_only_controllers_the_experiment_runs():

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from shape_compliance.experiments import fig6, fig7
+from shape_compliance.experiments.figures import fig6, fig7
 from shape_compliance.experiments.configs import controller_dict, experiment_config
 from shape_compliance.experiments.trace import Trace
 from shape_compliance.experiments.runner import run_experiment

@@ -232,7 +232,7 @@ def test_mujoco_refuses_what_it_does_not_model():
 def test_every_experiment_passes_set_engine_to_its_bridge(name):
     import importlib
     from shape_compliance.experiments.configs import experiment_config
-    module = importlib.import_module(f'shape_compliance.experiments.{name}')
+    module = importlib.import_module(f'shape_compliance.experiments.figures.{name}')
     cfg = dict(experiment_config(name), engine='mujoco')
     specs = module.specs(cfg, 0, 1)
     assert specs and all(spec.bridge['engine'] == 'mujoco' for spec in specs)

@@ -6,12 +6,10 @@ from typing import Any, Dict, List, Mapping, Optional, Sequence
 
 import numpy as np
 
-from shape_compliance.experiments.fig10.metric import TrialMetric
-from shape_compliance.experiments.fig10.protocol import (controller_entries, entry_name,
-                                                         seeded_metrics)
-from shape_compliance.experiments.fig10.verdicts import (claims, ClaimVerdict, compare,
-                                                         controller_summary, PairComparison,
-                                                         statistics_config, twin_claims)
+from .metric import TrialMetric
+from .protocol import controller_entries, entry_name, seeded_metrics
+from .verdicts import (claims, ClaimVerdict, compare, controller_summary, PairComparison,
+                       statistics_config, twin_claims)
 from shape_compliance.experiments.plotting import pyplot, save_figure
 
 

@@ -7,8 +7,8 @@ from typing import Any, Dict, List, Mapping, Sequence, Tuple
 import numpy as np
 
 from shape_compliance.experiments import statistics as st
-from shape_compliance.experiments.fig10.metric import TrialMetric
-from shape_compliance.experiments.fig10.protocol import entry_name
+from .metric import TrialMetric
+from .protocol import entry_name
 
 
 def statistics_config(cfg: Mapping[str, Any]) -> Dict[str, float]:

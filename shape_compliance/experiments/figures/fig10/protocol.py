@@ -12,7 +12,7 @@ from shape_compliance.control.factory import build_controller
 from shape_compliance.experiments.configs import controller_dict, with_plant
 from shape_compliance.experiments.controlled import (flattening_compliance, matched, rigid_twin,
                                                      scaled_compliance, sign_flips)
-from shape_compliance.experiments.fig10.metric import trial_metric, TrialMetric
+from .metric import trial_metric, TrialMetric
 from shape_compliance.experiments.run_spec import HullExit, RunSpec
 from shape_compliance.experiments.trace import Trace
 from sim_bridge.metrics import convex_hull, FRONT_BODIES

@@ -57,18 +57,14 @@ for sweeps) and the names other modules use.
 from pathlib import Path
 from typing import Any, Dict, Mapping, Tuple
 
-from shape_compliance.experiments.fig10.metric import trial_metric, TrialMetric
-from shape_compliance.experiments.fig10.protocol import (base_controllers, body_discs,
-                                                         calibration_spec, calibration_specs,
-                                                         controller_entries, entry_name,
-                                                         layout_shapes, metrics, needs_offset,
-                                                         offset_from_trace, run_trials,
-                                                         seeded_metrics, specs, start_pose,
-                                                         start_reach, trial_spec, with_offset)
-from shape_compliance.experiments.fig10.report import plot, report
-from shape_compliance.experiments.fig10.verdicts import (ClaimVerdict, claims, compare,
-                                                         controller_summary, PairComparison,
-                                                         statistics_config, twin_claims)
+from .metric import trial_metric, TrialMetric
+from .protocol import (base_controllers, body_discs, calibration_spec, calibration_specs,
+                       controller_entries, entry_name, layout_shapes, metrics, needs_offset,
+                       offset_from_trace, run_trials, seeded_metrics, specs, start_pose,
+                       start_reach, trial_spec, with_offset)
+from .report import plot, report
+from .verdicts import (ClaimVerdict, claims, compare, controller_summary, PairComparison,
+                       statistics_config, twin_claims)
 
 __all__ = ['base_controllers', 'body_discs', 'calibration_spec', 'calibration_specs', 'claims',
            'ClaimVerdict', 'compare', 'controller_entries', 'controller_summary', 'entry_name',
