@@ -164,9 +164,9 @@ sim_bridge:
   pushes:
     type: string
     default_value: '[]'
-    description: Scripted forces, YAML list of {links, start, end, force [N], mode ('flatten'|'world'),
-      direction, ramp [s], line ('head_tail'|'principal'), balance (bool)}; links are body indices
-      0 (head) .. 18 (tail cap)
+    description: Scripted forces, YAML list of {links, start, end, force [N], mode
+      ('flatten'|'world'|'bend'), direction, ramp [s], line ('head_tail'|'principal'), balance
+      (bool), flanks (a bend's held bodies)}; links are body indices 0 (head) .. 18 (tail cap)
     read_only: true
   pegs:
     type: string

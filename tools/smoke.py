@@ -17,7 +17,7 @@ import time
 
 REPO = Path(__file__).resolve().parents[1]
 
-#: Fig. 2 shortened: the push starts at 0.5 s and the run ends 0.5 s after release.
+#: Fig. 2 shortened: the pushes from 0.5 s to 1.5 s, the run ends 0.5 s after release.
 FIG2_SHORT = {'duration': 2.0, 'push_start': 0.5, 'push_end': 1.5}
 
 
@@ -66,14 +66,24 @@ def check_fig2(output: Path) -> str:
     :param output: results directory (PNG, table).
     :return: what it measured, for the summary line.
     """
+    import yaml
     from shape_compliance.experiments.figures.fig2 import analyse_trace
     from shape_compliance.experiments.runner import run_experiment
     from shape_compliance.experiments.trace import Trace
+    from sim_bridge.plant.scenarios import resolve_scenario_path
 
     started = time.monotonic()
-    run_experiment('fig2', 'fast', output=output, jobs=1, overrides=FIG2_SHORT,
-                   log=lambda _: None)
-    trace = Trace.load(output / 'runs' / 'fig2-fast' / 'fig2-00' / 'trace.npz')
+    source = resolve_scenario_path('fig2_push')
+    world = yaml.safe_load(source.read_text())
+    start = world['start']
+    start['controller_config'] = str((source.parent / start['controller_config']).resolve())
+    for push in world['pushes']:
+        push.update(start=FIG2_SHORT['push_start'], end=FIG2_SHORT['push_end'])
+    scenario = output / 'fig2_short.yaml'
+    scenario.write_text(yaml.safe_dump(world))
+    run_experiment('fig2', 'fast', output=output, jobs=1, log=lambda _: None,
+                   overrides={'duration': FIG2_SHORT['duration'], 'scenario': str(scenario)})
+    trace = Trace.load(output / 'runs' / 'fig2-fast' / 'fig2-v0' / 'trace.npz')
     result = analyse_trace(trace, FIG2_SHORT['push_start'], FIG2_SHORT['push_end'])
     if result.non_finite:
         raise RuntimeError(f'non-finite values in the trace: {result.non_finite}')

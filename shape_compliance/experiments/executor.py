@@ -12,7 +12,7 @@ import sys
 import traceback
 from typing import Any, List, Optional, Sequence, Tuple
 
-from shape_compliance.experiments.lockstep import run_fast
+from shape_compliance.experiments.lockstep import check_rates, run_fast
 from shape_compliance.experiments.progress import Progress
 from shape_compliance.experiments.run_spec import RunSpec
 from shape_compliance.experiments.trace import ShortRecording, Trace
@@ -115,6 +115,7 @@ class Executor:
         :return: the runs that succeeded.
         """
         specs = self._prepare(specs)
+        check_rates(specs)
         total = sum(float(s.duration) for s in specs)
         bar = Progress(f'{self.label} {what} ({len(specs)})', round(total), ' sim s')
         out: List[Optional[Trace]] = [None] * len(specs)

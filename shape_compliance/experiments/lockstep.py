@@ -12,7 +12,7 @@ import os
 from pathlib import Path
 import sys
 import time
-from typing import Any, Callable, Optional
+from typing import Any, Callable, Optional, Sequence
 
 
 from shape_compliance.experiments.progress import Progress
@@ -35,6 +35,26 @@ def physics_steps_per_tick(physics_rate: float, control_rate: float) -> int:
                          f'{physics_rate:g} Hz divided by a whole number (e.g. '
                          f'{physics_rate / max(1, steps):g} Hz)')
     return steps
+
+
+def check_rates(specs: Sequence[RunSpec]) -> None:
+    """Refuse, before any runs, specs whose control rate does not divide their physics rate.
+
+    :param specs: the runs (one plant is built per distinct world and rate, not per run).
+    :raises ValueError: naming the first such run.
+    """
+    from sim_bridge.plant_config import plant_from_parameters
+    seen = set()
+    for spec in specs:
+        key = (spec.bridge.get('scenario'), spec.bridge.get('physics_rate'), spec.control_rate)
+        if key in seen:
+            continue
+        seen.add(key)
+        physics_rate = plant_from_parameters(spec.bridge).config.physics_rate
+        try:
+            physics_steps_per_tick(physics_rate, float(spec.control_rate))
+        except ValueError as exc:
+            raise ValueError(f'run {spec.label or spec.name}: {exc}') from None
 
 
 def run_lockstep(controller, sim, duration: float, control_rate: float = 200.0,

@@ -78,6 +78,9 @@ def run_experiment(name: str, mode: str = 'fast', trials: Optional[int] = None, 
     started = time.monotonic()
     rows = module.run(cfg, seed, trials, execute, output, mode)
     wall = time.monotonic() - started
+    if execute.failures and not rows:
+        raise RuntimeError(f'{len(execute.failures)} runs failed, nothing to report; the '
+                           f'first: {execute.failures[0].strip().splitlines()[-1]}')
     stamp = datetime.now().strftime('%Y-%m-%d %H:%M')
     for row in rows:
         row.setdefault('wall_s', f'{wall:.0f}')

@@ -20,7 +20,7 @@ from .sea import SEAParams, SeriesElasticActuators
 from .snake import build_snake, joint_axes, joint_names, SnakeParams
 from .terrain import Obstacle, obstacles_from_config, Peg, pegs_from_config
 
-PUSH_MODES = ('flatten', 'world')
+PUSH_MODES = ('flatten', 'world', 'bend')
 FLATTEN_LINES = ('head_tail', 'principal')
 
 # Within this distance [m] of the head-tail line a 'flatten' push fades out linearly, so it
@@ -38,12 +38,16 @@ class Push:
     :param end: end time [s], exclusive.
     :param force: magnitude per body [N].
     :param mode: 'flatten': in the ground plane toward the straight line through the head and
-        tail bodies, recomputed every step; 'world': along the fixed ``direction``.
+        tail bodies, recomputed every step; 'world': along the fixed ``direction``; 'bend': a
+        three-point bend fixed in the world at reset, hands on ``links`` (a crest) pressing
+        toward the body's principal axis and hands on ``flanks`` holding the other way with
+        the same total force (shared among them), both along the axis' normal.
     :param direction: world-frame direction for 'world' mode (normalised here).
     :param ramp: rise and fall time [s] of a linear ramp at both ends (0: a step).
     :param line: 'flatten' target: 'head_tail', the line through the head and tail bodies,
         or 'principal', the body's mass-weighted least-squares axis (better for waves whose
         head-tail chord is skewed, e.g. 1.5 waves, where the head-tail line cuts across).
+    :param flanks: the held bodies of a 'bend' (the inflection points either side).
     :param balance: correct the forces of all balanced pushes together (equally over their
         bodies) so that their planar sum and yaw moment are zero: hands that press crests on
         both sides bend the body without shoving it, whereas unbalanced crest pushes of a few
@@ -61,11 +65,13 @@ class Push:
     ramp: float = 0.0
     balance: Optional[bool] = None
     line: str = 'head_tail'
+    flanks: Tuple[int, ...] = ()
 
     def __post_init__(self) -> None:
         """Normalise and check the fields."""
         object.__setattr__(self, 'balance', bool(self.balance))
         object.__setattr__(self, 'links', tuple(int(i) for i in self.links))
+        object.__setattr__(self, 'flanks', tuple(int(i) for i in self.flanks))
         object.__setattr__(self, 'direction', tuple(float(v) for v in self.direction))
         if not self.links:
             raise ValueError('Push.links must not be empty')
@@ -82,6 +88,8 @@ class Push:
             raise ValueError('Push.direction needs 3 components')
         if self.mode == 'world' and not np.linalg.norm(self.direction) > 0.0:
             raise ValueError("a 'world' Push needs a non-zero direction")
+        if (self.mode == 'bend') != bool(self.flanks):
+            raise ValueError("a 'bend' Push needs flanks, and only a 'bend' has them")
 
     def scale(self, t: float) -> float:
         """Fraction of ``force`` applied at time ``t`` (0 outside [start, end)).
@@ -106,7 +114,7 @@ def pushes_from_config(items: Iterable[Any]) -> List[Push]:
     """
     pushes = []
     allowed = {'links', 'start', 'end', 'force', 'mode', 'direction', 'ramp', 'balance',
-               'line'}
+               'line', 'flanks'}
     for i, item in enumerate(items or []):
         try:
             if not isinstance(item, Mapping):
@@ -115,8 +123,9 @@ def pushes_from_config(items: Iterable[Any]) -> List[Push]:
             if unknown:
                 raise ValueError(f'unknown keys {sorted(unknown)}')
             kw = dict(item)
-            if isinstance(kw.get('links'), int):
-                kw['links'] = [kw['links']]
+            for key in ('links', 'flanks'):
+                if isinstance(kw.get(key), int):
+                    kw[key] = [kw[key]]
             for key in ('start', 'end', 'force', 'ramp'):
                 if key in kw:
                     kw[key] = float(kw[key])
@@ -196,7 +205,7 @@ class WorldConfig:
                 raise ValueError(f'initial_joint_positions needs {n} finite values')
             object.__setattr__(self, 'initial_joint_positions', q)
         for push in self.pushes:
-            if any(not 0 <= i < self.n_bodies for i in push.links):
+            if any(not 0 <= i < self.n_bodies for i in push.links + push.flanks):
                 raise ValueError(f'push links must be body indices in [0, {self.n_bodies - 1}]')
 
 
@@ -404,7 +413,6 @@ class SnakeSimulator(SEARobotSimulator):
     def __init__(self, config: SimConfig = SimConfig()) -> None:
         super().__init__(config, config.snake.n_joints, config.snake.n_bodies,
                          joint_names(config.snake.n_joints), config.snake.body_masses)
-        self._init_push_rows(config.pushes)
         self.reset()
 
     # ----------------------------------------------------------------------------- setup
@@ -430,6 +438,8 @@ class SnakeSimulator(SEARobotSimulator):
         build_snake(self.engine, cfg.snake, pos, orn, fixed_base=cfg.fixed_base,
                     visual=cfg.gui, sea=cfg.sea)
         self._place(q0)
+        # A 'bend' is fixed in the world by the pose at reset.
+        self._init_push_rows(cfg.pushes)
 
     # ----------------------------------------------------------------------------- stepping
     def step(self, n_substeps: int = 1) -> None:
@@ -446,17 +456,25 @@ class SnakeSimulator(SEARobotSimulator):
 
     def _init_push_rows(self, pushes: Sequence[Push]) -> None:
         # One row per (push, body) so a step handles all pushes with a few array operations.
-        self._row_push = np.array([i for i, p in enumerate(pushes) for _ in p.links], dtype=int)
-        self._row_body = np.array([b for p in pushes for b in p.links], dtype=int)
-        self._row_force = np.array([p.force for p in pushes for _ in p.links])
-        self._row_flatten = np.array([p.mode == 'flatten' for p in pushes for _ in p.links],
-                                     dtype=bool)
-        self._row_dir = np.array([np.asarray(p.direction) / np.linalg.norm(p.direction)
-                                  if p.mode == 'world' else np.zeros(3)
-                                  for p in pushes for _ in p.links]).reshape(-1, 3)
-        self._row_balance = np.array([p.balance for p in pushes for _ in p.links], dtype=bool)
+        rows = []    # (push, body, force, direction or None for 'flatten')
+        for i, p in enumerate(pushes):
+            if p.mode == 'bend':
+                toward = self._toward_axis(p.links)
+                rows += [(i, b, p.force, toward) for b in p.links]
+                share = p.force * len(p.links) / len(p.flanks)
+                rows += [(i, b, share, toward * (-1.0, -1.0, 1.0)) for b in p.flanks]
+            else:
+                direction = np.asarray(p.direction) if p.mode == 'world' else None
+                rows += [(i, b, p.force, direction) for b in p.links]
+        self._row_push = np.array([r[0] for r in rows], dtype=int)
+        self._row_body = np.array([r[1] for r in rows], dtype=int)
+        self._row_force = np.array([r[2] for r in rows])
+        self._row_flatten = np.array([r[3] is None for r in rows], dtype=bool)
+        self._row_dir = np.array([np.zeros(3) if r[3] is None else r[3] / np.linalg.norm(r[3])
+                                  for r in rows]).reshape(-1, 3)
+        self._row_balance = np.array([pushes[r[0]].balance for r in rows], dtype=bool)
         self._row_principal = self._row_flatten & np.array(
-            [p.line == 'principal' for p in pushes for _ in p.links], dtype=bool)
+            [pushes[r[0]].line == 'principal' for r in rows], dtype=bool)
         # Only the bodies a push needs are read each step: the pushed ones, the head and tail
         # when a 'flatten' push needs the line through them, all for the principal axis.
         needed = set(self._row_body.tolist())
@@ -467,6 +485,18 @@ class SnakeSimulator(SEARobotSimulator):
         self._read_bodies = np.array(sorted(needed), dtype=int)
         self._read_links = [int(b) - 1 for b in self._read_bodies if b > 0]
         self._read_base = 0 in needed
+
+    def _toward_axis(self, crest: Sequence[int]) -> np.ndarray:
+        """The world direction from the ``crest`` bodies toward the principal axis, in plane."""
+        xy = self.link_positions()[:, :2]
+        masses = self.masses
+        d = xy - masses @ xy / masses.sum()
+        _, vecs = np.linalg.eigh((d * masses[:, None]).T @ d)
+        normal = np.array([-vecs[1, -1], vecs[0, -1]])
+        side = float(np.sign(np.mean(d[list(crest)] @ normal)))
+        if side == 0.0:
+            raise ValueError(f'bend: the crest {list(crest)} lies on the body axis')
+        return np.append(-side * normal, 0.0)
 
     def _read_positions(self) -> np.ndarray:
         """COM positions of the bodies the pushes need (other rows are left at zero)."""

@@ -27,7 +27,7 @@ def test_fig2_through_the_nodes_matches_fast_mode(ros_env, tmp_path, composed):
     # Composed (controller and bridge as nodes of one process) or not, the same ticks.
     rows = run_experiment('fig2', 'nodes', output=tmp_path, log=_quiet, composed=composed)
     assert rows[0]['check'] == 'PASS', rows
-    run = tmp_path / 'runs' / 'fig2-nodes' / 'fig2-00'
+    run = tmp_path / 'runs' / 'fig2-nodes' / 'fig2-v0'
     assert (run / 'bag' / 'metadata.yaml').is_file()
     logs = {p.name for p in (run / 'logs').iterdir()}
     assert logs == ({'composed.log', 'recorder.log'} if composed else
@@ -42,7 +42,7 @@ def test_fig2_through_the_nodes_matches_fast_mode(ros_env, tmp_path, composed):
     nodes = trace_from_bag(run / 'bag')
 
     run_experiment('fig2', 'fast', output=tmp_path, jobs=1, log=_quiet)
-    fast = Trace.load(tmp_path / 'runs' / 'fig2-fast' / 'fig2-00' / 'trace.npz')
+    fast = Trace.load(tmp_path / 'runs' / 'fig2-fast' / 'fig2-v0' / 'trace.npz')
     n = min(len(fast.t), len(nodes.t))
     assert n >= 1400
     assert np.allclose(nodes.t[:n], fast.t[:n], atol=1e-9)
@@ -60,11 +60,11 @@ def test_fig2_on_mujoco_through_the_nodes_matches_fast_mode(ros_env, tmp_path):
     over = {'engine': 'mujoco'}
     rows = run_experiment('fig2', 'nodes', output=tmp_path, overrides=over, log=_quiet)
     assert rows[0]['check'] == 'PASS', rows
-    run = tmp_path / 'runs' / 'fig2-nodes' / 'fig2-00'
+    run = tmp_path / 'runs' / 'fig2-nodes' / 'fig2-v0'
     assert 'engine: mujoco' in (run / 'sim_bridge.yaml').read_text()
     nodes = trace_from_bag(run / 'bag')
     run_experiment('fig2', 'fast', output=tmp_path, jobs=1, overrides=over, log=_quiet)
-    fast = Trace.load(tmp_path / 'runs' / 'fig2-fast' / 'fig2-00' / 'trace.npz')
+    fast = Trace.load(tmp_path / 'runs' / 'fig2-fast' / 'fig2-v0' / 'trace.npz')
     n = min(len(fast.t), len(nodes.t))
     assert n >= 1400
     assert np.allclose(nodes.desired[:n], fast.desired[:n], atol=1e-6)

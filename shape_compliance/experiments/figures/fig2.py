@@ -8,16 +8,13 @@ A_d = |(A1, A2)| and the amplitude force is tau'_ext projected on the amplitude 
 from dataclasses import dataclass
 import math
 from pathlib import Path
-from typing import Any, Dict, List, Mapping, Optional, Sequence
+from typing import Any, Dict, List, Mapping, Optional, Tuple
 
 import numpy as np
-import yaml
 
-from shape_compliance.experiments.configs import controller_dict, with_plant
 from shape_compliance.experiments.figure import run_then_report
-from shape_compliance.experiments.run_spec import RunSpec
+from shape_compliance.experiments.run_spec import RunSpec, scenario_specs
 from shape_compliance.experiments.trace import ShortRecording
-from shape_compliance.control.factory import build_controller
 from shape_compliance.recording.bag_reader import read_bag
 
 SHAPE_STATE = '/shape_controller/shape_state'
@@ -183,31 +180,18 @@ def plot(result: Fig2Result, path: Path) -> Path:
 
 
 # ------------------------------------------------------------------------------ runner hooks
-def bridge_params(cfg: Mapping[str, Any], initial: Sequence[float], seed: int
-                  ) -> Dict[str, Any]:
-    """The /sim_bridge parameters of Fig. 2: a static wave on a smooth floor, pushed flat.
+def push_interval(spec: RunSpec) -> Tuple[float, float]:
+    """When the scenario's hands push: from the first push's start to the last one's end.
 
-    Crests of sin(1.5 s) on the in-plane joints lie near modules 4, 10 and 16: from
-    ``push_start`` to ``push_end`` hands push those three modules of each crest toward the
-    body's principal axis, flattening the wave. The pushes are balanced (no net force or yaw
-    moment, like two hands), so they bend the body without sliding it across the floor.
-
-    :param cfg: config/experiments/fig2.yaml.
-    :param initial: initial joint positions (the nominal shape).
-    :param seed: the bridge's noise seed.
-    :return: the parameters.
+    :param spec: the run's spec (its scenario and seed).
+    :return: (start, end) [s].
+    :raises ValueError: when the scenario has no push.
     """
-    pushes = [{'links': [c - 1, c, c + 1], 'start': float(cfg['push_start']),
-               'end': float(cfg['push_end']), 'force': float(cfg['force']),
-               'mode': 'flatten', 'ramp': 0.2, 'balance': True, 'line': 'principal'}
-              for c in (4, 10, 16)]
-    # A generous lockstep timeout: on a loaded 2-core machine a late answer is not a fault.
-    return {'mode': 'lockstep', 'lockstep_timeout': 5.0,
-            'physics_rate': float(cfg['physics_rate']),
-            'publish_rate': float(cfg['control_rate']), 'duration': float(cfg['duration']),
-            'initial_joint_positions': [float(v) for v in initial],
-            'pushes': yaml.safe_dump(pushes), 'seed': int(seed),
-            'snake': {'friction_mode': 'isotropic', 'friction': float(cfg['friction'])}}
+    from sim_bridge.plant.scenarios import load_scenario
+    pushes = load_scenario(spec.scenario, spec.seed).config.pushes
+    if not pushes:
+        raise ValueError(f'fig2: the scenario {spec.scenario!r} has no push')
+    return min(p.start for p in pushes), max(p.end for p in pushes)
 
 
 def specs(cfg: Mapping[str, Any], seed: int, trials: int) -> List[RunSpec]:
@@ -218,13 +202,7 @@ def specs(cfg: Mapping[str, Any], seed: int, trials: int) -> List[RunSpec]:
     :param trials: ignored.
     :return: one run spec.
     """
-    params = controller_dict(cfg['controller'])
-    initial = build_controller(params).nominal_command()
-    return [RunSpec(name='fig2', variant='whole-body serpenoid', controller=params,
-                    controller_name=cfg['controller'],
-                    bridge=with_plant(bridge_params(cfg, initial, seed), cfg),
-                    duration=float(cfg['duration']),
-                    control_rate=float(cfg['control_rate']), seed=int(seed))]
+    return scenario_specs('fig2', cfg, seed)
 
 
 def report(cfg, runs: list, out: Path, mode: str) -> list:
@@ -236,15 +214,15 @@ def report(cfg, runs: list, out: Path, mode: str) -> list:
     :param mode: 'fast' or 'nodes'.
     :return: one results row.
     """
-    _, trace = runs[0]
-    result = analyse_trace(trace, float(cfg['push_start']), float(cfg['push_end']))
+    spec, trace = runs[0]
+    result = analyse_trace(trace, *push_interval(spec))
     checks = cfg['checks']
     plot(result, Path(out) / f'fig2_{mode}.png')
     ok = result.passed(float(checks['min_drop']), float(checks['recovery_s']))
     recovery = 'never' if result.recovered_at is None else \
         f'{result.recovered_at - result.push_end:.2f} s after release'
     pushed = (result.time > result.push_start + 0.5) & (result.time < result.push_end)
-    return [{'experiment': 'fig2', 'mode': mode, 'variant': 'whole-body serpenoid',
+    return [{'experiment': 'fig2', 'mode': mode, 'variant': spec.variant,
              'trials': 1, 'metric': 'A_d drop during push', 'value': f'{100 * result.drop:.1f} %',
              'check': 'PASS' if ok else 'FAIL',
              'details': f'A_0 {np.median(result.nominal):.3f} rad, min A_d '

@@ -2,25 +2,22 @@
 
 A static wave (omega = 0), W = 3 windows at pi/3, pi, 5 pi/3, A_1 = A_2 = A_3 = 1. Hands
 bend the crests under the windows near the head and the middle from ~2 s to 5 s, then under
-the middle and the tail from ~6 s to 8 s (balanced three-point bends, see
-:func:`bridge_params`). Checks: in each push interval the two pushed windows' amplitudes
-fall and the third stays near nominal; after each release every amplitude recovers.
+the middle and the tail from ~6 s to 8 s (balanced three-point bends, the scenario
+``config/scenarios/fig5_windows_push.yaml``). Checks: in each push interval the two pushed
+windows' amplitudes fall and the third stays near nominal; after each release every
+amplitude recovers.
 """
 
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Dict, List, Mapping, Sequence, Tuple
+from typing import Any, List, Mapping, Sequence, Tuple
 
 import numpy as np
-import yaml
 
-from shape_compliance.experiments.configs import controller_dict, with_plant
 from shape_compliance.experiments.figure import run_then_report
 from shape_compliance.experiments.plotting import pyplot, save_figure
-from shape_compliance.experiments.lockstep import quiet_stdout
-from shape_compliance.experiments.run_spec import RunSpec
+from shape_compliance.experiments.run_spec import RunSpec, scenario_specs
 from shape_compliance.experiments.trace import Trace
-from shape_compliance.control.factory import build_controller
 
 
 @dataclass
@@ -32,76 +29,32 @@ class Phase:
     pushed: Tuple[int, ...]   # 0-based window indices
 
 
-def phases(cfg: Mapping[str, Any]) -> List[Phase]:
-    """The push intervals of the experiment config.
+def phases(cfg: Mapping[str, Any], pushes: Sequence[Any]) -> List[Phase]:
+    """The push phases: the scenario's bends grouped by their interval, in time order.
 
-    :param cfg: the experiment config (``phases``: list of {start, end, windows}).
+    :param cfg: the experiment config (``pushed_windows``: the windows of each phase).
+    :param pushes: the scenario's pushes (:class:`sim_bridge.plant.simulator.Push`).
     :return: the phases.
+    :raises ValueError: when the phases and ``pushed_windows`` do not pair up.
     """
-    return [Phase(float(p['start']), float(p['end']), tuple(int(w) for w in p['windows']))
-            for p in cfg['phases']]
-
-
-def bridge_params(cfg: Mapping[str, Any], initial: Sequence[float], seed: int) -> Dict[str, Any]:
-    """Bridge parameters: the static wave on a smooth floor, a three-point bend per window.
-
-    A window is "pushed" by a hand on its crest, toward the body's principal axis (force
-    ``force`` on each crest body), held by two hands at its flanks, the inflection points on
-    either side (pushing the other way with the crest's total force shared between them). The
-    forces are fixed in the world ('world' pushes along the normal of the axis of the initial
-    pose) and balanced (zero net force and yaw moment), so the bend is local to the window and
-    does not shove the snake across the floor. A hand on a flank shared by two pushed windows
-    cancels out, as it would.
-
-    :param cfg: the experiment config.
-    :param initial: initial joint positions (the nominal shape).
-    :param seed: run seed.
-    :return: /sim_bridge parameters.
-    """
-    from sim_bridge.plant.simulator import SimConfig, SnakeSimulator
-    with quiet_stdout(), SnakeSimulator(SimConfig(initial_joint_positions=tuple(initial))) as sim:
-        xy = sim.link_positions()[:, :2]
-        masses = sim.masses
-    centre = masses @ xy / masses.sum()
-    d = xy - centre
-    _, vecs = np.linalg.eigh((d * masses[:, None]).T @ d)
-    axis = vecs[:, -1]
-    normal = np.array([-axis[1], axis[0]])
-    force = float(cfg['force'])
-    pushes = []
-    for phase in cfg['phases']:
-        timing = {'start': float(phase['start']), 'end': float(phase['end']),
-                  'ramp': float(cfg['ramp']), 'balance': True, 'mode': 'world'}
-        for bend in phase['bends']:
-            crest, flanks = list(bend['crest']), list(bend['flanks'])
-            side = float(np.sign(np.mean(d[crest] @ normal)))
-            toward = [float(v) for v in (-side * normal).tolist()] + [0.0]
-            away = [-v for v in toward[:2]] + [0.0]
-            pushes.append(dict(timing, links=crest, force=force, direction=toward))
-            pushes.append(dict(timing, links=flanks, direction=away,
-                               force=force * len(crest) / len(flanks)))
-    return {'physics_rate': float(cfg['physics_rate']),
-            'duration': float(cfg['duration']), 'seed': int(seed),
-            'initial_joint_positions': [float(v) for v in initial],
-            'pushes': yaml.safe_dump(pushes, default_flow_style=True, width=1000).strip(),
-            'snake': {'friction_mode': 'isotropic', 'friction': float(cfg['friction'])}}
+    intervals = sorted({(p.start, p.end) for p in pushes if p.mode == 'bend'})
+    windows = cfg['pushed_windows']
+    if len(windows) != len(intervals):
+        raise ValueError(f'fig5: {len(intervals)} push phases in the scenario, '
+                         f'{len(windows)} entries in pushed_windows')
+    return [Phase(start, end, tuple(int(w) for w in pushed))
+            for (start, end), pushed in zip(intervals, windows)]
 
 
 def specs(cfg: Mapping[str, Any], seed: int, trials: int) -> List[RunSpec]:
-    """The runs of Fig. 5 (one; `trials` is ignored for this deterministic push test).
+    """The run of Fig. 5 (one; `trials` is ignored for this deterministic push test).
 
     :param cfg: the experiment config.
     :param seed: run seed.
     :param trials: ignored.
     :return: one run spec.
     """
-    params = controller_dict(cfg['controller'])
-    initial = build_controller(params).nominal_command()
-    return [RunSpec(name='fig5', variant='three static windows', controller=params,
-                    controller_name=cfg['controller'],
-                    bridge=with_plant(bridge_params(cfg, initial, seed), cfg),
-                    duration=float(cfg['duration']),
-                    control_rate=float(cfg['control_rate']), seed=seed)]
+    return scenario_specs('fig5', cfg, seed)
 
 
 @dataclass
@@ -141,19 +94,21 @@ class Fig5Result:
         return ' | '.join(parts)
 
 
-def analyse(trace: Trace, cfg: Mapping[str, Any]) -> Fig5Result:
+def analyse(trace: Trace, cfg: Mapping[str, Any], spec: RunSpec) -> Fig5Result:
     """Per-phase amplitude drops and recovery.
 
     :param trace: the run.
-    :param cfg: the experiment config (phases, checks).
+    :param cfg: the experiment config (pushed_windows, checks).
+    :param spec: its spec (the scenario and seed of the bends).
     :return: the result.
     :raises ShortRecording: with fewer than two controller samples.
     """
+    from sim_bridge.plant.scenarios import load_scenario
     trace.require('fig5 analysis', control=2)
     t, a, a0 = trace.t, trace.desired, trace.nominal
     checks = cfg['checks']
     settle = float(checks['recovery_s'])
-    plist = phases(cfg)
+    plist = phases(cfg, load_scenario(spec.scenario, spec.seed).config.pushes)
     drops = np.zeros((len(plist), a.shape[1]))
     recovered = np.zeros(len(plist))
     for i, phase in enumerate(plist):
@@ -204,12 +159,12 @@ def report(cfg: Mapping[str, Any], runs: list, out: Path, mode: str) -> list:
     :param mode: 'fast' or 'nodes'.
     :return: one results row.
     """
-    _, trace = runs[0]
-    result = analyse(trace, cfg)
+    spec, trace = runs[0]
+    result = analyse(trace, cfg, spec)
     plot(result, Path(out) / f'fig5_{mode}.png')
     pushed = [float(np.mean(result.drops[i, list(p.pushed)]))
               for i, p in enumerate(result.phases)]
-    return [{'experiment': 'fig5', 'mode': mode, 'variant': 'three static windows',
+    return [{'experiment': 'fig5', 'mode': mode, 'variant': spec.variant,
              'trials': 1, 'metric': 'mean drop of the pushed windows per phase',
              'value': ', '.join(f'{100 * d:.0f} %' for d in pushed),
              'check': 'PASS' if result.passed() else 'FAIL', 'details': result.summary()}]

@@ -41,16 +41,16 @@ def test_a_misspelt_key_in_set_is_an_error_that_names_it(capsys):
 def test_a_misspelt_key_in_the_file_is_an_error_that_names_it(tmp_path, monkeypatch):
     shutil.copytree(config_dir() / 'experiments', tmp_path / 'experiments')
     path = tmp_path / 'experiments' / 'fig5.yaml'
-    path.write_text(path.read_text().replace('ramp:', 'rmap:'))
+    path.write_text(path.read_text().replace('control_rate:', 'contrl_rate:'))
     monkeypatch.setattr(configs, 'config_dir', lambda: tmp_path)
-    with pytest.raises(ValueError, match=r"experiment fig5 \(fig5\.yaml\): key 'rmap': "
-                                         r"unknown key; did you mean 'ramp'\?"):
+    with pytest.raises(ValueError, match=r"experiment fig5 \(fig5\.yaml\): key 'contrl_rate': "
+                                         r"unknown key; did you mean 'control_rate'\?"):
         experiment_config('fig5')
     # A key left out takes its schema default; one that must be given is named.
-    path.write_text(path.read_text().replace('rmap:', '# rmap:'))
-    assert experiment_config('fig5')['ramp'] == 0.2
-    path.write_text(path.read_text().replace('\nforce:', '\n# force:'))
-    with pytest.raises(ValueError, match=r"key 'force': must be given"):
+    path.write_text(path.read_text().replace('contrl_rate:', '# contrl_rate:'))
+    assert experiment_config('fig5')['pose_rate'] == 50.0
+    path.write_text(path.read_text().replace('\nscenario:', '\n# scenario:'))
+    with pytest.raises(ValueError, match=r"key 'scenario': must be given"):
         experiment_config('fig5')
 
 

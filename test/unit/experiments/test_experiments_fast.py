@@ -16,7 +16,7 @@ from shape_compliance.experiments.runner import main, run_experiment
 def test_fig2_fast_amplitude_falls_under_the_push_and_recovers(tmp_path):
     rows = run_experiment('fig2', 'fast', output=tmp_path, jobs=1, log=lambda _: None)
     assert rows[0]['check'] == 'PASS', rows
-    trace = Trace.load(tmp_path / 'runs' / 'fig2-fast' / 'fig2-00' / 'trace.npz')
+    trace = Trace.load(tmp_path / 'runs' / 'fig2-fast' / 'fig2-v0' / 'trace.npz')
     amplitude = np.hypot(trace.desired[:, 1], trace.desired[:, 2])
     a0 = np.hypot(trace.nominal[:, 1], trace.nominal[:, 2])
     before = trace.t < 1.0
@@ -36,8 +36,9 @@ def test_fig2_fast_amplitude_falls_under_the_push_and_recovers(tmp_path):
 def test_fig5_fast_pushed_windows_fall_and_recover(tmp_path):
     rows = run_experiment('fig5', 'fast', output=tmp_path, jobs=1, log=lambda _: None)
     assert rows[0]['check'] == 'PASS', rows
-    trace = Trace.load(tmp_path / 'runs' / 'fig5-fast' / 'fig5-00' / 'trace.npz')
-    result = fig5.analyse(trace, experiment_config('fig5'))
+    trace = Trace.load(tmp_path / 'runs' / 'fig5-fast' / 'fig5-v0' / 'trace.npz')
+    cfg = experiment_config('fig5')
+    result = fig5.analyse(trace, cfg, fig5.specs(cfg, 0, 1)[0])
     # 2-5 s: head and middle windows fall, the tail window does not; 6-8 s: middle and tail.
     assert result.drops[0, 0] > 0.1 and result.drops[0, 1] > 0.1
     assert abs(result.drops[0, 2]) < 0.03
@@ -67,11 +68,17 @@ def test_rerun_replaces_its_row_and_cli_rejects_unknown_names(tmp_path, capsys):
 def test_a_control_rate_that_is_not_whole_physics_steps_is_refused(tmp_path, capsys):
     assert physics_steps_per_tick(1000.0, 200.0) == 5
     assert physics_steps_per_tick(500.0, 250.0) == 2
-    # 500/200 Hz would have run the controller at 250 Hz, silently.
-    assert main(['fig2', '--set', 'physics_rate=500', '--set', 'control_rate=200',
+    # 500/200 Hz would have run the controller at 250 Hz, silently; refused before any run
+    # (before Fig. 10's calibration, which used to fail each of its runs alone).
+    assert main(['fig10', '--set', 'physics_rate=500', '--set', 'control_rate=200',
                  '--set', 'duration=0.5', '--output', str(tmp_path)]) == 1
     err = capsys.readouterr().err
+    assert err.startswith('error: fig10: run ') and 'failed' not in err
     assert 'control_rate 200 Hz is not physics_rate 500 Hz divided by a whole number' in err
+    # A scenario's physics rate is checked the same way.
+    assert main(['fig2', '--set', 'control_rate=300', '--set', 'duration=0.5',
+                 '--output', str(tmp_path)]) == 1
+    assert 'control_rate 300 Hz is not physics_rate 1000 Hz' in capsys.readouterr().err
     with pytest.raises(ValueError):
         physics_steps_per_tick(200.0, 1000.0)
 

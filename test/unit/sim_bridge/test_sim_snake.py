@@ -284,3 +284,48 @@ def test_self_collision_keeps_a_tight_coil_from_interpenetrating():
         com = sim.link_positions()
     dist = np.linalg.norm(com[:, None] - com[None], axis=2)[np.triu_indices(19, 3)]
     assert dist.min() > 2 * SnakeParams().module_radius - 0.003
+
+
+def _bend_run(pushes, steps=450):
+    q0 = np.zeros(18)
+    q0[0::2] = 0.8 * np.sin(1.5 * np.linspace(0.0, 2 * np.pi, 9))
+    with SnakeSimulator(SimConfig(initial_joint_positions=q0, pushes=pushes, sea=SOFT)) as sim:
+        head0 = sim.base_pose()[0]
+        xy = sim.link_positions()[:, :2]
+        sim.step(steps)
+        return q0, xy, sim.joint_state()[0], np.linalg.norm(sim.base_pose()[0] - head0)
+
+
+def test_a_bend_is_its_two_world_pushes_fixed_at_reset():
+    crest, flanks = [9, 10, 11], [6, 14]
+    timing = {'start': 0.1, 'end': 0.5, 'ramp': 0.1, 'balance': True}
+    q0, xy, q, slide = _bend_run([Push(links=crest, flanks=flanks, force=4.0, mode='bend',
+                                       **timing)])
+    bend = np.s_[6:11:2]    # the in-plane joints between the flanks
+    assert np.abs(q[bend]).sum() < np.abs(q0[bend]).sum() - 0.08   # the crest flattened
+    assert slide < 0.02     # and the hands did not shove the body
+    # The same hands written out: toward the principal axis of the pose at reset, along its
+    # normal, on the crest; the other way on the flanks, sharing the crest's total force.
+    masses = SnakeParams().body_masses
+    d = xy - masses @ xy / masses.sum()
+    _, vecs = np.linalg.eigh((d * masses[:, None]).T @ d)
+    normal = np.array([-vecs[1, -1], vecs[0, -1]])
+    toward = -np.sign(np.mean(d[crest] @ normal)) * normal
+    world = [Push(links=crest, force=4.0, mode='world', direction=(*toward, 0.0), **timing),
+             Push(links=flanks, force=4.0 * 3 / 2, mode='world', direction=(*-toward, 0.0),
+                  **timing)]
+    assert np.array_equal(_bend_run(world)[2], q)
+
+
+def test_a_bend_needs_flanks_and_only_a_bend_has_them():
+    with pytest.raises(ValueError, match='flanks'):
+        Push(links=[9], start=0.0, end=1.0, force=1.0, mode='bend')
+    with pytest.raises(ValueError, match='flanks'):
+        pushes_from_config([{'links': [9], 'flanks': [6], 'start': 0, 'end': 1, 'force': 1}])
+    with pytest.raises(ValueError, match='body indices'):
+        SimConfig(pushes=[Push(links=[9], flanks=[19], start=0.0, end=1.0, force=1.0,
+                               mode='bend')])
+    # A straight body has no side to bend toward.
+    with pytest.raises(ValueError, match='on the body axis'):
+        SnakeSimulator(SimConfig(pushes=[Push(links=[9], flanks=[6, 12], start=0.0, end=1.0,
+                                              force=1.0, mode='bend')]))

@@ -3,30 +3,19 @@ fig2:
   controller:
     type: string
     description: Controller config (a stem in config/ or a path).
-  physics_rate:
+  scenario:
+    type: string
+    description: The world and its pushes (a scenario in config/scenarios or a path).
+  pose_rate:
     type: double
-    default_value: 1000.0
-    description: Physics steps per simulated second [Hz].
+    default_value: 50.0
+    description: Body poses per simulated second [Hz].
     validation:
       gt<>: [0.0]
-  push_start:
-    type: double
-    description: The crest pushes start [s].
-    validation:
-      gt_eq<>: [0.0]
-  push_end:
-    type: double
-    description: The crest pushes end [s].
-    validation:
-      gt<>: [0.0]
-  force:
-    type: double
-    description: Force on each pushed module [N].
-  friction:
-    type: double
-    description: Isotropic Coulomb coefficient of the floor.
-    validation:
-      gt_eq<>: [0.0]
+  variants:
+    type: yaml
+    description: >-
+      The runs, each {label[, overrides: controller keys][, open_loop: true]}.
   checks:
     min_drop:
       type: double

@@ -3,31 +3,24 @@ fig5:
   controller:
     type: string
     description: Controller config (a stem in config/ or a path).
-  physics_rate:
+  scenario:
+    type: string
+    description: The world and its bends (a scenario in config/scenarios or a path).
+  pose_rate:
     type: double
-    default_value: 1000.0
-    description: Physics steps per simulated second [Hz].
+    default_value: 50.0
+    description: Body poses per simulated second [Hz].
     validation:
       gt<>: [0.0]
-  force:
-    type: double
-    description: Force on each crest body [N]; the two flanks share the crest's total.
-  ramp:
-    type: double
-    default_value: 0.2
-    description: Rise and fall of each push [s].
-    validation:
-      gt_eq<>: [0.0]
-  friction:
-    type: double
-    description: Isotropic Coulomb coefficient of the floor.
-    validation:
-      gt_eq<>: [0.0]
-  phases:
+  variants:
     type: yaml
     description: >-
-      The push phases, each {start, end, windows: [pushed window indices], bends: [{crest:
-      [bodies], flanks: [bodies]}]}.
+      The runs, each {label[, overrides: controller keys][, open_loop: true]}.
+  pushed_windows:
+    type: yaml
+    description: >-
+      The windows (0-based) each phase of the scenario's bends pushes, one list per phase in
+      time order; a phase is the bends sharing a start and an end.
   checks:
     min_drop:
       type: double
