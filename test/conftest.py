@@ -5,6 +5,7 @@ import os
 import pytest
 
 from shape_compliance.experiments.launch import lease_domain, private_ros_env
+from shape_compliance.ros_common.discovery import PROFILE_VARIABLES
 
 
 def pytest_collection_modifyitems(config, items):
@@ -22,9 +23,12 @@ def ros_env():
     """
     with lease_domain() as domain:
         env = private_ros_env(domain)
-        saved = {k: os.environ.get(k) for k in ('ROS_DOMAIN_ID', 'ROS_AUTOMATIC_DISCOVERY_RANGE')}
-        os.environ['ROS_DOMAIN_ID'] = env['ROS_DOMAIN_ID']
-        os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
+        # The test's own participants discover as the nodes do (the same discovery profile).
+        keys = ('ROS_DOMAIN_ID', 'ROS_AUTOMATIC_DISCOVERY_RANGE') + PROFILE_VARIABLES
+        saved = {k: os.environ.get(k) for k in keys}
+        for key in keys:
+            if key in env:
+                os.environ[key] = env[key]
         yield env
         for key, value in saved.items():
             if value is None:

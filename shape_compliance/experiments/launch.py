@@ -23,6 +23,7 @@ import tempfile
 import time
 from typing import Dict, Iterator, List, Optional, Sequence
 
+from shape_compliance.ros_common.discovery import discovery_environment
 from shape_compliance.ros_common.resources import config_dir
 from shape_compliance.ros_common.graph import (container_arguments, LaunchArgument, NodeEntry,
                                                parse_arguments, robot_graph, ROBOT_ARGUMENTS,
@@ -39,13 +40,15 @@ def private_ros_env(domain_id: int, base: Optional[Dict[str, str]] = None) -> Di
 
     :param domain_id: ROS_DOMAIN_ID to use (0-101 are safe with Fast DDS's port mapping).
     :param base: environment to start from (default os.environ).
-    :return: a new environment dictionary.
+    :return: a new environment dictionary (with the localhost discovery profile where
+        :func:`..ros_common.discovery.discovery_environment` gives it).
     """
     env = dict(os.environ if base is None else base)
     env['ROS_DOMAIN_ID'] = str(domain_id)
     env['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
     env.pop('ROS_STATIC_PEERS', None)
     env['PYTHONUNBUFFERED'] = '1'
+    env.update(discovery_environment(env))
     return env
 
 
@@ -270,7 +273,9 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         signal.signal(sig, on_signal)
     print(f'logs in {log_dir}', flush=True)
     code = 0
-    with ProcessGroup(os.environ.copy(), log_dir) as group:
+    env = os.environ.copy()
+    env.update(discovery_environment(env))
+    with ProcessGroup(env, log_dir) as group:
         for entry in entries:
             if entry.package != 'shape_compliance':
                 print(f'not starting {entry.key}: {entry.package} is not run here', flush=True)

@@ -6,9 +6,11 @@ only on a ROS install (not in the PyPI venv), so they are imported inside the fu
 module imports anywhere, and only using it needs them.
 """
 
+import os
 from pathlib import Path
 from typing import Any, Callable, Dict, List, Sequence
 
+from shape_compliance.ros_common.discovery import discovery_environment
 from shape_compliance.ros_common.graph import (container_arguments, LaunchArgument, NodeEntry,
                                                parse_arguments)
 from shape_compliance.ros_common.resources import config_dir
@@ -65,7 +67,8 @@ def generate(arguments: Sequence[LaunchArgument],
     :return: the launch description.
     """
     from launch import LaunchDescription
-    from launch.actions import DeclareLaunchArgument, LogInfo, OpaqueFunction
+    from launch.actions import (DeclareLaunchArgument, LogInfo, OpaqueFunction,
+                                SetEnvironmentVariable)
     from launch.substitutions import LaunchConfiguration
 
     def nodes(context) -> List[Any]:
@@ -85,4 +88,8 @@ def generate(arguments: Sequence[LaunchArgument],
                                       description=a.description,
                                       **({'choices': list(a.choices)} if a.choices else {}))
                 for a in arguments]
-    return LaunchDescription(declared + [OpaqueFunction(function=nodes)])
+    # The nodes match each other faster with the localhost discovery profile (unless the
+    # environment names a profile or another middleware).
+    profile = [SetEnvironmentVariable(name, value)
+               for name, value in discovery_environment(os.environ).items()]
+    return LaunchDescription(declared + profile + [OpaqueFunction(function=nodes)])
