@@ -4,7 +4,8 @@ from glob import glob
 from setuptools import find_packages, setup
 
 package_name = 'shape_compliance'
-#: config/ and its sub-folders, each installed to share/shape_compliance/<folder>.
+#: config/ and its sub-folders (YAML files; the Fast DDS profile's XML), each installed to
+#: share/shape_compliance/<folder>.
 CONFIG_FOLDERS = ['config'] + sorted(os.path.join('config', d) for d in os.listdir('config')
                                      if os.path.isdir(os.path.join('config', d)))
 
@@ -23,7 +24,8 @@ setup(
         ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
         ('share/' + package_name, ['package.xml', 'LICENSE', 'CHANGELOG.rst']),
         (os.path.join('share', package_name, 'launch'), glob('launch/*.launch.py')),
-        *[(os.path.join('share', package_name, folder), glob(os.path.join(folder, '*.yaml')))
+        *[(os.path.join('share', package_name, folder),
+           sorted(glob(os.path.join(folder, '*.yaml')) + glob(os.path.join(folder, '*.xml'))))
           for folder in CONFIG_FOLDERS],
         (os.path.join('share', package_name, 'foxglove'), glob('foxglove/*.json')),
         # The robots' URDFs, from sim_bridge.write_urdf (test_robot_description: fresh).

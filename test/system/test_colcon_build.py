@@ -69,11 +69,15 @@ def test_colcon_builds_both_packages(tmp_path):
     where = subprocess.run(
         [sys.executable, '-c', 'import shape_compliance, sim_bridge.plant.scenarios as s; '
          'from shape_compliance.ros_common.resources import config_dir; '
+         'from shape_compliance.ros_common.discovery import discovery_environment; '
          'print(shape_compliance.__file__); print(config_dir()); '
-         "print(s.resolve_scenario_path('fig2_push'))"],
+         "print(s.resolve_scenario_path('fig2_push')); "
+         "print(*discovery_environment({}).values())"],
         env=installed, cwd=tmp_path, capture_output=True, text=True, timeout=60)
     assert where.returncode == 0, where.stderr
-    for line in where.stdout.split():
+    lines = where.stdout.split()
+    assert len(lines) == 4 and Path(lines[-1]).is_file(), where.stdout   # the Fast DDS profile
+    for line in lines:
         assert line.startswith(str(tmp_path / 'install')), where.stdout
     out = tmp_path / 'fig2'
     run = subprocess.run([str(lib / 'experiment'), 'fig2', '--output', str(out)], env=installed,
