@@ -145,33 +145,35 @@ def test_controller_restart_mid_run_bridge_holds_position(run):
     # Without commands the SEA motors hold the last one (less the springs' deflection).
     assert np.max(np.abs(held[-1] - last)) < 0.15
     # The new controller's commands are those stamped after it started (commands of the old
-    # one may still be on their way to the probe on a loaded machine).
+    # one may still be on their way to the probe on a loaded machine). Its first command
+    # follows its first joint state; a command sent before the probe has matched the new
+    # publisher is lost, so the bridge is held (SIGSTOP: no joint states) until it has.
     started = run.probe.node.get_clock().now().nanoseconds
-    states_before = len(run.joint_states)
+    matched = run.probe.matched['commands']
+    bridge = run.group.procs['sim_bridge']
+    bridge.send_signal(signal.SIGSTOP)
+    try:
+        run.start_controller()
+        run.wait_for(lambda: run.probe.matched['commands'] > matched,
+                     "the probe matching the new controller's commands")
+        states_before = len(run.joint_states)
+    finally:
+        bridge.send_signal(signal.SIGCONT)
 
     def new_commands():
         return [c for c in run.probe.commands if stamp_ns(c.header.stamp) > started]
 
-    def first_heard():
-        # Its first ticks may pass before the probe has matched its publishers (those
-        # messages are lost), so the first command heard is paired with its tick's state:
-        # the phase, at pi rad/s, says how long the rate limit has been moving it.
-        phases = {stamp_ns(s.header.stamp): s.phase for s in run.probe.states
-                  if stamp_ns(s.header.stamp) > started}
-        return next(((c, phases[stamp_ns(c.header.stamp)]) for c in new_commands()
-                     if stamp_ns(c.header.stamp) in phases), None)
-
-    run.start_controller()
-    run.wait_for(lambda: first_heard() is not None, 'the new controller does not command')
-    command, phase = first_heard()
-    # The postures it may have started from: the joint states of the restart (the body keeps
-    # settling on its springs while the process starts). It starts from one: no jump.
+    run.wait_for(lambda: new_commands(), 'the new controller does not command')
+    first = min(new_commands(), key=lambda c: stamp_ns(c.header.stamp))
+    # The postures it may have started from: the joint states since the bridge went on.
     measured = np.array([m.position for m in run.joint_states[states_before:]])
-    assert measured.size, 'no joint state during the restart'
-    jump = np.min(np.max(np.abs(measured - np.array(command.position)), axis=1))
-    # One period of slack besides: the posture it took need not be one the probe heard.
-    allowed = VELOCITY_LIMIT * (phase / (2 * np.pi * 0.5) + 0.005) + 0.02
-    assert jump < allowed, f'first command {jump:.3f} rad from any posture ({allowed:.3f})'
+    assert measured.size, 'no joint state after the restart'
+    jump = np.min(np.max(np.abs(measured - np.array(first.position)), axis=1))
+    # One period at the velocity limit (its first tick), and slack for a posture the probe
+    # did not hear (the body settles on its springs between samples).
+    allowed = VELOCITY_LIMIT * 0.005 + 0.02
+    assert jump < allowed, (f'first command {jump:.3f} rad from any posture ({allowed:.3f})\n'
+                            + run.group.log('controller'))
     run.normal_after()
 
 
