@@ -297,7 +297,7 @@ def report(reg: Mapping[str, Any], out: Path) -> str:
     per = _metrics([r for r in rows if int(r['seed']) in seeds])
     cfg = experiment(reg)
     stats = fig10.statistics_config(cfg)
-    lines = ['| controller | trials done (of 30) | median cycles per metre [95 % CI] | '
+    lines = [f'| controller | trials done (of {len(seeds)}) | median cycles per metre [95 % CI] | '
              'geometric mean | left the hull | trials with a sign flip |',
              '|---|---:|---|---:|---:|---:|']
     for e in fig10.controller_entries(cfg):
