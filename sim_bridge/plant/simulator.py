@@ -17,7 +17,7 @@ from .description import quaternion_from_rpy
 from ..faults import Stall, stalls_from_config, StallSchedule
 from .physics import check_engine, DEFAULT_ENGINE, make_engine, PhysicsEngine
 from .sea import SEAParams, SeriesElasticActuators
-from .snake import build_snake, joint_axes, joint_names, SnakeParams
+from .snake import build_snake, joint_axes, joint_names, principal_axis, SnakeParams
 from .terrain import Obstacle, obstacles_from_config, Peg, pegs_from_config
 
 PUSH_MODES = ('flatten', 'world', 'bend')
@@ -232,6 +232,16 @@ class SimConfig(WorldConfig):
     def n_bodies(self) -> int:
         """The snake's bodies, head module first."""
         return self.snake.n_bodies
+
+
+def _toward_axis(origin: np.ndarray, axis: np.ndarray, xy: np.ndarray,
+                 crest: Sequence[int]) -> np.ndarray:
+    """The world direction from the ``crest`` bodies toward the axis, along its normal."""
+    normal = np.array([-axis[1], axis[0]])
+    side = float(np.sign(np.mean((xy[list(crest)] - origin) @ normal)))
+    if side == 0.0:
+        raise ValueError(f'bend: the crest {list(crest)} lies on the body axis')
+    return np.append(-side * normal, 0.0)
 
 
 class SEARobotSimulator:
@@ -457,9 +467,13 @@ class SnakeSimulator(SEARobotSimulator):
     def _init_push_rows(self, pushes: Sequence[Push]) -> None:
         # One row per (push, body) so a step handles all pushes with a few array operations.
         rows = []    # (push, body, force, direction or None for 'flatten')
+        xy = axis = None  # the pose at reset and its principal axis, for the bends
         for i, p in enumerate(pushes):
             if p.mode == 'bend':
-                toward = self._toward_axis(p.links)
+                if axis is None:
+                    xy = self.link_positions()[:, :2]
+                    axis = principal_axis(xy, self.masses)
+                toward = _toward_axis(*axis, xy, p.links)
                 rows += [(i, b, p.force, toward) for b in p.links]
                 share = p.force * len(p.links) / len(p.flanks)
                 rows += [(i, b, share, toward * (-1.0, -1.0, 1.0)) for b in p.flanks]
@@ -485,18 +499,6 @@ class SnakeSimulator(SEARobotSimulator):
         self._read_bodies = np.array(sorted(needed), dtype=int)
         self._read_links = [int(b) - 1 for b in self._read_bodies if b > 0]
         self._read_base = 0 in needed
-
-    def _toward_axis(self, crest: Sequence[int]) -> np.ndarray:
-        """The world direction from the ``crest`` bodies toward the principal axis, in plane."""
-        xy = self.link_positions()[:, :2]
-        masses = self.masses
-        d = xy - masses @ xy / masses.sum()
-        _, vecs = np.linalg.eigh((d * masses[:, None]).T @ d)
-        normal = np.array([-vecs[1, -1], vecs[0, -1]])
-        side = float(np.sign(np.mean(d[list(crest)] @ normal)))
-        if side == 0.0:
-            raise ValueError(f'bend: the crest {list(crest)} lies on the body axis')
-        return np.append(-side * normal, 0.0)
 
     def _read_positions(self) -> np.ndarray:
         """COM positions of the bodies the pushes need (other rows are left at zero)."""
@@ -537,12 +539,7 @@ class SnakeSimulator(SEARobotSimulator):
         """Planar forces of magnitude ``gain`` from the rows' bodies toward the target line."""
         xy = com[:, :2]
         if principal:
-            m = self.masses
-            origin = m @ xy / m.sum()
-            d = xy - origin
-            cov = (d * m[:, None]).T @ d
-            _, vecs = np.linalg.eigh(cov)
-            u = vecs[:, -1]
+            origin, u = principal_axis(xy, self.masses)
         else:
             origin = xy[0]
             axis = xy[-1] - origin

@@ -280,6 +280,19 @@ def planar_body_positions(params: SnakeParams, joint_positions: Sequence[float],
     return out
 
 
+def principal_axis(xy: np.ndarray, masses: np.ndarray) -> Tuple[np.ndarray, np.ndarray]:
+    """The bodies' mass-weighted least-squares axis in the ground plane.
+
+    :param xy: (bodies, 2) positions [m].
+    :param masses: (bodies,) masses [kg].
+    :return: the centroid (2,) [m] and the axis' unit direction (2,) (its sign arbitrary).
+    """
+    origin = masses @ xy / masses.sum()
+    d = xy - origin
+    _, vecs = np.linalg.eigh((d * masses[:, None]).T @ d)
+    return origin, vecs[:, -1]
+
+
 def centred_base_pose(params: SnakeParams, joint_positions: Sequence[float],
                       center: Sequence[float] = (0.0, 0.0),
                       heading: float = 0.0) -> Tuple[Tuple[float, float], float]:
@@ -295,12 +308,8 @@ def centred_base_pose(params: SnakeParams, joint_positions: Sequence[float],
     :return: ((x, y) of the head module centre, its yaw [rad]).
     """
     xy = planar_body_positions(params, joint_positions)
-    m = params.body_masses
-    c = m @ xy / m.sum()
-    d = xy - c
-    _, vecs = np.linalg.eigh((d * m[:, None]).T @ d)
-    u = vecs[:, -1]
-    if d[0] @ u < 0.0:
+    c, u = principal_axis(xy, params.body_masses)
+    if (xy[0] - c) @ u < 0.0:
         u = -u
     turn = float(heading) - math.atan2(u[1], u[0])
     rot = np.array([[math.cos(turn), -math.sin(turn)], [math.sin(turn), math.cos(turn)]])
