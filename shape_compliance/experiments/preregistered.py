@@ -329,9 +329,11 @@ def report(reg: Mapping[str, Any], out: Path) -> str:
 def classes(reg: Mapping[str, Any], out: Path) -> Dict[str, Dict[str, int]]:
     """Each recorded trial's class (:mod:`outcomes`; exploratory), a CSV and one picture each.
 
-    Reads the traces the run left under ``run_root`` (trials whose trace is gone are left
-    out); writes ``fig10_classes.csv`` and ``fig10_classes.png`` (the first trial of each class
-    in the run's order, and the window amplitudes of the first jammed compliant trial).
+    Reads the traces the run left under ``run_root``; a trial whose trace is gone keeps the
+    class ``fig10_classes.csv`` already gives it (traces are not committed, the CSV is), and
+    is left out if it has none. Writes ``fig10_classes.csv`` and ``fig10_classes.png`` (the
+    first trial of each class with a trace, in the run's order, and the window amplitudes of
+    the first jammed compliant trial).
 
     :param reg: :func:`registration`.
     :param out: the output directory of the run.
@@ -345,6 +347,11 @@ def classes(reg: Mapping[str, Any], out: Path) -> Dict[str, Dict[str, int]]:
     base = fig10.base_controllers(cfg, list(entries.values()))
     shapes = fig10.layout_shapes(base)
     root = Path(reg.get('run_root', 'runs/preregistered'))
+    known = {}
+    if (out / 'fig10_classes.csv').exists():
+        with open(out / 'fig10_classes.csv', newline='', encoding='utf-8') as handle:
+            known = {(r['controller'], int(r['seed'])): r['class']
+                     for r in csv.DictReader(handle)}
     found: Dict[Tuple[str, int], str] = {}
     examples: Dict[str, Any] = {}
     jam = None
@@ -352,6 +359,8 @@ def classes(reg: Mapping[str, Any], out: Path) -> Dict[str, Dict[str, int]]:
         name, seed = r['controller'], int(r['seed'])
         path = root / f'{name}-seed{seed}' / 'trace.npz'
         if not path.exists():
+            if (name, seed) in known:
+                found[(name, seed)] = known[(name, seed)]
             continue
         trace = Trace.load(path)
         kind = outcomes.classify(trace)

@@ -73,3 +73,19 @@ def test_a_run_appends_each_trial_and_resumes_where_it_stopped(tmp_path):
     seeds = [r['seed'] for r in pr.read_rows(tmp_path / pr.TRIALS)]
     assert seeds == ['101', '101', '102', '102']
     assert (tmp_path / pr.OFFSETS).exists()
+
+
+def test_classes_keep_the_class_of_a_trial_whose_trace_is_gone(tmp_path):
+    reg = {'experiment': 'fig10', 'seeds': [101, 102],
+           'set': {'duration': 0.5, 'calibrate_offset': False},
+           'order': [{'stage': 1, 'controllers': ['fig10_six_windows']}],
+           'hypotheses': [], 'run_root': str(tmp_path / 'runs')}
+    pr.run(reg, tmp_path, jobs=1, log=lambda _: None)
+    first = pr.classes(reg, tmp_path)
+    (tmp_path / 'runs' / 'fig10_six_windows-seed101' / 'trace.npz').unlink()
+    assert pr.classes(reg, tmp_path) == first
+    text = (tmp_path / 'fig10_classes.csv').read_text().splitlines()
+    assert [line.split(',')[:2] for line in text[1:]] == [['fig10_six_windows', '101'],
+                                                          ['fig10_six_windows', '102']]
+    (tmp_path / 'fig10_classes.csv').unlink()
+    assert sum(pr.classes(reg, tmp_path)['fig10_six_windows'].values()) == 1
