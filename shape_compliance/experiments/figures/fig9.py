@@ -19,7 +19,7 @@ variant's roll is at most ``max_roll_ratio`` of the rigid body's.
 from dataclasses import replace
 import math
 from pathlib import Path
-from typing import Any, Dict, List, Mapping
+from typing import Any, Dict, List, Mapping, Tuple
 
 import numpy as np
 
@@ -52,15 +52,34 @@ def specs(cfg: Mapping[str, Any], seed: int, trials: int) -> List[RunSpec]:
     return scenario_specs('fig9', cfg, seed)
 
 
+def rise(cfg: Mapping[str, Any]) -> Tuple[float, float]:
+    """When the scenario's platform starts and stops rising (its file says it once).
+
+    :param cfg: the experiment config (``scenario``).
+    :return: (start, end) [s].
+    :raises ValueError: when the scenario has no platform.
+    """
+    from sim_bridge.plant.scenarios import load_scenario
+    platform = getattr(load_scenario(cfg['scenario']).config, 'platform', None)
+    if platform is None:
+        raise ValueError(f"fig9: scenario {cfg['scenario']!r} has no platform")
+    return platform.start, platform.end
+
+
 def calibration_spec(cfg: Mapping[str, Any], seed: int) -> RunSpec:
     """Open-loop standing on flat ground (the scenario before the platform moves).
 
     :param cfg: the experiment config.
     :param seed: scenario seed.
     :return: the run spec.
+    :raises ValueError: when the platform starts rising within 0.05 s.
     """
+    start = rise(cfg)[0]
+    if start <= 0.05:
+        raise ValueError(f'fig9: the platform rises at {start:g} s; the F_g calibration '
+                         'stands until 0.05 s before it')
     return replace(specs(cfg, seed, 1)[0], variant='F_g calibration', label='fig9-calibration',
-                   open_loop=True, duration=float(cfg['rise_start']) - 0.05)
+                   open_loop=True, duration=start - 0.05)
 
 
 def gravity_feedforward(trace: Trace, start: float, sign: float = -1.0) -> List[float]:
@@ -121,12 +140,13 @@ def report(cfg: Mapping[str, Any], runs: list, out: Path, mode: str) -> list:
     by = {spec.variant: trace for spec, trace in runs}
     order = [v['label'] for v in cfg['variants'] if v['label'] in by]
     settle = float(cfg['settle_after'])
+    start = rise(cfg)[0]
     stats = {}
     for name in order:
         trace = by[name]
         trace.require('fig9 roll', control=2, poses=2)
         rp = roll_pitch(trace.orientations[:, 0])
-        before = rp[trace.pose_t < float(cfg['rise_start']), 0]
+        before = rp[trace.pose_t < start, 0]
         level = float(np.mean(before)) if before.size else 0.0
         late = trace.pose_t >= settle
         # A run that ended before settling has no late roll (NaN fails the check).
@@ -141,7 +161,7 @@ def report(cfg: Mapping[str, Any], runs: list, out: Path, mode: str) -> list:
         settled = trace.t >= settle
         sig = (trace.desired[settled].mean(axis=0) if settled.any()
                else np.full(trace.desired.shape[1], math.nan))
-        change = load_change(trace, float(cfg['rise_start']), settle)
+        change = load_change(trace, start, settle)
         delta = ', '.join(f'{v:+.3f}' for v in change)
         row = {'experiment': 'fig9', 'mode': mode, 'variant': name, 'trials': 1,
                'metric': f'mean |roll| after {settle:g} s',
@@ -178,14 +198,15 @@ def plot(by: Mapping[str, Trace], stats: Mapping[str, Any], cfg: Mapping[str, An
 
     :param by: variant -> trace.
     :param stats: variant -> (roll/pitch, level, late mean |roll|).
-    :param cfg: the experiment config (rise_start, rise_end).
+    :param cfg: the experiment config (its scenario's platform is shaded).
     :param path: PNG to write.
     :return: `path`.
     """
     plt = pyplot()
     fig, (ax_r, ax_s) = plt.subplots(2, 1, sharex=True, figsize=(7, 5.5))
+    start, end = rise(cfg)
     for ax in (ax_r, ax_s):
-        ax.axvspan(float(cfg['rise_start']), float(cfg['rise_end']), color='0.9', lw=0)
+        ax.axvspan(start, end, color='0.9', lw=0)
         ax.grid(True, alpha=0.3)
     names = list(by)
     for k, name in enumerate(names):

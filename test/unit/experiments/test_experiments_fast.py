@@ -110,6 +110,28 @@ def test_fig9_fast_anti_compliance_lowers_the_raised_side(tmp_path):
     assert (tmp_path / 'fig9_fast.png').stat().st_size > 10_000
 
 
+def test_fig9_takes_the_rise_from_its_scenario(tmp_path):
+    """The platform's times are the scenario's: one file says them, the figure follows."""
+    import yaml
+    from shape_compliance.experiments.figures import fig9
+    from sim_bridge.plant.scenarios import resolve_scenario_path
+    cfg = experiment_config('fig9')
+    assert fig9.rise(cfg) == (2.0, 2.3)
+    source = resolve_scenario_path(cfg['scenario'])
+    data = yaml.safe_load(source.read_text())
+    data['terrain'][0].update(start=1.2, end=1.4)
+    data['start']['controller_config'] = str(source.parent / data['start']['controller_config'])
+    moved = tmp_path / 'moved.yaml'
+    moved.write_text(yaml.safe_dump(data))
+    cfg = dict(cfg, scenario=str(moved))
+    assert fig9.rise(cfg) == (1.2, 1.4)
+    assert fig9.calibration_spec(cfg, 0).duration == pytest.approx(1.15)
+    data['terrain'] = []
+    moved.write_text(yaml.safe_dump(data))
+    with pytest.raises(ValueError, match='has no platform'):
+        fig9.rise(cfg)
+
+
 def test_an_experiment_reruns_on_another_plant():
     """The experiment key 'sea' reaches the simulator of every run, fast and nodes mode."""
     from shape_compliance.experiments.figures import fig10

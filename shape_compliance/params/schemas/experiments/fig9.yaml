@@ -12,14 +12,6 @@ fig9:
     description: Body poses per simulated second [Hz].
     validation:
       gt<>: [0.0]
-  rise_start:
-    type: double
-    description: The platform starts rising [s] (the level before it is the reference).
-    validation:
-      gt<>: [0.05]
-  rise_end:
-    type: double
-    description: The platform stops rising [s] (for the plot).
   settle_after:
     type: double
     default_value: 4.0
