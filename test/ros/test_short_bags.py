@@ -183,7 +183,8 @@ def test_every_report_of_a_short_run(short_runs, samples, tmp_path):
     bag = str(tmp_path / 'bag')
     cut = [(spec, _cut(trace, samples, bag)) for spec, trace in runs]
     if name == 'fig10':
-        cfg = dict(cfg, only=['fig10_nine_windows'], statistics={'resamples': 200})
+        cfg = experiment_config('fig10', {'only': ['fig10_nine_windows'],
+                                          'statistics.resamples': 200})
     # Fig. 10's metric takes a single pose (no progress); every other analysis needs two.
     if samples == 0 or samples == 1 and name != 'fig10':
         with pytest.raises(ShortRecording) as caught:

@@ -63,11 +63,11 @@ def controller_entries(cfg: Mapping[str, Any]) -> List[Dict[str, Any]]:
         entry.setdefault('name', entry['config'])
         entry['set'] = dict(entry.get('set') or {})
         items.append(entry)
-        if cfg.get('rigid_twins') and not _plain_cpg(entry):
+        if cfg['rigid_twins'] and not _plain_cpg(entry):
             items.append({'label': f"{entry['label']} (rigid)", 'config': entry['config'],
                           'name': f"{entry['name']}_rigid", 'twin_of': entry['name'],
                           'set': rigid_twin(entry['set'])})
-    only = cfg.get('only')
+    only = cfg['only']
     if only:
         wanted = set([only] if isinstance(only, str) else list(only))
         items = [c for c in items if wanted & {c['name'], c['config'], c['label'],
@@ -88,9 +88,9 @@ def start_pose(params: Mapping[str, Any], rng: np.random.Generator,
     """
     from sim_bridge.plant.snake import centred_base_pose, planar_body_positions, SnakeParams
     q0 = [float(v) for v in build_controller(dict(params)).nominal_command()]
-    start = cfg.get('start', {})
-    heading = rng.uniform(-1, 1) * float(start.get('yaw_jitter', 0.0))
-    centre = rng.uniform(-1, 1, 2) * float(start.get('shift', 0.0))
+    start = cfg['start']
+    heading = rng.uniform(-1, 1) * float(start['yaw_jitter'])
+    centre = rng.uniform(-1, 1, 2) * float(start['shift'])
     snake = SnakeParams()
     head, yaw = centred_base_pose(snake, q0, centre, heading)
     body = planar_body_positions(snake, q0, head, yaw)
@@ -104,10 +104,10 @@ def start_reach(body: np.ndarray, cfg: Mapping[str, Any]) -> float:
     :param cfg: the experiment config (start: yaw_jitter, shift).
     :return: sqrt(2) shift + yaw_jitter x the farthest body point from the centre.
     """
-    start = cfg.get('start', {})
+    start = cfg['start']
     far = float(np.max(np.hypot(*np.asarray(body, dtype=float)[:, :2].T)))
-    return math.sqrt(2.0) * float(start.get('shift', 0.0)) + \
-        float(start.get('yaw_jitter', 0.0)) * far
+    return math.sqrt(2.0) * float(start['shift']) + \
+        float(start['yaw_jitter']) * far
 
 
 def trial_spec(entry: Mapping[str, Any], params: Mapping[str, Any], cfg: Mapping[str, Any],
@@ -132,7 +132,7 @@ def trial_spec(entry: Mapping[str, Any], params: Mapping[str, Any], cfg: Mapping
     snake = SnakeParams()
     pc = cfg['pegs']
     radius = snake.module_radius + float(pc['keep_out_gap'])
-    board = cfg.get('board')
+    board = cfg['board']
     peg_rng = rng
     if board is not None:
         # The paper's protocol: one board for every trial, clear of every start the jitter
@@ -152,7 +152,7 @@ def trial_spec(entry: Mapping[str, Any], params: Mapping[str, Any], cfg: Mapping
            float(region['half_width']))
     pegs = random_peg_array(peg_rng, box, float(pc['density']), float(pc['radius']),
                             float(pc['min_gap']), keep_out.tolist(),
-                            max_tries=int(pc.get('max_tries', 2000)))
+                            max_tries=int(pc['max_tries']))
     hull = convex_hull([(p.x, p.y) for p in pegs])
     peg_list = [[round(p.x, 5), round(p.y, 5), p.radius] for p in pegs]
     bridge = {'physics_rate': float(cfg['physics_rate']),
@@ -178,11 +178,11 @@ def calibration_spec(entry: Mapping[str, Any], params: Mapping[str, Any],
     :param cfg: the experiment config (calibration: periods, skip_periods).
     :return: the run spec.
     """
-    cal = cfg.get('calibration', {})
+    cal = cfg['calibration']
     omega = float(params.get('temporal_frequency', 1.0))
-    periods = int(cal.get('periods', 3)) + int(cal.get('skip_periods', 1))
+    periods = int(cal['periods']) + int(cal['skip_periods'])
     duration = periods * 2.0 * math.pi / omega
-    rng = np.random.default_rng(int(cal.get('seed', 0)))
+    rng = np.random.default_rng(int(cal['seed']))
     q0, base, _, _, _ = start_pose(params, rng, {'start': {}})
     bridge = {'physics_rate': float(cfg['physics_rate']),
               'solver_iterations': int(cfg['solver_iterations']), 'duration': duration,
@@ -207,7 +207,7 @@ def offset_from_trace(trace: Trace, params: Mapping[str, Any],
     """
     from shape_compliance.control.forcing import OffsetEstimator
     period = 2.0 * math.pi / float(params.get('temporal_frequency', 1.0))
-    start = int(cfg.get('calibration', {}).get('skip_periods', 1)) * period
+    start = int(cfg['calibration']['skip_periods']) * period
     whole = math.floor((trace.t[-1] + 1e-9 - start) / period)
     keep = (trace.t >= start) & (trace.t < start + whole * period)
     estimator = OffsetEstimator(trace.external.shape[1])
@@ -227,14 +227,14 @@ def base_controllers(cfg: Mapping[str, Any], entries: Sequence[Mapping[str, Any]
     controller's M, B, K. ``amplitude_floor`` (a number) bounds the amplitudes of window and
     CPG-with-force controllers from below (0: no bend flips).
     """
-    scale = float(cfg.get('compliance_scale', 1.0))
-    rule = cfg.get('compliance_rule', 'literal')
+    scale = float(cfg['compliance_scale'])
+    rule = cfg['compliance_rule']
     if rule not in ('literal', 'matched'):
         raise ValueError(f"compliance_rule must be 'literal' or 'matched', got {rule!r}")
     target = None
     if rule == 'matched':
         target = flattening_compliance(controller_dict(cfg['compliance_reference']))
-    floor = cfg.get('amplitude_floor')
+    floor = cfg['amplitude_floor']
     out = {}
     for e in entries:
         overrides = dict(e.get('set') or {})
@@ -335,7 +335,7 @@ def needs_offset(params: Mapping[str, Any], cfg: Mapping[str, Any]) -> bool:
     :param cfg: the experiment config (calibrate_offset).
     :return: True to calibrate.
     """
-    if not cfg.get('calibrate_offset', True) or params.get('shape_family') == 'cpg' or \
+    if not cfg['calibrate_offset'] or params.get('shape_family') == 'cpg' or \
             params.get('compliance_enabled') is False:
         return False
     return not len(params.get('friction_offset', []))

@@ -12,15 +12,14 @@ from .protocol import entry_name
 
 
 def statistics_config(cfg: Mapping[str, Any]) -> Dict[str, float]:
-    """The experiment's statistics settings, with the defaults of config/experiments/fig10.yaml.
+    """The experiment's statistics settings as numbers (the schema gives the defaults).
 
     :param cfg: the experiment config.
     :return: level, interval, resamples, seed.
     """
-    given = dict(cfg.get('statistics') or {})
-    return {'level': float(given.get('level', 0.05)),
-            'interval': float(given.get('interval', 0.95)),
-            'resamples': int(given.get('resamples', 10000)), 'seed': int(given.get('seed', 0))}
+    given = cfg['statistics']
+    return {'level': float(given['level']), 'interval': float(given['interval']),
+            'resamples': int(given['resamples']), 'seed': int(given['seed'])}
 
 
 def controller_summary(values: Sequence[TrialMetric], stats: Mapping[str, float]
@@ -113,7 +112,7 @@ def claims(cfg: Mapping[str, Any], per: Mapping[str, Mapping[int, TrialMetric]],
     label = {entry_name(e): e['label'] for e in entries}
     stats = statistics_config(cfg)
     wanted = []
-    for claim in cfg.get('claims') or []:
+    for claim in cfg['claims']:
         links = [(label.get(a), label.get(b)) for a, b in claim['links']]
         if all(a in per and b in per for a, b in links):
             wanted.append((claim['name'], [compare(a, b, per) for a, b in links]))
