@@ -67,7 +67,9 @@ def experiment_config(name: str, overrides: Optional[Mapping[str, Any]] = None
         return experiment_schema(name).complete(cfg)
     except ParameterError as exc:
         where = f'{path.name} or --set' if overrides else path.name
-        detail = str(exc).partition(': ')[2].replace('unknown parameter', 'unknown key')
+        detail = exc.detail
+        if exc.unknown:
+            detail = 'unknown key' + (f"; did you mean '{exc.nearest}'?" if exc.nearest else '')
         raise ValueError(f"experiment {name} ({where}): key '{exc.name}': {detail}") from None
 
 

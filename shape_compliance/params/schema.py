@@ -50,14 +50,20 @@ class ParameterError(ValueError):
     :param name: the parameter.
     :param rule: the rule it breaks, in words (``must be in [1, 2000]``).
     :param value: the offending value.
+    :param unknown: the schema has no parameter of this name.
+    :param nearest: for an unknown name, the nearest the schema has, if any.
     """
 
-    def __init__(self, name: str, rule: str, value: Any = None) -> None:
+    def __init__(self, name: str, rule: str, value: Any = None, unknown: bool = False,
+                 nearest: Optional[str] = None) -> None:
         self.name = name
         self.rule = rule
         self.value = value
+        self.unknown = unknown
+        self.nearest = nearest
         got = '' if value is None else f', got {_short(value)}'
-        super().__init__(f"parameter '{name}': {rule}{got}")
+        self.detail = f'{rule}{got}'
+        super().__init__(f"parameter '{name}': {self.detail}")
 
     @property
     def parameter(self) -> str:
@@ -350,7 +356,7 @@ class ParameterSchema:
             if name not in self._specs:
                 near = self.nearest(name)
                 rule = 'unknown parameter' + (f"; did you mean '{near}'?" if near else '')
-                raise ParameterError(name, rule)
+                raise ParameterError(name, rule, unknown=True, nearest=near)
             checked[name] = self._specs[name].check(value, exact)
         return checked
 
