@@ -183,7 +183,8 @@ def calibration_spec(entry: Mapping[str, Any], params: Mapping[str, Any],
     periods = int(cal['periods']) + int(cal['skip_periods'])
     duration = periods * 2.0 * math.pi / omega
     rng = np.random.default_rng(int(cal['seed']))
-    q0, base, _, _, _ = start_pose(params, rng, {'start': {}})
+    # The nominal start: no jitter (the generator is drawn from all the same).
+    q0, base, _, _, _ = start_pose(params, rng, {'start': {'yaw_jitter': 0.0, 'shift': 0.0}})
     bridge = {'physics_rate': float(cfg['physics_rate']),
               'solver_iterations': int(cfg['solver_iterations']), 'duration': duration,
               'initial_joint_positions': q0, 'base_pose': base, 'seed': 0,
