@@ -284,7 +284,7 @@ def claim_verdicts(links: Sequence[Hypothesis]) -> List[Tuple[str, str, str]]:
 
 
 def report(reg: Mapping[str, Any], out: Path) -> str:
-    """The verdicts and the per-controller counts as Markdown (also written to out).
+    """The verdicts and the per-controller counts as Markdown (written to out with a chart).
 
     :param reg: :func:`registration`.
     :param out: the output directory of the run.
@@ -323,6 +323,10 @@ def report(reg: Mapping[str, Any], out: Path) -> str:
     lines += [f'| {f} | {n} | **{v}** |' for f, n, v in claim_verdicts(links)]
     text = '\n'.join(lines) + '\n'
     (out / 'fig10_verdicts.md').write_text(text)
+    by_label = {e['label']: per[fig10.entry_name(e)] for e in fig10.controller_entries(cfg)
+                if per.get(fig10.entry_name(e))}
+    if by_label:
+        fig10.plot(by_label, list(by_label), out / 'fig10_chart.png', cfg)
     return text
 
 

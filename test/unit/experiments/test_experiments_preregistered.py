@@ -73,6 +73,8 @@ def test_a_run_appends_each_trial_and_resumes_where_it_stopped(tmp_path):
     seeds = [r['seed'] for r in pr.read_rows(tmp_path / pr.TRIALS)]
     assert seeds == ['101', '101', '102', '102']
     assert (tmp_path / pr.OFFSETS).exists()
+    assert '| Six Windows (`fig10_six_windows`) | 2 |' in pr.report(reg, tmp_path)
+    assert (tmp_path / 'fig10_chart.png').stat().st_size > 10_000
 
 
 def test_classes_keep_the_class_of_a_trial_whose_trace_is_gone(tmp_path):

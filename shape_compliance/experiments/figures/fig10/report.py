@@ -102,7 +102,7 @@ def report(cfg: Mapping[str, Any], runs: list, out: Path, mode: str,
 
 
 def plot(per: Mapping[str, Mapping[int, TrialMetric]], order: Sequence[str], path: Path,
-         cfg: Optional[Mapping[str, Any]] = None,
+         cfg: Mapping[str, Any],
          summaries: Optional[Mapping[str, Mapping[str, Any]]] = None,
          verdicts: Sequence[ClaimVerdict] = ()) -> Path:
     """Fig. 10's chart: trials, mean, and the median and geometric mean with their intervals.
@@ -116,7 +116,7 @@ def plot(per: Mapping[str, Mapping[int, TrialMetric]], order: Sequence[str], pat
     :return: `path`.
     """
     plt = pyplot()
-    stats = statistics_config(cfg or {})
+    stats = statistics_config(cfg)
     fig, ax = plt.subplots(figsize=(9, 5.2 + 0.22 * len(verdicts)))
     for i, label in enumerate(order):
         values = list(per[label].values())
@@ -154,10 +154,9 @@ def plot(per: Mapping[str, Mapping[int, TrialMetric]], order: Sequence[str], pat
     text = (f'Randomised peg array (paper Fig. 10), {n} layouts: black = trials, red = mean,\n'
             f"blue = median, green = geometric mean, with {100 * stats['interval']:g} % "
             'bootstrap intervals')
-    if cfg is not None and 'pegs' in cfg:
-        pc = cfg['pegs']
-        text += (f"\n{pc['density']} pegs/m², r = {pc['radius']} m, friction "
-                 f"{cfg['friction']}, eta = 1.5, A0 = 1, omega = 1")
+    pc = cfg['pegs']
+    text += (f"\n{pc['density']} pegs/m², r = {pc['radius']} m, friction "
+             f"{cfg['friction']}, eta = 1.5, A0 = 1, omega = 1")
     ax.set_title(text, fontsize=9)
     if verdicts:
         caption = '\n'.join(f'{v.name}: {v.verdict.upper()} (links: '
