@@ -117,7 +117,8 @@ def plot(per: Mapping[str, Mapping[int, TrialMetric]], order: Sequence[str], pat
     """
     plt = pyplot()
     stats = statistics_config(cfg)
-    fig, ax = plt.subplots(figsize=(9, 5.2 + 0.22 * len(verdicts)))
+    # Six controllers fit at 9 inches; with their rigid twins the chart grows to keep labels apart.
+    fig, ax = plt.subplots(figsize=(max(9.0, 1.25 * len(order)), 5.2 + 0.22 * len(verdicts)))
     for i, label in enumerate(order):
         values = list(per[label].values())
         sm = (summaries or {}).get(label) or controller_summary(values, stats)
@@ -145,7 +146,8 @@ def plot(per: Mapping[str, Mapping[int, TrialMetric]], order: Sequence[str], pat
                         xycoords=('data', 'axes fraction'), fontsize=7, xytext=(0, 4),
                         textcoords='offset points')
     ax.set_xticks(range(len(order)))
-    ax.set_xticklabels([label.replace(' ', '\n', 1) for label in order], fontsize=9)
+    ax.set_xticklabels([label.replace(' (', '\n(').replace(' ', '\n', 1) for label in order],
+                       fontsize=9)
     ax.set_ylabel('cycles per metre (lower is better)')
     # Trials span two decades (a stalled trial has D -> 0): a log axis shows them all.
     ax.set_yscale('log')
