@@ -91,3 +91,16 @@ def test_classes_keep_the_class_of_a_trial_whose_trace_is_gone(tmp_path):
                                                           ['fig10_six_windows', '102']]
     (tmp_path / 'fig10_classes.csv').unlink()
     assert sum(pr.classes(reg, tmp_path)['fig10_six_windows'].values()) == 1
+
+
+def test_the_sensitivity_registration_runs_valid_plants_on_fresh_layouts():
+    from sim_bridge.plant.sea import SEAParams
+    reg = pr.registration('fig10_sensitivity')
+    assert reg['points']['default'] == {}
+    for sea in reg['points'].values():
+        SEAParams(**sea)
+        cfg = pr.experiment(dict(reg, set=dict(reg['set'], sea=sea)))
+        names = {fig10.entry_name(e) for e in fig10.controller_entries(cfg)}
+        assert names == {n for stage in reg['order'] for n in stage['controllers']}
+    used = set(pr.registration()['seeds']) | set(range(0, 200)) | set(range(2101, 2106))
+    assert not used & set(reg['seeds'])
