@@ -67,9 +67,7 @@ def experiment_config(name: str, overrides: Optional[Mapping[str, Any]] = None
         return experiment_schema(name).complete(cfg)
     except ParameterError as exc:
         where = f'{path.name} or --set' if overrides else path.name
-        detail = exc.detail
-        if exc.unknown:
-            detail = 'unknown key' + (f"; did you mean '{exc.nearest}'?" if exc.nearest else '')
+        detail = 'unknown key' + exc.hint if exc.unknown else exc.detail
         raise ValueError(f"experiment {name} ({where}): key '{exc.name}': {detail}") from None
 
 

@@ -51,16 +51,16 @@ class ParameterError(ValueError):
     :param rule: the rule it breaks, in words (``must be in [1, 2000]``).
     :param value: the offending value.
     :param unknown: the schema has no parameter of this name.
-    :param nearest: for an unknown name, the nearest the schema has, if any.
+    :param hint: for an unknown name, :meth:`ParameterSchema.did_you_mean`'s words.
     """
 
     def __init__(self, name: str, rule: str, value: Any = None, unknown: bool = False,
-                 nearest: Optional[str] = None) -> None:
+                 hint: str = '') -> None:
         self.name = name
         self.rule = rule
         self.value = value
         self.unknown = unknown
-        self.nearest = nearest
+        self.hint = hint
         got = '' if value is None else f', got {_short(value)}'
         self.detail = f'{rule}{got}'
         super().__init__(f"parameter '{name}': {self.detail}")
@@ -324,9 +324,16 @@ class ParameterSchema:
         try:
             return self._specs[name]
         except KeyError:
-            near = self.nearest(name)
-            hint = f"; did you mean '{near}'?" if near else ''
-            raise KeyError(f"no parameter '{name}'{hint}") from None
+            raise KeyError(f"no parameter '{name}'{self.did_you_mean(name)}") from None
+
+    def did_you_mean(self, name: str) -> str:
+        """Return ``; did you mean 'x'?`` for the nearest known name, or '' if none is close.
+
+        :param name: an unknown name.
+        :return: the words to append to a message.
+        """
+        near = self.nearest(name)
+        return f"; did you mean '{near}'?" if near else ''
 
     def nearest(self, name: str) -> Optional[str]:
         """Return the known name closest to a misspelt one, or None if none is close.
@@ -354,9 +361,8 @@ class ParameterSchema:
         checked = {}
         for name, value in values.items():
             if name not in self._specs:
-                near = self.nearest(name)
-                rule = 'unknown parameter' + (f"; did you mean '{near}'?" if near else '')
-                raise ParameterError(name, rule, unknown=True, nearest=near)
+                hint = self.did_you_mean(name)
+                raise ParameterError(name, 'unknown parameter' + hint, unknown=True, hint=hint)
             checked[name] = self._specs[name].check(value, exact)
         return checked
 

@@ -76,9 +76,8 @@ def unknown_overrides(schema: ParameterSchema, overrides: Iterable[str]) -> List
     for name in overrides:
         if name in schema or name in ROS_OWN or name.startswith('qos_overrides.'):
             continue
-        near = schema.nearest(name)
-        hint = f"; did you mean '{near}'?" if near else ''
-        lines.append(f"parameter '{name}' is not a parameter of this node, ignored{hint}")
+        lines.append(f"parameter '{name}' is not a parameter of this node, ignored"
+                     f'{schema.did_you_mean(name)}')
     return lines
 
 
