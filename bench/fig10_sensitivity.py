@@ -50,9 +50,11 @@ def report(reg: Mapping[str, Any], out: Path) -> None:
     low, high = reg['band']
     default = rows['default']
     for point in reg['points']:
-        text = pr.report(dict(point_registration(reg, point), seeds=seeds), out / point)
-        verdict = [line for line in text.splitlines() if line.startswith('| S2')][0]
-        print(f'\n{point}: {verdict}')
+        one = dict(point_registration(reg, point), seeds=seeds)
+        pr.report(one, out / point)
+        for h in pr.verdicts(one, list(rows[point].values())):
+            print(f'\n{point}: S2 {h.a} < {h.b}: {h.wins} / {h.ties} / {h.losses}, median '
+                  f'ratio {h.ratio:.3g}, p {h.p:.3g}: {h.verdict}')
         if point == 'default':
             continue
         passed = True

@@ -300,6 +300,8 @@ def report(reg: Mapping[str, Any], out: Path) -> str:
     lines = [f'| controller | trials done (of {len(seeds)}) | median cycles per metre [95 % CI] | '
              'geometric mean | left the hull | trials with a sign flip |',
              '|---|---:|---|---:|---:|---:|']
+    charted: Dict[str, Dict[int, fig10.TrialMetric]] = {}
+    summaries: Dict[str, Dict[str, Any]] = {}
     for e in fig10.controller_entries(cfg):
         name = fig10.entry_name(e)
         values = list(per.get(name, {}).values())
@@ -307,6 +309,7 @@ def report(reg: Mapping[str, Any], out: Path) -> str:
             lines.append(f"| {e['label']} (`{name}`) | 0 | | | | |")
             continue
         sm = fig10.controller_summary(values, stats)
+        charted[e['label']], summaries[e['label']] = per[name], sm
         flips = sum(1 for m in values if m.flips)
         lines.append(f"| {e['label']} (`{name}`) | {len(values)} | {sm['median']:.2f} "
                      f"[{sm['median_ci'][0]:.2f}, {sm['median_ci'][1]:.2f}] | "
@@ -323,10 +326,8 @@ def report(reg: Mapping[str, Any], out: Path) -> str:
     lines += [f'| {f} | {n} | **{v}** |' for f, n, v in claim_verdicts(links)]
     text = '\n'.join(lines) + '\n'
     (out / 'fig10_verdicts.md').write_text(text)
-    by_label = {e['label']: per[fig10.entry_name(e)] for e in fig10.controller_entries(cfg)
-                if per.get(fig10.entry_name(e))}
-    if by_label:
-        fig10.plot(by_label, list(by_label), out / 'fig10_chart.png', cfg)
+    if charted:
+        fig10.plot(charted, list(charted), out / 'fig10_chart.png', cfg, summaries)
     return text
 
 

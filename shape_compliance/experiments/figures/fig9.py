@@ -140,7 +140,8 @@ def report(cfg: Mapping[str, Any], runs: list, out: Path, mode: str) -> list:
     by = {spec.variant: trace for spec, trace in runs}
     order = [v['label'] for v in cfg['variants'] if v['label'] in by]
     settle = float(cfg['settle_after'])
-    start = rise(cfg)[0]
+    rising = rise(cfg)
+    start = rising[0]
     stats = {}
     for name in order:
         trace = by[name]
@@ -152,7 +153,7 @@ def report(cfg: Mapping[str, Any], runs: list, out: Path, mode: str) -> list:
         # A run that ended before settling has no late roll (NaN fails the check).
         roll = float(np.mean(np.abs(rp[late, 0] - level))) if late.any() else math.nan
         stats[name] = (rp, level, roll)
-    plot({k: by[k] for k in order}, stats, cfg, Path(out) / f'fig9_{mode}.png')
+    plot({k: by[k] for k in order}, stats, rising, Path(out) / f'fig9_{mode}.png')
     rigid = cfg['variants'][-1]['label']
     rows = []
     for name in order:
@@ -192,21 +193,20 @@ def load_change(trace: Trace, before: float, after: float) -> np.ndarray:
     return trace.external[late].mean(axis=0) - trace.external[early].mean(axis=0)
 
 
-def plot(by: Mapping[str, Trace], stats: Mapping[str, Any], cfg: Mapping[str, Any],
+def plot(by: Mapping[str, Trace], stats: Mapping[str, Any], rising: Tuple[float, float],
          path: Path) -> Path:
     """Body roll vs t (both runs) and sigma per leg (compliant run), platform rise shaded.
 
     :param by: variant -> trace.
     :param stats: variant -> (roll/pitch, level, late mean |roll|).
-    :param cfg: the experiment config (its scenario's platform is shaded).
+    :param rising: when the platform rises, shaded (:func:`rise`) [s].
     :param path: PNG to write.
     :return: `path`.
     """
     plt = pyplot()
     fig, (ax_r, ax_s) = plt.subplots(2, 1, sharex=True, figsize=(7, 5.5))
-    start, end = rise(cfg)
     for ax in (ax_r, ax_s):
-        ax.axvspan(start, end, color='0.9', lw=0)
+        ax.axvspan(*rising, color='0.9', lw=0)
         ax.grid(True, alpha=0.3)
     names = list(by)
     for k, name in enumerate(names):
